@@ -44,7 +44,7 @@ from .alignment import check_design as check_alignment
 from .errors import DesignError
 from .rotation import LAWS, design_fields, law_from_design
 from .schema import NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field, quantity
-from .sensors import IMU_FIELDS, check_signs, grade_values
+from .sensors import IMU_FIELDS, check_datasheet, check_signs, grade_values
 from .presentation.format import format_quantity
 
 if sys.version_info >= (3, 11):
@@ -485,6 +485,7 @@ def _cross_check(d: Design) -> None:
                               f"rotation.{k}")
     LAWS[law].check_design(d)
     check_signs(d.values, d.analysis.error_scenario)
+    check_datasheet(d.values, d.explicit)
     check_alignment(d)
     total = sum(s["duration"] for s in d.mission.segments)
     sea = sorted(k for k in d.explicit if k.startswith("mission.sea."))

@@ -25,11 +25,14 @@ Errors (:class:`ImuErrors`)
 ---------------------------
 Each triad's measured increment (the model of :mod:`insdesign.sensors`) is::
 
-    y = (I + diag(k) + M) x + diag(k_a) |x| + h (b + b_gm) + w
+    y = (I + diag(k) + M) x + diag(k_a) |x| + h (b + b_gm + b_rw) + w
 
 with ``b_gm`` a first-order Gauss-Markov process (exact discrete AR(1) on a grid of
 ``min(GM_STEP, tau / 100)``, linear in between: its change over a grid step is below
-15 % of sigma) and ``w`` white noise of variance ``density^2 h`` (standard normals drawn
+15 % of sigma), ``b_rw`` a rate random walk of density ``K`` (exact Gaussian increments
+``K sqrt(step)`` on the same grid, linear in between, from ``b_rw(0)``; the linear
+interpolation leaves out the Brownian bridge between grid points, whose Allan variance at
+``tau`` of one grid step is below ``K^2 tau / 3``, the term's own), and ``w`` white noise of variance ``density^2 h`` (standard normals drawn
 as float32). Both are drawn in bounded chunks that continue one generator per process
 (:class:`ErrorStream`), so a seed gives the same draws whatever the chunk size. The
 turntable angle sensor reads ``angle + bias + noise``; the mechanisation uses it only in
@@ -353,12 +356,16 @@ class ImuErrors:
     gyro_noise, accel_noise : (3,) white-noise density [rad/sqrt(s)], [m/s/sqrt(s)]
     gyro_gm_sigma, accel_gm_sigma : (3,) Gauss-Markov sigma [rad/s], [m/s^2]
     gyro_gm_tau, accel_gm_tau : (3,) correlation times [s]
+    gyro_rrw, accel_rrw : (3,) rate random walk density [rad/s/sqrt(s)], [m/s^2/sqrt(s)]
     angle_bias, angle_noise : (2,) angle-sensor bias and per-sample noise (inner, outer)
         [rad]
     gyro_gm_initial, accel_gm_initial : (3,) or None
         Value of the Gauss-Markov biases at t = 0 [rad/s], [m/s^2]; None draws it from
         the stationary distribution (as the rest of the process). An initial alignment
         that is correlated with the sensor errors needs it given.
+    gyro_rw_initial, accel_rw_initial : (3,) or None
+        Value of the rate random walks at t = 0 [rad/s], [m/s^2]; None is zero (the walk
+        starts at switch-on; after an alignment it has walked for the alignment's time).
     seed : int or None
         Seed of the random draws (recorded in every output).
     """
@@ -381,6 +388,10 @@ class ImuErrors:
     seed: int | None = None
     gyro_gm_initial: NDArray | None = None
     accel_gm_initial: NDArray | None = None
+    gyro_rrw: NDArray = field(default_factory=lambda: np.zeros(3))
+    accel_rrw: NDArray = field(default_factory=lambda: np.zeros(3))
+    gyro_rw_initial: NDArray | None = None
+    accel_rw_initial: NDArray | None = None
 
     def __post_init__(self):
         for f in fields(self):
@@ -399,7 +410,7 @@ class ImuErrors:
                 raise ArgumentError(f"ImuErrors.{f.name} must be finite, got {v}")
             if f.name in ("gyro_misalignment", "accel_misalignment"):
                 np.fill_diagonal(v, 0.0)
-            if f.name.endswith(("noise", "sigma")) and np.any(v < 0):
+            if f.name.endswith(("noise", "sigma", "rrw")) and np.any(v < 0):
                 raise ArgumentError(f"ImuErrors.{f.name} is a standard deviation/density and "
                                     f"must be >= 0, got {v}")
             if f.name.endswith("tau") and np.any(v <= 0):
@@ -434,11 +445,12 @@ class ImuErrors:
 
         Bias, scale factor, asymmetry, misalignment and the angle-sensor bias are drawn
         from zero-mean normal distributions with the spec's sigmas (misalignment: the
-        two off-diagonal angles of each sensor's row, with that sensor's sigma); noise
-        and Gauss-Markov intensities are copied. ``seed`` seeds
+        two off-diagonal angles of each sensor's row, with that sensor's sigma); noise,
+        Gauss-Markov and rate-random-walk intensities are copied. ``seed`` seeds
         ``numpy.random.default_rng``; :meth:`apply` continues from a generator derived
-        from the same seed (streams ``[seed, 10 + i]`` white noise and ``[seed, 20 + i]``
-        Gauss-Markov, i = 0 gyros, 1 accelerometers; ``[seed, 2]`` angle sensor).
+        from the same seed (streams ``[seed, 10 + i]`` white noise, ``[seed, 20 + i]``
+        Gauss-Markov and ``[seed, 30 + i]`` rate random walk, i = 0 gyros, 1
+        accelerometers; ``[seed, 2]`` angle sensor).
         """
         rng = np.random.default_rng([int(seed), 0])
         g, a = spec.gyro, spec.accel
@@ -454,7 +466,8 @@ class ImuErrors:
                    gyro_gm_sigma=g.bias_instability, accel_gm_sigma=a.bias_instability,
                    gyro_gm_tau=g.bias_correlation_time, accel_gm_tau=a.bias_correlation_time,
                    angle_bias=rng.standard_normal(2) * spec.angle_sensor.bias,
-                   angle_noise=spec.angle_sensor.noise, seed=int(seed))
+                   angle_noise=spec.angle_sensor.noise, seed=int(seed),
+                   gyro_rrw=g.rate_random_walk, accel_rrw=a.rate_random_walk)
 
     @classmethod
     def nominal(cls, spec, seed: int | None = None) -> "ImuErrors":
@@ -464,7 +477,7 @@ class ImuErrors:
         misalignment and angle-sensor bias are taken as given, with their signs
         (``ImuSpec.from_design(design, signed=True)``); a misalignment value ``m_i`` of
         axis ``i`` is used for both of its angles (``M[i, j] = m_i``, ``j != i``). The
-        random-process terms (ARW, VRW, Gauss-Markov, angle-sensor noise) have no sign
+        random-process terms (ARW, VRW, RRW, Gauss-Markov, angle-sensor noise) have no sign
         and stay random processes of the given intensity, drawn with ``seed`` (needed
         only when one of them is non-zero).
         """
@@ -479,7 +492,8 @@ class ImuErrors:
                    gyro_gm_sigma=g.bias_instability, accel_gm_sigma=a.bias_instability,
                    gyro_gm_tau=g.bias_correlation_time, accel_gm_tau=a.bias_correlation_time,
                    angle_bias=spec.angle_sensor.bias, angle_noise=spec.angle_sensor.noise,
-                   seed=None if seed is None else int(seed))
+                   seed=None if seed is None else int(seed),
+                   gyro_rrw=g.rate_random_walk, accel_rrw=a.rate_random_walk)
 
     def with_seed(self, seed: int | None) -> "ImuErrors":
         return replace(self, seed=seed)
@@ -487,9 +501,11 @@ class ImuErrors:
     # ------------------------------------------------------------ use
     @property
     def random(self) -> bool:
-        """True if :meth:`apply` draws random numbers (noise or Gauss-Markov terms)."""
+        """True if :meth:`apply` draws random numbers (noise, Gauss-Markov or rate random
+        walk terms)."""
         return bool(np.any(self.gyro_noise) or np.any(self.accel_noise)
                     or np.any(self.gyro_gm_sigma) or np.any(self.accel_gm_sigma)
+                    or np.any(self.gyro_rrw) or np.any(self.accel_rrw)
                     or np.any(self.angle_noise))
 
     def apply(self, dtheta: NDArray, dv: NDArray, dt: float
@@ -512,7 +528,8 @@ class ImuErrors:
         """An :class:`ErrorStream` that injects these errors into a mission of ``n_steps``
         IMU steps of ``dt`` [s], fed in consecutive chunks."""
         if self.seed is None and self.random:
-            raise ArgumentError("ImuErrors with noise or Gauss-Markov terms needs a seed "
+            raise ArgumentError("ImuErrors with noise, Gauss-Markov or rate random walk terms "
+                                "needs a seed "
                                 "(an int); set ImuErrors.seed or pass seed= to simulate()")
         return ErrorStream(self, int(n_steps), float(dt))
 
@@ -566,22 +583,29 @@ class ErrorStream:
         self.n_steps = n_steps
         e = errors
         self._triads = []
-        for stream, (bias, sf, asym, mis, noise, gs, gt, g0) in enumerate((
+        for stream, (bias, sf, asym, mis, noise, gs, gt, g0, K, r0) in enumerate((
                 (e.gyro_bias, e.gyro_scale_factor, e.gyro_asymmetry, e.gyro_misalignment,
-                 e.gyro_noise, e.gyro_gm_sigma, e.gyro_gm_tau, e.gyro_gm_initial),
+                 e.gyro_noise, e.gyro_gm_sigma, e.gyro_gm_tau, e.gyro_gm_initial,
+                 e.gyro_rrw, e.gyro_rw_initial),
                 (e.accel_bias, e.accel_scale_factor, np.zeros(3), e.accel_misalignment,
-                 e.accel_noise, e.accel_gm_sigma, e.accel_gm_tau, e.accel_gm_initial))):
+                 e.accel_noise, e.accel_gm_sigma, e.accel_gm_tau, e.accel_gm_initial,
+                 e.accel_rrw, e.accel_rw_initial))):
             white = None
             if np.any(noise):
                 white = np.random.default_rng([int(e.seed), 10 + stream])
-            # Gauss-Markov: exact AR(1) on a coarse grid of m steps, linear in between
-            m, gm = 1, None
+            # Gauss-Markov (exact AR(1)) and rate random walk (exact increments) on one
+            # coarse grid of m steps, linear in between
+            step = min(GM_STEP, float(np.min(gt)) / 100.0) if np.any(gs) else GM_STEP
+            m = max(1, int(step / dt)) if (np.any(gs) or np.any(K)) else 1
+            grids = []
             if np.any(gs):
-                m = max(1, int(min(GM_STEP, float(np.min(gt)) / 100.0) / dt))
-                gm = _GaussMarkovStream(n_steps // m + 2, m * dt, gs, gt,
-                                        [int(e.seed), 20 + stream], x0=g0)
+                grids.append(_GaussMarkovStream(n_steps // m + 2, m * dt, gs, gt,
+                                                [int(e.seed), 20 + stream], x0=g0))
+            if np.any(K):
+                grids.append(_RandomWalkStream(n_steps // m + 2, m * dt, K,
+                                               [int(e.seed), 30 + stream], x0=r0))
             self._triads.append((mis + np.diag(sf), asym, bias * dt, noise * math.sqrt(dt),
-                                 white, m, gm))
+                                 white, m, grids))
 
     def apply(self, dtheta: NDArray, dv: NDArray) -> tuple[NDArray, NDArray]:
         """Measured increments of the next ``len(dtheta)`` steps.
@@ -597,14 +621,14 @@ class ErrorStream:
             raise ArgumentError(f"the error stream was made for {self.n_steps} steps; "
                                 f"steps {k0} to {k0 + n - 1} go beyond it")
         out = []
-        for x, (T, asym, bdt, nscale, white, m, gm) in zip((dtheta, dv), self._triads):
+        for x, (T, asym, bdt, nscale, white, m, grids) in zip((dtheta, dv), self._triads):
             w = _NO_WHITE
             if white is not None:
                 w = white.standard_normal((n, 3), dtype=np.float32)
             g, g0 = _NO_GM, 0
-            if gm is not None:
+            if grids:
                 g0 = k0 // m
-                g = gm.rows(g0, (k0 + n - 1) // m + 1)
+                g = sum(gr.rows(g0, (k0 + n - 1) // m + 1) for gr in grids)
             out.append(_apply_errors(np.ascontiguousarray(x, float), T, asym, bdt, nscale,
                                      w, g, m, self.dt, k0, g0))
         self.k = k0 + n
@@ -688,6 +712,39 @@ class _GaussMarkovStream:
             c = min(DRAW_ROWS, self.n - self._next, max(i1 + 1 - self._next, 1))
             w = self._rng.standard_normal((c, 3)) * self.scale
             x = _ar1_continue(w, self.a, self._last, self._next == 0)
+            self._last = x[-1].copy()
+            self._next += c
+            parts.append(x)
+        self._buf = np.concatenate(parts) if len(parts) > 1 else parts[0]
+        return self._buf[i0 - self._b0:i1 - self._b0 + 1]
+
+
+class _RandomWalkStream:
+    """A rate random walk on a grid of step ``dt`` [s], row by row:
+    ``x_0 = x0`` (zero by default), ``x_k = x_{k-1} + K sqrt(dt) w_k`` with the normals
+    of ``default_rng(key)`` (the same interface as :class:`_GaussMarkovStream`)."""
+
+    def __init__(self, n: int, dt: float, K: ArrayLike, key, x0: ArrayLike | None = None):
+        self.n = int(n)
+        self.scale = np.broadcast_to(np.asarray(K, float), (3,)) * math.sqrt(dt)
+        self._rng = np.random.default_rng(key)
+        self._buf = np.empty((0, 3))
+        self._b0 = 0
+        self._next = 0
+        self._last = np.zeros(3) if x0 is None else np.asarray(x0, float)
+
+    def rows(self, i0: int, i1: int) -> NDArray:
+        """Rows ``i0 .. i1`` (inclusive) of the walk; ``i0`` never decreases."""
+        if i1 >= self.n:
+            raise ArgumentError(f"rate random walk row {i1} beyond the grid of {self.n} "
+                                f"rows")
+        start = min(max(i0, self._b0), self._next)
+        parts = [self._buf[start - self._b0:]]
+        self._b0 = start
+        while self._next <= i1:
+            c = min(DRAW_ROWS, self.n - self._next, max(i1 + 1 - self._next, 1))
+            w = self._rng.standard_normal((c, 3)) * self.scale
+            x = _ar1_continue(w, np.ones(3), self._last, self._next == 0)
             self._last = x[-1].copy()
             self._next += c
             parts.append(x)

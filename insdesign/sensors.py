@@ -3,13 +3,27 @@
 Every term is a 1-sigma statistic per sensor axis (x, y, z of the sensor block ``s``),
 in SI units. The error model of one triad is::
 
-    y = (I + diag(k) + diag(k_a) sign(x) + M) x + b + b_gm(t) + w(t)
+    y = (I + diag(k) + diag(k_a) sign(x) + M) x + b + b_gm(t) + b_rw(t) + w(t)
 
 with ``k`` the scale-factor error, ``k_a`` its asymmetry between positive and negative
 inputs, ``M`` the off-diagonal misalignment (non-orthogonality) matrix, ``b`` the constant
 (turn-on) bias, ``b_gm`` a first-order Gauss-Markov bias instability of standard deviation
-``sigma`` and correlation time ``tau``, and ``w`` white noise of density ``arw`` (gyros,
-rad/sqrt(s)) or ``vrw`` (accelerometers, m/s/sqrt(s)).
+``sigma`` and correlation time ``tau`` (``b_gm' = -b_gm / tau + sqrt(2 sigma^2 / tau)
+n(t)``), ``b_rw`` a rate random walk of density ``K`` (``b_rw' = K n(t)``, starting at zero
+when the IMU is switched on: its value then is part of ``b``), and ``w`` white noise of
+density ``arw`` (gyros, rad/sqrt(s)) or ``vrw`` (accelerometers, m/s/sqrt(s)).
+
+A datasheet entry
+-----------------
+The three noise terms of an Allan-deviation plot are entered as a datasheet gives them:
+the angle (velocity) random walk ``N`` (``imu.gyro.arw``, ``imu.accel.vrw``) and the
+rate random walk ``K`` (``imu.gyro.rrw``, ``imu.accel.rrw``) are the model's densities
+themselves; the **bias instability** of a datasheet, the floor of its Allan deviation at an
+averaging time, is entered as ``imu.gyro.datasheet.bias_instability`` with
+``imu.gyro.datasheet.bias_instability_tau`` (likewise ``imu.accel.datasheet.*``) and
+sets the Gauss-Markov bias whose own Allan deviation peaks there
+(:func:`insdesign.allan.gauss_markov_from_floor`: ``tau_c = tau_floor / 1.8926``,
+``sigma = floor / 0.6174``). :mod:`insdesign.allan` holds the relations (IEEE Std 952).
 
 This module owns the ``[imu]`` keys of a design (:data:`IMU_FIELDS`) and the named IMU
 grades read from ``data/grades.toml`` (:data:`GRADES`); :mod:`insdesign.design` takes
@@ -20,7 +34,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from typing import TYPE_CHECKING, Any, Mapping
 
@@ -69,6 +83,21 @@ IMU_FIELDS: dict[str, Field] = {
                                                doc="gyro Gauss-Markov correlation time"),
     "imu.gyro.arw": quantity("deg/sqrt(h)", **NONNEGATIVE, per_axis=3,
                              doc="gyro angle random walk"),
+    "imu.gyro.rrw": quantity("deg/h/sqrt(h)", "0 deg/h/sqrt(h)", lo=0.0,
+                             hi=10.0 * _DEG / 3600.0 / 60.0, per_axis=3,
+                             doc="gyro rate random walk K (bias random walk: the Allan "
+                                 "deviation's +1/2 slope, K sqrt(tau/3)); at most 10 "
+                                 "deg/h/sqrt(h)"),
+    "imu.gyro.datasheet.bias_instability": quantity(
+        "deg/h", lo=0.0, hi=100.0 * _DEG / 3600.0, per_axis=3,
+        doc="datasheet bias instability: the floor of the gyro Allan deviation (its "
+            "minimum, as printed; an IEEE 952 flicker coefficient B is a floor of 0.664 B); "
+            "sets the Gauss-Markov bias (replaces imu.gyro.bias_instability and "
+            "bias_correlation_time); at most 100 deg/h"),
+    "imu.gyro.datasheet.bias_instability_tau": quantity(
+        "s", lo=0.0, lo_open=True, hi=1e6, per_axis=3,
+        doc="averaging time at the gyro Allan floor (needed with "
+            "imu.gyro.datasheet.bias_instability); at most 1e6 s"),
     "imu.gyro.scale_factor": quantity("ppm", lo=-0.1, hi=0.1, per_axis=3,
                                       doc="gyro scale-factor error, 1 sigma"),
     "imu.gyro.scale_factor_asymmetry": quantity(
@@ -83,6 +112,20 @@ IMU_FIELDS: dict[str, Field] = {
         "s", **POSITIVE, per_axis=3, doc="accelerometer Gauss-Markov correlation time"),
     "imu.accel.vrw": quantity("m/s/sqrt(h)", **NONNEGATIVE, per_axis=3,
                               doc="accelerometer velocity random walk"),
+    "imu.accel.rrw": quantity("ug/sqrt(h)", "0 ug/sqrt(h)", lo=0.0,
+                              hi=10000.0 * 1e-6 * 9.80665 / 60.0, per_axis=3,
+                              doc="accelerometer rate (acceleration) random walk K: bias "
+                                  "random walk, the Allan deviation's +1/2 slope; at most "
+                                  "10000 ug/sqrt(h)"),
+    "imu.accel.datasheet.bias_instability": quantity(
+        "ug", lo=0.0, hi=10000.0 * 1e-6 * 9.80665, per_axis=3,
+        doc="datasheet bias instability: the floor of the accelerometer Allan deviation "
+            "(its minimum, as printed); sets the Gauss-Markov bias (replaces "
+            "imu.accel.bias_instability and bias_correlation_time); at most 10000 ug"),
+    "imu.accel.datasheet.bias_instability_tau": quantity(
+        "s", lo=0.0, lo_open=True, hi=1e6, per_axis=3,
+        doc="averaging time at the accelerometer Allan floor (needed with "
+            "imu.accel.datasheet.bias_instability); at most 1e6 s"),
     "imu.accel.scale_factor": quantity("ppm", lo=-0.1, hi=0.1, per_axis=3,
                                        doc="accelerometer scale-factor error, 1 sigma"),
     "imu.accel.misalignment": quantity("arcsec", lo=-1 * _DEG, hi=1 * _DEG, per_axis=3,
@@ -98,7 +141,8 @@ IMU_FIELDS: dict[str, Field] = {
 
 #: The ``[imu]`` keys of constant errors, which ``analysis.error_scenario = "nominal"``
 #: takes as signed values (in ``"random"`` they are 1-sigma statistics, never negative).
-#: The random-process terms (ARW, VRW, Gauss-Markov, angle-sensor noise) are never signed.
+#: The random-process terms (ARW, VRW, RRW, Gauss-Markov, angle-sensor noise) are never
+#: signed.
 SIGNED_KEYS = ("imu.gyro.bias", "imu.gyro.scale_factor", "imu.gyro.scale_factor_asymmetry",
                "imu.gyro.misalignment", "imu.accel.bias", "imu.accel.scale_factor",
                "imu.accel.misalignment", "imu.angle_sensor.bias")
@@ -118,6 +162,60 @@ def check_signs(values: Mapping[str, Any], scenario: str) -> None:
                 f"{shown}: a negative value is a signed error, which only "
                 f"analysis.error_scenario = \"nominal\" accepts; in the \"random\" "
                 f"scenario it is a 1-sigma statistic and must be >= 0 {unit}", key)
+
+
+def gauss_markov_of(values: Mapping[str, Any], triad: str) -> tuple[NDArray, NDArray]:
+    """The Gauss-Markov ``(sigma, tau)`` (3,) of a triad (``"gyro"``, ``"accel"``) from
+    dotted ``imu.*`` SI values: from the datasheet floor
+    (``imu.<triad>.datasheet.bias_instability`` at ``..._tau``,
+    :func:`insdesign.allan.gauss_markov_from_floor`) when it is given, else
+    ``imu.<triad>.bias_instability`` and ``bias_correlation_time`` as given."""
+    from .allan import gauss_markov_from_floor
+    p = f"imu.{triad}."
+    floor = values.get(p + "datasheet.bias_instability")
+    if floor is None:
+        return (np.asarray(values[p + "bias_instability"], float),
+                np.asarray(values[p + "bias_correlation_time"], float))
+    tau = values.get(p + "datasheet.bias_instability_tau")
+    if tau is None:
+        raise DesignError(f"a datasheet bias instability needs the averaging time of its "
+                          f"Allan floor: set {p}datasheet.bias_instability_tau (in 's')",
+                          p + "datasheet.bias_instability_tau")
+    return gauss_markov_from_floor(np.asarray(floor, float), np.asarray(tau, float))
+
+
+def check_datasheet(values: Mapping[str, Any], explicit) -> None:
+    """Raise :class:`~insdesign.errors.DesignError` when a triad's datasheet bias
+    instability is given together with the Gauss-Markov keys it sets (``explicit``: the
+    keys the design file or overrides give), or without its averaging time."""
+    for triad in ("gyro", "accel"):
+        p = f"imu.{triad}."
+        given = values.get(p + "datasheet.bias_instability") is not None
+        if values.get(p + "datasheet.bias_instability_tau") is not None and not given:
+            raise DesignError(f"{p}datasheet.bias_instability_tau is the averaging time "
+                              f"of a datasheet bias instability: set "
+                              f"{p}datasheet.bias_instability too (the Allan floor), or "
+                              f"remove it", p + "datasheet.bias_instability_tau")
+        if not given:
+            continue
+        grade = _grade_si(values.get("imu.grade"))
+        for key in (p + "bias_instability", p + "bias_correlation_time"):
+            # a key the grade gives (with the grade's value) is not the file's own
+            own = key in explicit and (key not in grade or not np.array_equal(
+                np.asarray(values[key], float), np.asarray(grade[key], float)))
+            if own:
+                raise DesignError(f"{key} is set from {p}datasheet.bias_instability (the "
+                                  f"Allan floor) and its averaging time; give either the "
+                                  f"datasheet values or the Gauss-Markov model, not both",
+                                  key)
+        gauss_markov_of(values, triad)
+
+
+def _grade_si(name) -> dict[str, Any]:
+    """The SI values of the keys a built-in grade gives (empty for an unknown name)."""
+    if name not in GRADES:
+        return {}
+    return {k: parse_field(k, text, IMU_FIELDS[k]) for k, text in grade_values(name).items()}
 
 
 def grade_values(name: str) -> dict[str, Any]:
@@ -169,6 +267,9 @@ class TriadSpec:
         Scale-factor asymmetry sigma [-] (zero for accelerometers).
     misalignment : ndarray (3,)
         Sigma of each misalignment angle of the axis' sensor [rad].
+    rate_random_walk : ndarray (3,)
+        Rate random walk density ``K``: the bias drifts as ``K W(t)`` [rad/s/sqrt(s) or
+        m/s^2/sqrt(s)].
     """
 
     bias: NDArray
@@ -178,6 +279,7 @@ class TriadSpec:
     scale_factor: NDArray
     scale_factor_asymmetry: NDArray
     misalignment: NDArray
+    rate_random_walk: NDArray = field(default_factory=lambda: np.zeros(3))
 
 
 @dataclass(frozen=True)
@@ -216,9 +318,11 @@ class ImuSpec:
 
         def triad(name, noise, asymmetry):
             p = f"imu.{name}."
-            return TriadSpec(get(p + "bias"), v[p + "bias_instability"],
-                             v[p + "bias_correlation_time"], v[p + noise],
-                             get(p + "scale_factor"), asymmetry(p), get(p + "misalignment"))
+            sigma, tau = gauss_markov_of(v, name)
+            rrw = v.get(p + "rrw")
+            return TriadSpec(get(p + "bias"), sigma, tau, v[p + noise],
+                             get(p + "scale_factor"), asymmetry(p), get(p + "misalignment"),
+                             np.zeros(3) if rrw is None else np.asarray(rrw, float))
         gyro = triad("gyro", "arw", lambda p: get(p + "scale_factor_asymmetry"))
         accel = triad("accel", "vrw", lambda p: np.zeros(3))
         return cls(gyro, accel, AngleSensorSpec(get("imu.angle_sensor.bias"),

@@ -105,6 +105,9 @@ _DIM_NAMES = {
     _d(m=1, s=-1): "a speed (e.g. 'm/s', 'km/h')",
     _d(m=1, s=-2): "an acceleration (e.g. 'ug', 'mg', 'm/s^2')",
     _d(m=1, s=Fraction(-3, 2)): "a velocity random walk (e.g. 'm/s/sqrt(h)', 'ug/sqrt(Hz)')",
+    _d(s=Fraction(-3, 2), rad=1): "a rate random walk (e.g. 'deg/h/sqrt(h)')",
+    _d(m=1, s=Fraction(-5, 2)): "an acceleration random walk (e.g. 'ug/sqrt(h)', "
+                                "'m/s^2/sqrt(s)')",
     _d(m=2, kg=1): "a moment of inertia (e.g. 'kg*m^2')",
     _d(m=2, kg=1, s=-2): "a torque (e.g. 'N*m')",
     _d(m=2, kg=1, s=-1, rad=-1): "a viscous friction coefficient (e.g. 'N*m*s/rad')",
@@ -284,3 +287,5 @@ DEG = _DEG  #: degree, rad
 DEG_PER_H = _DEG / 3600.0  #: degree per hour, rad/s
 ARW_DEG_PER_SQRT_H = _DEG / 60.0  #: deg/sqrt(h), rad/sqrt(s)
 UG = 1e-6 * G0  #: micro-g, m/s^2
+RRW_DEG_PER_H_SQRT_H = _DEG / 3600.0 / 60.0  #: deg/h/sqrt(h), rad/s/sqrt(s)
+RRW_UG_PER_SQRT_H = 1e-6 * G0 / 60.0  #: ug/sqrt(h), m/s^2/sqrt(s)

@@ -3,7 +3,8 @@
 :class:`ErrorStateLayout` appends sensor-error states to the navigation errors of
 :mod:`insdesign.error_model.pinson` (sensor frame, random constants unless stated):
 turn-on biases ``ba_*, bg_*``; first-order Gauss-Markov biases ``gma_*, gmg_*``
-(``-1/tau``); scale factors ``sfa_*, sfg_*`` (coupled through ``f_s`` and ``omega_is_s``);
+(``-1/tau``); rate-random-walk biases ``rwa_*, rwg_*`` (``z' = K n(t)``: zero dynamics,
+driven by white noise of density ``K``, zero at switch-on); scale factors ``sfa_*, sfg_*`` (coupled through ``f_s`` and ``omega_is_s``);
 gyro scale-factor asymmetry ``asg_*`` (through ``|omega_is_s|``); misalignments ``ma_ij,
 mg_ij`` (error ``M_ij`` of axis ``i`` sensing the input about axis ``j``); and the turntable
 angle-sensor errors ``ang_inner, ang_outer`` (the error of C in eq. 3). The sensed rate is
@@ -26,10 +27,14 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ArgumentError, DesignError
 from .pinson import NAV_STATES, NAV_UNITS, check_vertical, nav_state_names
 
-__all__ = ["TERMS", "ErrorStateLayout"]
+__all__ = ["TERMS", "DRIVEN_SLICES", "ErrorStateLayout"]
 
 #: Sensor-error terms of the augmented model.
-TERMS = ("bias", "gauss-markov", "scale-factor", "asymmetry", "misalignment", "angle-sensor")
+TERMS = ("bias", "gauss-markov", "rate-random-walk", "scale-factor", "asymmetry",
+         "misalignment", "angle-sensor")
+
+#: Slices of the driven (random-process) bias states: Gauss-Markov and rate random walk.
+DRIVEN_SLICES = ("gm_a", "gm_g", "rw_a", "rw_g")
 
 
 @dataclass
@@ -97,6 +102,9 @@ class ErrorStateLayout:
             elif t == "gauss-markov":
                 add("gm_a", [f"gma_{a}" for a in ax], "m/s^2")
                 add("gm_g", [f"gmg_{a}" for a in ax], "rad/s")
+            elif t == "rate-random-walk":
+                add("rw_a", [f"rwa_{a}" for a in ax], "m/s^2")
+                add("rw_g", [f"rwg_{a}" for a in ax], "rad/s")
             elif t == "scale-factor":
                 add("sf_a", [f"sfa_{a}" for a in ax], "-")
                 add("sf_g", [f"sfg_{a}" for a in ax], "-")
@@ -131,7 +139,8 @@ class ErrorStateLayout:
                                 ) from None
 
     def sensor_dynamics(self) -> NDArray:
-        """Diagonal of the sensor-state dynamics ``F_z`` [1/s]: ``-1/tau`` for Gauss-Markov."""
+        """Diagonal of the sensor-state dynamics ``F_z`` [1/s]: ``-1/tau`` for Gauss-Markov,
+        zero for the others (constants, and the rate random walks)."""
         d = np.zeros(self.n_sensor)
         if "gm_a" in self.slices:
             o = self.n_nav
@@ -177,7 +186,7 @@ class ErrorStateLayout:
         o = self.n_nav
         for key, sl in self.slices.items():
             c = np.arange(sl.start - o, sl.stop - o)
-            if key in ("bias_a", "gm_a", "bias_g", "gm_g"):
+            if key in ("bias_a", "gm_a", "rw_a", "bias_g", "gm_g", "rw_g"):
                 rows[c] = np.arange(3) + (3 if key[-1] == "g" else 0)
                 vals[..., c] = 1.0
             elif key in ("sf_a", "sf_g", "as_g"):
@@ -194,12 +203,33 @@ class ErrorStateLayout:
                 vals[..., c] = 0.0
         return rows, vals
 
+    def driving_density(self, spec) -> NDArray:
+        """Density ``q`` (nz,) of the white noise that drives each sensor state (SI,
+        state unit^2 / s): ``2 sigma^2 / tau`` for a Gauss-Markov bias, ``K^2`` for a rate
+        random walk, zero for the random constants."""
+        q = np.zeros(self.n_sensor)
+        o = self.n_nav
+        src = {"gm_a": 2 * np.asarray(spec.accel.bias_instability, float) ** 2
+               / self.gm_tau_accel,
+               "gm_g": 2 * np.asarray(spec.gyro.bias_instability, float) ** 2
+               / self.gm_tau_gyro,
+               "rw_a": np.asarray(spec.accel.rate_random_walk, float) ** 2,
+               "rw_g": np.asarray(spec.gyro.rate_random_walk, float) ** 2}
+        for key, v in src.items():
+            if key in self.slices:
+                sl = self.slices[key]
+                q[sl.start - o:sl.stop - o] = v
+        return q
+
     def initial_sigma(self, spec) -> NDArray:
-        """1-sigma of each sensor state at t = 0 from an :class:`ImuSpec` (SI)."""
+        """1-sigma of each sensor state at t = 0 from an :class:`ImuSpec` (SI); zero for
+        the rate random walks (they start at switch-on, their value then being part of the
+        turn-on bias)."""
         s = np.zeros(self.n_sensor)
         o = self.n_nav
         src = {"bias_a": spec.accel.bias, "bias_g": spec.gyro.bias,
                "gm_a": spec.accel.bias_instability, "gm_g": spec.gyro.bias_instability,
+               "rw_a": np.zeros(3), "rw_g": np.zeros(3),
                "sf_a": spec.accel.scale_factor, "sf_g": spec.gyro.scale_factor,
                "as_g": spec.gyro.scale_factor_asymmetry,
                "m_a": np.repeat(spec.accel.misalignment, 2),
@@ -219,6 +249,8 @@ class ErrorStateLayout:
             zero = {"bias": not (np.any(spec.gyro.bias) or np.any(spec.accel.bias)),
                     "gauss-markov": not (np.any(spec.gyro.bias_instability)
                                          or np.any(spec.accel.bias_instability)),
+                    "rate-random-walk": not (np.any(spec.gyro.rate_random_walk)
+                                             or np.any(spec.accel.rate_random_walk)),
                     "scale-factor": not (np.any(spec.gyro.scale_factor)
                                          or np.any(spec.accel.scale_factor)),
                     "asymmetry": not np.any(spec.gyro.scale_factor_asymmetry),
