@@ -166,7 +166,9 @@ class AlignmentResult(Tabular):
     sensor_names : tuple of str
         Sensor states (the mission's layout).
     sensor_sigma : ndarray (nz,)
-        Their 1 sigma (the spec's; the alignment does not recalibrate the IMU).
+        Their 1 sigma at the end of the alignment, where the mission starts (the spec's:
+        the alignment does not recalibrate the IMU; a rate random walk has walked for the
+        alignment's duration, ``K sqrt(T)``).
     settings : dict
         Codes and numbers: ``mode``, ``duration_s``, ``step_s``, ``rotation`` (``"none"``
         or ``"law"``), ``law`` (its description), ``velocity_noise``, ``prior_tilt``,
@@ -285,6 +287,9 @@ def sensor_states(sensor_names, errors) -> NDArray:
         elif kind in ("gma", "gmg"):
             g0 = errors.accel_gm_initial if kind == "gma" else errors.gyro_gm_initial
             v = 0.0 if g0 is None else g0[ax[sub]]
+        elif kind in ("rwa", "rwg"):
+            r0 = errors.accel_rw_initial if kind == "rwa" else errors.gyro_rw_initial
+            v = 0.0 if r0 is None else r0[ax[sub]]
         elif kind in ("sfa", "sfg"):
             v = (errors.accel_scale_factor if kind == "sfa"
                  else errors.gyro_scale_factor)[ax[sub]]
@@ -350,8 +355,10 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
                         measurement="zero-velocity", velocity_noise=float(a.velocity_noise),
                         prior_tilt=float(a.prior_tilt), prior_heading=float(a.prior_heading),
                         position_sigma=float(a.position))
+        # the rate random walks have walked for the alignment's duration
+        sz_end = layout.sigma_after(spec, float(t[-1]))
         return AlignmentResult(mode, t, names, units, sig, P[:nn, :nn], P[:nn, nn:],
-                               tuple(layout.names[nn:]), sz, settings)
+                               tuple(layout.names[nn:]), sz_end, settings)
     P = np.zeros((nn, nn))
     if mode == "given":
         diag = {"dE": a.position, "dN": a.position, "dU": a.position,

@@ -513,6 +513,7 @@ def mission_setup(design, trajectory=None, *, law=None, terms=None,
                                 "layout=...) on the same layout")
         P0 = np.array(alignment.P_nav, float)
         Pnz0 = np.array(alignment.P_nz, float) if np.any(alignment.P_nz) else None
+        sz0 = np.asarray(alignment.sensor_sigma, float)   # rate random walks: K sqrt(T)
     every = max(1, int(round(output_step / step)))
     if auto:       # a long mission's default outputs are bounded (MAX_DEFAULT_OUTPUTS)
         every = max(every, math.ceil(n_steps / MAX_DEFAULT_OUTPUTS))

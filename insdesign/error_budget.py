@@ -13,8 +13,8 @@ How each kind of source is computed
   cross covariance ``P_nz(t)`` that the covariance engine propagates anyway holds each
   constant's response: the contribution of constant ``j`` is
   ``P_nz[:, j] P_nz[:, j]^T / sigma_j^2``.
-* **Gauss-Markov biases** (per sensor axis) and **white noise** (ARW, VRW, per sensor
-  axis) each get a small propagation of the 9-state navigation block with that input's
+* **Gauss-Markov biases** and **rate random walks** (the driven bias states, per sensor
+  axis) and **white noise** (ARW, VRW, per sensor axis) each get a small propagation of the 9-state navigation block with that input's
   process noise only (:func:`~insdesign.error_model.discretize` with ``split_noise``:
   the step matrices are computed once and shared by every propagation).
 * **Initial alignment.** The mission starts from the alignment's joint covariance
@@ -65,7 +65,8 @@ from .results import Tabular
 __all__ = ["SOURCES", "GROUPINGS", "BudgetResult", "error_budget"]
 
 #: Source codes of the budget, in display order.
-SOURCES = ("bias", "gauss-markov", "white-noise", "scale-factor", "asymmetry",
+SOURCES = ("bias", "gauss-markov", "rate-random-walk", "white-noise", "scale-factor",
+           "asymmetry",
            "misalignment", "angle-sensor", "alignment")
 
 #: How contributions can be grouped: by source, by sensor axis, or one by one.
@@ -74,6 +75,7 @@ GROUPINGS = ("source", "axis", "term")
 #: State-name prefix of the layout -> (source, sensor)
 _PREFIX = {"ba": ("bias", "accel"), "bg": ("bias", "gyro"),
            "gma": ("gauss-markov", "accel"), "gmg": ("gauss-markov", "gyro"),
+           "rwa": ("rate-random-walk", "accel"), "rwg": ("rate-random-walk", "gyro"),
            "sfa": ("scale-factor", "accel"), "sfg": ("scale-factor", "gyro"),
            "asg": ("asymmetry", "gyro"), "ma": ("misalignment", "accel"),
            "mg": ("misalignment", "gyro"), "ang": ("angle-sensor", "angle"),
@@ -354,10 +356,13 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
     layout, t, idx = su.layout, su.t, su.idx
     nn, nz = layout.n_nav, layout.n_sensor
     sz0 = su.sz0
-    gm = layout.sensor_dynamics() < 0
+    # driven states (Gauss-Markov, rate random walk: a rate random walk starts at zero
+    # without an alignment, so it is kept for its driving noise alone)
+    q_drive = layout.driving_density(su.spec)
+    gm = (layout.sensor_dynamics() < 0) | (q_drive > 0)
     Pnz0 = np.zeros((nn, nz)) if su.Pnz0 is None else su.Pnz0
     const = [c for c in range(nz) if not gm[c] and sz0[c] > 0]
-    gms = [c for c in range(nz) if gm[c] and sz0[c] > 0]
+    gms = [c for c in range(nz) if gm[c] and (sz0[c] > 0 or q_drive[c] > 0)]
     qw = np.concatenate([su.noise["vrw"], su.noise["arw"]]) ** 2
     white = [i for i in range(6) if qw[i] > 0]
     A = np.where(sz0 > 0, Pnz0 / np.where(sz0 > 0, sz0, 1.0) ** 2, 0.0)
@@ -373,8 +378,8 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
     P_total = np.empty((M, nn, nn))
     # the propagations' running states: (P_nn, P_nz, sigma_z)
     full_state = (su.P0, su.Pnz0, sz0)
-    gm_state = {c: (np.outer(Pnz0[:, c], Pnz0[:, c]) / sz0[c] ** 2, Pnz0[:, [c]],
-                    sz0[[c]]) for c in gms}
+    gm_state = {c: (np.outer(Pnz0[:, c], Pnz0[:, c]) / sz0[c] ** 2 if sz0[c] > 0 else
+                    np.zeros((nn, nn)), Pnz0[:, [c]], sz0[[c]]) for c in gms}
     zero = (np.zeros((nn, nn)), None, np.zeros(0))
     white_state = {i: zero for i in white}
     res_state = (P_res, None, np.zeros(0))

@@ -492,12 +492,14 @@ def _run_batch(item: dict) -> NDArray:
     z = np.empty((R, nz))
     x = np.zeros((R, nn))
     k_att = layout.names.index("phiE")
-    sz0 = layout.initial_sigma(spec)
+    al = item.get("alignment")
+    # the sensor sigma where the mission starts (a rate random walk has walked for the
+    # alignment's duration)
+    sz0 = layout.initial_sigma(spec) if al is None else np.asarray(al.sensor_sigma, float)
     for r, ss in enumerate(seeds):
         g = np.random.default_rng([ss, 0])
         z[r] = g.standard_normal(nz) * sz0
         x[r, k_att:k_att + 3] = g.standard_normal(3) * item["att"]
-    al = item.get("alignment")
     if al is not None and al.mode != "perfect":
         # the initial navigation errors the alignment leaves: x0 = A z + e (the exact
         # conditional draw of jointly Gaussian errors; e from stream 3 of the run)

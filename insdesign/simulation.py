@@ -301,6 +301,15 @@ def initial_errors(design, err: ImuErrors, *, law: RotationLaw | None = None,
         err = replace(err, gyro_gm_initial=rng.standard_normal(3) * err.gyro_gm_sigma)
     if err.accel_gm_initial is None and np.any(err.accel_gm_sigma):
         err = replace(err, accel_gm_initial=rng.standard_normal(3) * err.accel_gm_sigma)
+    # the rate random walks have walked for the alignment's duration (drawn after the
+    # Gauss-Markov values, so that designs without them keep their draws)
+    T_al = float(al.t[-1])
+    if err.gyro_rw_initial is None and np.any(err.gyro_rrw):
+        err = replace(err, gyro_rw_initial=rng.standard_normal(3) * err.gyro_rrw
+                      * math.sqrt(T_al))
+    if err.accel_rw_initial is None and np.any(err.accel_rrw):
+        err = replace(err, accel_rw_initial=rng.standard_normal(3) * err.accel_rrw
+                      * math.sqrt(T_al))
     x = al.draw(sensor_states(al.sensor_names, err),
                 np.random.default_rng([s, ALIGNMENT_STREAM]))
     x0 = np.zeros(9)

@@ -239,6 +239,20 @@ class ErrorStateLayout:
             s[sl.start - o:sl.stop - o] = np.asarray(src[key], float)
         return s
 
+    def sigma_after(self, spec, duration: float) -> NDArray:
+        """1-sigma of each sensor state ``duration`` [s] after switch-on (SI): that of
+        :meth:`initial_sigma`, and ``K sqrt(duration)`` for the rate random walks (a
+        stationary Gauss-Markov bias keeps its sigma). The sensor sigma at the end of a
+        gyrocompass alignment of that duration, where the mission starts."""
+        s = self.initial_sigma(spec)
+        walk = np.zeros(self.n_sensor, bool)
+        for key in ("rw_a", "rw_g"):
+            if key in self.slices:
+                sl = self.slices[key]
+                walk[sl.start - self.n_nav:sl.stop - self.n_nav] = True
+        q = self.driving_density(spec)
+        return np.where(walk, np.sqrt(s ** 2 + q * max(float(duration), 0.0)), s)
+
     @classmethod
     def from_spec(cls, spec, terms: Sequence[str] | None = None,
                   vertical: str = "baro-damped", angle_axes: int = 2,

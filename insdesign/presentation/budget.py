@@ -14,6 +14,7 @@ from .format import fmt, fmt_pct, number
 
 #: Source code -> what a person reads.
 SOURCE_LABELS = {"bias": "turn-on bias", "gauss-markov": "Gauss-Markov bias",
+                 "rate-random-walk": "rate random walk",
                  "white-noise": "ARW/VRW", "scale-factor": "scale factor",
                  "asymmetry": "scale-factor asymmetry", "misalignment": "misalignment",
                  "angle-sensor": "angle sensor", "alignment": "initial alignment"}
@@ -38,6 +39,8 @@ SETTING_TEXTS = {
 _TERM_KIND = {"ba": ("turn-on bias", "accelerometer"), "bg": ("turn-on bias", "gyro"),
               "gma": ("Gauss-Markov bias", "accelerometer"),
               "gmg": ("Gauss-Markov bias", "gyro"),
+              "rwa": ("rate random walk", "accelerometer"),
+              "rwg": ("rate random walk", "gyro"),
               "sfa": ("scale factor", "accelerometer"), "sfg": ("scale factor", "gyro"),
               "asg": ("scale-factor asymmetry", "gyro"),
               "ma": ("misalignment", "accelerometer"), "mg": ("misalignment", "gyro"),
