@@ -177,6 +177,13 @@ class TriadAllan:
         return a[np.arange(3), i], tau[i]
 
 
+    def plot(self, axes=None, tau: ArrayLike | None = None):
+        """The model Allan deviation, log-log with its asymptotes
+        (:func:`insdesign.presentation.allan.plot_allan`); returns the Figure."""
+        from .presentation.allan import plot_allan
+        return plot_allan({self.sensor: self}, axes, tau)
+
+
 def triad_allan(spec, sensor: str) -> TriadAllan:
     """The :class:`TriadAllan` of ``spec.gyro`` or ``spec.accel`` of an
     :class:`~insdesign.sensors.ImuSpec` (``sensor`` ``"gyro"`` or ``"accel"``)."""

@@ -1,0 +1,265 @@
+"""Allan deviation of the sensor-noise model (insdesign.allan), the datasheet entry, and the
+rate random walk through the error model.
+
+Independent paths: the closed forms against a numerical integral of the noise spectra;
+our overlapping estimator against allantools; the closed-form model curve against the
+product's own simulated sensor output (insdesign.imu); the covariance of a rate random walk
+against its closed-form error growth; the linear Monte Carlo against the covariance.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate, stats
+
+from insdesign.allan import (FLICKER_FLOOR, GM_PEAK, GM_PEAK_TAU, TriadAllan, avar_gauss_markov,
+                             avar_rate_random_walk, avar_white, floor_of_gauss_markov,
+                             gauss_markov_from_floor, imu_allan, overlapping_adev)
+from insdesign.design import load_design
+from insdesign.errors import DesignError
+from insdesign.imu import ImuErrors
+from insdesign.sensors import ImuSpec
+from insdesign.units import ARW_DEG_PER_SQRT_H, DEG_PER_H, RRW_DEG_PER_H_SQRT_H, \
+    RRW_UG_PER_SQRT_H, UG
+
+allantools = pytest.importorskip("allantools")
+
+
+# ------------------------------------------------------------------ closed forms
+
+def _avar_from_psd(S1, tau):
+    """``sigma^2(tau) = 2 int_0^inf S1(f) sin^4(pi f tau) / (pi f tau)^2 df`` (S1 the
+    one-sided PSD of the rate), by quadrature over x = pi f tau."""
+    g = lambda x: S1(x / (math.pi * tau)) * math.sin(x) ** 4 / x ** 2  # noqa: E731
+    edges = np.r_[0.0, np.arange(1, 4001) * math.pi]          # one lobe per interval
+    tot = sum(integrate.quad(g, a, b, limit=50, epsabs=0, epsrel=1e-11)[0]
+              for a, b in zip(edges[:-1], edges[1:]))
+    # tail beyond x = 4000 pi: S1 there ~ its high-frequency asymptote c / x^2 times the
+    # mean of sin^4 (3/8) over x^2: int c 3/8 / x^4 dx, negligible for these spectra
+    return 2.0 * tot / (math.pi * tau)
+
+
+@pytest.mark.parametrize("tau", [3.0, 100.0, 567.8, 5000.0])
+def test_gauss_markov_and_rrw_closed_forms_against_the_spectrum(tau):
+    """GM: S1 = 4 s^2 T / (1 + (2 pi f T)^2); RRW: S1 = 2 K^2 / (2 pi f)^2. Measured
+    agreement 1e-9 (GM) and 2e-4 (RRW: its integrand's tail beyond x = 4000 pi is 1/x^2,
+    cut; the cut is 3/8 / (4000 pi) = 3e-5 of the integral... plus the quadrature)."""
+    s, T = 1.3, 300.0
+    gm = _avar_from_psd(lambda f: 4 * s * s * T / (1 + (2 * math.pi * f * T) ** 2), tau)
+    assert float(avar_gauss_markov(s, T, tau)) == pytest.approx(gm, rel=1e-6)
+    K = 0.7
+    rw = _avar_from_psd(lambda f: 2 * K * K / (2 * math.pi * f) ** 2, tau)
+    assert float(avar_rate_random_walk(K, tau)) == pytest.approx(rw, rel=1e-6)
+    N = 0.2
+    wn = _avar_from_psd(lambda f: 2 * N * N, tau)
+    # white: the integrand's tail (mean 3/8 over x^2) cut at x = 4000 pi: 3e-5 relative
+    assert float(avar_white(N, tau)) == pytest.approx(wn, rel=1e-4)
+
+
+def test_gauss_markov_peak_and_asymptotes():
+    """The GM Allan deviation peaks at 1.8926 T with 0.6174 sigma (brute-force scan); it is
+    a random walk of density sqrt(2 s^2 / T) for tau << T and white of density
+    s sqrt(2 T) for tau >> T; the flicker floor is sqrt(2 ln2 / pi) = 0.6643."""
+    s, T = 2.0, 50.0
+    tau = np.logspace(0, 4, 400001) * T / 100
+    a = np.sqrt(avar_gauss_markov(s, T, tau))
+    k = int(np.argmax(a))
+    assert tau[k] / T == pytest.approx(GM_PEAK_TAU, rel=1e-4)
+    assert a[k] / s == pytest.approx(GM_PEAK, rel=1e-9)
+    small, big = 1e-4 * T, 1e5 * T
+    assert float(avar_gauss_markov(s, T, small)) == pytest.approx(
+        2 * s * s / T * small / 3, rel=1e-3)        # next term: -3/4 tau/T
+    assert float(avar_gauss_markov(s, T, big)) == pytest.approx(
+        2 * s * s * T / big, rel=2e-5)              # next term: -3/2 T/tau
+    assert FLICKER_FLOOR == pytest.approx(0.66428, abs=1e-5)
+    sig, tc = gauss_markov_from_floor(0.01, 400.0)
+    assert floor_of_gauss_markov(sig, tc) == pytest.approx((0.01, 400.0), rel=1e-15)
+
+
+def test_datasheet_entry_sets_the_gauss_markov_bias():
+    """A datasheet floor of 0.003 deg/h at 400 s and 20 ug at 100 s: the spec's GM has its
+    Allan peak there (scan of the model curve with the white and RRW terms off)."""
+    d = load_design(None, ["imu.gyro.datasheet.bias_instability=0.003 deg/h",
+                           "imu.gyro.datasheet.bias_instability_tau=400 s",
+                           "imu.accel.datasheet.bias_instability=20 ug",
+                           "imu.accel.datasheet.bias_instability_tau=100 s"])
+    spec = ImuSpec.from_design(d)
+    assert spec.gyro.bias_correlation_time == pytest.approx(400.0 / GM_PEAK_TAU)
+    tau = np.logspace(0, 4, 20001)
+    for tri, floor, tf in ((spec.gyro, 0.003 * DEG_PER_H, 400.0),
+                           (spec.accel, 20 * UG, 100.0)):
+        m = TriadAllan("x", np.zeros(3), tri.bias_instability, tri.bias_correlation_time,
+                       np.zeros(3))
+        a = m.adev(tau)
+        k = np.argmax(a, axis=1)
+        assert tau[k] == pytest.approx(np.full(3, tf), rel=5e-4)   # the grid: 4.6e-4
+        assert a[np.arange(3), k] == pytest.approx(np.full(3, floor), rel=1e-7)
+
+
+def test_datasheet_entry_errors():
+    with pytest.raises(DesignError, match="bias_instability_tau"):
+        load_design(None, ["imu.gyro.datasheet.bias_instability=0.003 deg/h"])
+    with pytest.raises(DesignError, match="not both"):
+        load_design(None, ["imu.gyro.datasheet.bias_instability=0.003 deg/h",
+                           "imu.gyro.datasheet.bias_instability_tau=400 s",
+                           "imu.gyro.bias_instability=0.002 deg/h"])
+    with pytest.raises(DesignError, match="set imu.accel.datasheet.bias_instability"):
+        load_design(None, ["imu.accel.datasheet.bias_instability_tau=40 s"])
+    with pytest.raises(DesignError, match="imu.gyro.rrw"):
+        load_design(None, ["imu.gyro.rrw=11 deg/h/sqrt(h)"])          # above its hi
+    with pytest.raises(DesignError, match="rate random walk"):
+        load_design(None, ["imu.gyro.rrw=0.1 deg/h"])                 # wrong dimension
+
+
+# ------------------------------------------------------------------ the estimator
+
+def test_overlapping_estimator_equals_allantools():
+    rng = np.random.default_rng(3)
+    y = np.cumsum(rng.standard_normal(20000)) * 1e-3 + rng.standard_normal(20000)
+    m = np.array([1, 2, 7, 50, 333, 3000])
+    taus, ad, _, _ = allantools.oadev(y, rate=10.0, data_type="freq", taus=m * 0.1)
+    assert taus == pytest.approx(m * 0.1)
+    assert overlapping_adev(y, 0.1, m) == pytest.approx(ad, rel=1e-10)
+
+
+# ------------------------------------------------------------------ simulated sensors
+
+def _local_alpha(model, tau):
+    """The power-law FM noise type alpha (0 white, -1 flicker-like, -2 random walk) of the
+    model curve at tau: from its local log-log slope mu of the Allan variance,
+    alpha = -mu - 1, rounded to the nearest of 0, -1, -2."""
+    t = np.array([tau / 1.1, tau * 1.1])
+    v = model.avar(t).mean(axis=0)
+    mu = math.log(v[1] / v[0]) / math.log(1.21)
+    return int(min(0, max(-2, round(-mu - 1))))
+
+
+@pytest.fixture(scope="module")
+def simulated_output():
+    """4 h of the product's own error injection (ImuErrors.stream, as the nonlinear
+    simulation uses it), stationary (zero true increments), 10 Hz, seed 7, noise terms only:
+    ARW 0.01 deg/sqrt(h), GM 0.01 deg/h for 300 s, RRW 0.05 deg/h/sqrt(h) on the gyros;
+    VRW 0.02 m/s/sqrt(h), GM 20 ug for 200 s, RRW 30 ug/sqrt(h) on the accelerometers."""
+    dt, hours = 0.1, 4.0
+    n = int(hours * 3600 / dt)
+    g = dict(white=0.01 * ARW_DEG_PER_SQRT_H, s=0.01 * DEG_PER_H, T=300.0,
+             K=0.05 * RRW_DEG_PER_H_SQRT_H)
+    a = dict(white=0.02 / 60.0, s=20 * UG, T=200.0, K=30 * RRW_UG_PER_SQRT_H)
+    e = ImuErrors(gyro_noise=np.full(3, g["white"]), gyro_gm_sigma=np.full(3, g["s"]),
+                  gyro_gm_tau=np.full(3, g["T"]), gyro_rrw=np.full(3, g["K"]),
+                  accel_noise=np.full(3, a["white"]), accel_gm_sigma=np.full(3, a["s"]),
+                  accel_gm_tau=np.full(3, a["T"]), accel_rrw=np.full(3, a["K"]), seed=7)
+    zero = np.zeros((n, 3))
+    dth, dv = e.stream(n, dt).apply(zero, zero)
+    models = {k: TriadAllan(k, np.full(3, p["white"]), np.full(3, p["s"]),
+                            np.full(3, p["T"]), np.full(3, p["K"]))
+              for k, p in (("gyro", g), ("accel", a))}
+    return dt, {"gyro": dth / dt, "accel": dv / dt}, models
+
+
+@pytest.mark.parametrize("sensor", ["gyro", "accel"])
+def test_simulated_sensor_allan_deviation_matches_the_closed_form(simulated_output, sensor):
+    """Overlapping ADEV (allantools) of the 3 axes of the simulated output, their mean
+    Allan variance, against the model curve at 8 taus from 0.1 s to 1440 s (1/10 of the
+    record). Tolerance: the two-sided 99.9 % chi-squared interval of the 3-axis mean, with
+    3 x Greenhall's equivalent degrees of freedom for the local noise type of the curve
+    (allantools.edf_greenhall). Measured ratios est/model: 0.999-1.03 up to 250 s, 0.93-1.13
+    beyond, all inside their intervals (edf about 2e5 at 0.1 s, 40 at 1440 s)."""
+    dt, rates, models = simulated_output
+    y, model = rates[sensor], models[sensor]
+    n = y.shape[0]
+    m = np.array([1, 5, 30, 100, 400, 1057, 2525, 14399])
+    taus = m * dt
+    avar = np.zeros(m.size)
+    for ax in range(3):
+        t_at, ad, _, _ = allantools.oadev(y[:, ax], rate=1 / dt, data_type="freq",
+                                          taus=taus)
+        assert t_at == pytest.approx(taus)
+        avar += ad ** 2 / 3
+    want = model.avar(taus).mean(axis=0)
+    p = 1e-3
+    for k, (mk, tau) in enumerate(zip(m, taus)):
+        edf = 3 * allantools.edf_greenhall(alpha=_local_alpha(model, tau), d=2, m=int(mk),
+                                           N=n, overlapping=True, modified=False)
+        lo = avar[k] * edf / stats.chi2.ppf(1 - p / 2, edf)
+        hi = avar[k] * edf / stats.chi2.ppf(p / 2, edf)
+        assert lo <= want[k] <= hi, (sensor, tau, math.sqrt(avar[k] / want[k]), edf)
+
+
+def test_imu_allan_of_a_grade():
+    """The model of the default grade (no RRW): ARW asymptote at tau = 1 h is the ARW in
+    deg/sqrt(h) read in deg/h, and the curve's minimum lies near the GM peak."""
+    spec = ImuSpec.from_design(load_design(None))
+    g = imu_allan(spec)["gyro"]
+    asym = g.asymptotes([3600.0])["white"][:, 0]
+    assert asym / DEG_PER_H == pytest.approx(spec.gyro.noise_density / ARW_DEG_PER_SQRT_H)
+    floor, tf = g.floor()
+    assert floor == pytest.approx(GM_PEAK * spec.gyro.bias_instability)
+    vmin, _ = g.minimum()
+    assert np.all(vmin <= g.adev(tf).diagonal())
+
+
+# ------------------------------------------------------------------ the error model
+
+def _rrw_engine(K_g=(0, 0, 0), K_a=(0, 0, 0), T=600.0, h=1.0, lat=math.radians(45)):
+    from insdesign.covariance_analysis import propagate_covariance
+    from insdesign.error_model.engine import discretize
+    from insdesign.error_model.layout import ErrorStateLayout
+    from insdesign.rotation import NoRotation
+    layout = ErrorStateLayout(terms=("rate-random-walk",), vertical="free")
+    noise = {"vrw": np.zeros(3), "arw": np.zeros(3), "gm_sigma_a": np.zeros(3),
+             "gm_sigma_g": np.zeros(3), "rrw_a": np.asarray(K_a, float),
+             "rrw_g": np.asarray(K_g, float)}
+    t = np.arange(int(T / h) + 1) * h
+    disc = discretize(t, NoRotation("z"), lat=lat, layout=layout, noise=noise)
+    P, _ = propagate_covariance(disc, np.zeros((9, 9)), np.zeros(6))
+    return t, P, layout
+
+
+def test_covariance_of_a_vertical_gyro_rrw_is_k2_t3_over_3():
+    """Stationary, level, heading 0 (sensor z = up): phi_U = -int b dt with b = K W(t), so
+    var(phi_U) = K^2 t^3 / 3 (Earth-rate coupling through the tilts is of order
+    (Omega t)^2 = 1.9e-3 at 600 s). Measured: -2.0e-4 relative at 600 s."""
+    K = 0.05 * RRW_DEG_PER_H_SQRT_H
+    t, P, layout = _rrw_engine(K_g=(0, 0, K))
+    i = layout.index("phiU")
+    want = K * K * t[-1] ** 3 / 3
+    assert P[-1, i, i] == pytest.approx(want, rel=5e-4)
+
+
+def test_covariance_of_an_accel_rrw_is_k2_t5_over_20():
+    """Stationary, sensor x = east: dE'' = b_E with b = K W(t), so var(dE) = K^2 t^5 / 20
+    for t << the Schuler period (the coupling -g phi is of order (omega_s t)^2 = 5.5e-3 at
+    60 s, times a small factor). Measured: -7.4e-4 relative at 60 s."""
+    K = 30 * RRW_UG_PER_SQRT_H
+    t, P, layout = _rrw_engine(K_a=(K, 0, 0), T=60.0, h=0.5)
+    i = layout.index("dE")
+    want = K * K * t[-1] ** 5 / 20
+    assert P[-1, i, i] == pytest.approx(want, rel=2e-3)
+
+
+def test_linear_monte_carlo_matches_the_covariance_of_rrw():
+    """Rate random walks only (gyro 0.2 deg/h/sqrt(h), accel 100 ug/sqrt(h)), stationary,
+    sinusoidal law, perfect alignment, 1 h: 1000 seeded runs of the linear model against the
+    covariance. Tolerance: the two-sided 99.9 % chi-squared interval of a sample variance
+    of 1000 zero-mean runs (0.86 .. 1.15 of the variance) on each of dE, dN, phiU (2000
+    runs of seeds 1 and 2 gave 0.98 .. 1.07). Measured ratios:
+    within 0.92 .. 1.07."""
+    from insdesign.covariance_analysis import covariance_analysis
+    from insdesign.montecarlo import monte_carlo
+    d = load_design(None, ["mission.profile=stationary", "mission.duration=1 h",
+                           "alignment.mode=perfect", "imu.gyro.rrw=0.2 deg/h/sqrt(h)",
+                           "imu.accel.rrw=100 ug/sqrt(h)", "imu.gyro.arw=0 deg/sqrt(h)",
+                           "imu.accel.vrw=0 m/s/sqrt(h)"])
+    terms = ("rate-random-walk",)
+    cov = covariance_analysis(d, terms=terms)
+    runs = 1000
+    mc = monte_carlo(d, runs=runs, terms=terms, record_times=[3600.0])
+    p = 1e-3
+    lo, hi = (stats.chi2.ppf(q, runs) / runs for q in (p / 2, 1 - p / 2))
+    for name in ("dE", "dN", "phiU"):
+        i = cov.state_names.index(name)
+        v_mc = float(np.mean(mc.errors[:, -1, i] ** 2))     # zero-mean errors
+        ratio = v_mc / cov.P_nav[-1, i, i]
+        assert lo <= ratio <= hi, (name, ratio)
