@@ -9,6 +9,7 @@ against its closed-form error growth; the linear Monte Carlo against the covaria
 
 import math
 
+import allantools          # the test extra: an independent Allan-deviation implementation
 import numpy as np
 import pytest
 from scipy import integrate, stats
@@ -22,8 +23,6 @@ from insdesign.imu import ImuErrors
 from insdesign.sensors import ImuSpec
 from insdesign.units import ARW_DEG_PER_SQRT_H, DEG_PER_H, RRW_DEG_PER_H_SQRT_H, \
     RRW_UG_PER_SQRT_H, UG
-
-allantools = pytest.importorskip("allantools")
 
 
 # ------------------------------------------------------------------ closed forms
@@ -263,3 +262,47 @@ def test_linear_monte_carlo_matches_the_covariance_of_rrw():
         v_mc = float(np.mean(mc.errors[:, -1, i] ** 2))     # zero-mean errors
         ratio = v_mc / cov.P_nav[-1, i, i]
         assert lo <= ratio <= hi, (name, ratio)
+
+
+# ------------------------------------------------------------------ the plot
+
+def test_allan_plot_and_report_figure():
+    """The plot: two log-log panels with their units, one curve per axis group and the
+    term asymptotes; the design section carries the figure and the numbers with units."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from insdesign.presentation.allan import plot_allan
+    from insdesign.reporting.document import FigureBlock
+    from insdesign.reporting.sections.design import design_section
+    d = load_design(None, ["imu.gyro.rrw=0.001 deg/h/sqrt(h)",
+                           'imu.gyro.arw=["0.005 deg/sqrt(h)", "0.005 deg/sqrt(h)", '
+                           '"0.01 deg/sqrt(h)"]'])
+    models = imu_allan(ImuSpec.from_design(d))
+    fig = plot_allan(models)
+    g, a = fig.axes
+    assert g.get_xscale() == "log" and g.get_yscale() == "log"
+    assert "deg/h" in g.get_ylabel() and "ug" in a.get_ylabel()
+    assert "[s]" in g.get_xlabel()
+    labels = [ln.get_label() for ln in g.get_lines()]
+    assert "gyro xy" in labels and "gyro z" in labels
+    assert "rate random walk K sqrt(tau/3)" in labels
+    # the white asymptote of the z gyro at tau = 1 h is its ARW in deg/sqrt(h), in deg/h
+    z = next(ln for ln in g.get_lines() if ln.get_label() == "gyro z")
+    tz, yz = z.get_data()
+    k = int(np.argmin(np.abs(np.log(tz / 3600.0))))
+    assert yz[k] == pytest.approx(models["gyro"].adev(tz[k])[2, 0] / DEG_PER_H)
+    plt.close(fig)
+
+    class Ctx:
+        def try_get(self, name):
+            return None, None
+    s = design_section(d, Ctx())
+    figs = [b for b in s.blocks if isinstance(b, FigureBlock)]
+    assert len(figs) == 1 and "Allan deviation" in figs[0].caption
+    f = plt.figure()
+    figs[0].draw(f, (0.1, 0.1, 0.8, 0.8))
+    assert len(f.axes) == 2
+    plt.close(f)
+    assert s.units["allan_gyro_rrw"] == "rad/s/sqrt(s)"
+    assert s.numbers["allan_gyro_rrw"] == pytest.approx([0.001 * RRW_DEG_PER_H_SQRT_H] * 3)

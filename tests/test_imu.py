@@ -123,6 +123,31 @@ def test_white_noise_and_gauss_markov_statistics():
     assert np.array_equal(y, y2) and not np.allclose(y, y3)
 
 
+def test_rate_random_walk_statistics_and_streaming():
+    """A rate random walk K on the gyro y axis only, from a given start value: the walk's
+    increments over 1000 s have variance K^2 1000 s (400 seeded realisations of the
+    product's injection; tolerance: the two-sided 99.9 % chi-squared interval of 400
+    draws, 0.78 .. 1.25; measured 1.06), its start is the given value, and the chunked
+    stream is bit for bit the whole-mission apply."""
+    K, dt, n = 1e-6, 1.0, 1001
+    z = np.zeros((n, 3))
+    ends = []
+    for seed in range(400):
+        e = ImuErrors(gyro_rrw=[0.0, K, 0.0], gyro_rw_initial=[0.0, 3e-6, 0.0], seed=seed)
+        y, _ = e.apply(z, z, dt)
+        if seed == 0:
+            assert np.all(y[:, [0, 2]] == 0)
+            # the first step is at the start value (the grid's linear interpolation
+            # begins there): within one increment K sqrt(dt) of it
+            assert abs(y[0, 1] / dt - 3e-6) < 5 * K
+            st = e.stream(n, dt)
+            parts = [st.apply(z[a:b], z[a:b])[0] for a, b in ((0, 7), (7, 500), (500, n))]
+            assert np.array_equal(np.concatenate(parts), y)
+        ends.append(y[-1, 1] / dt - y[0, 1] / dt)
+    ratio = np.mean(np.square(ends)) / (K * K * (n - 1) * dt)
+    assert 0.78 < ratio < 1.25, ratio
+
+
 def test_gauss_markov_helper_is_stationary():
     rng = np.random.default_rng(3)
     x = gauss_markov(50_000, 1.0, [0.0, 2.0, 0.0], [1.0, 10.0, 1.0], rng)

@@ -9,7 +9,7 @@ from ...error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
 from ...presentation.covariance import alignment_text
 from ...presentation.format import fmt
 from ...presentation.simulation import simulation_info
-from ..document import Heading, Paragraph, Table
+from ..document import FigureBlock, Heading, Paragraph, Table, subaxes
 from .common import Section
 
 
@@ -51,6 +51,8 @@ def design_section(design, ctx) -> Section:
         if rows:
             s.blocks.append(Table(["key", "value", "meaning"], rows, widths=[2.2, 2.0, 4.2],
                                   caption=f"{title}.", align=["l", "l", "l"], size=7.5))
+        if sec == "imu":
+            _imu_noise(s, design)
         if sec == "mission" and norm["mission"].get("segments"):
             seg_rows = []
             for i, seg in enumerate(norm["mission"]["segments"]):
@@ -110,3 +112,37 @@ def design_section(design, ctx) -> Section:
                                 "reversal_rule": rule,
                                 "imu_grade_source": sensors.grade_source(design.imu.grade)}
     return s
+
+
+def _imu_noise(s: Section, design) -> None:
+    """The IMU's noise as a datasheet shows it: the model Allan deviation of each triad
+    (:mod:`insdesign.allan`), a table of its terms and the figure."""
+    from ...allan import FLICKER_FLOOR, GM_PEAK, GM_PEAK_TAU, imu_allan
+    from ...presentation.allan import allan_rows, plot_allan
+    models = imu_allan(sensors.ImuSpec.from_design(design))
+    for k, m in models.items():
+        floor, tf = m.floor()
+        s.put(f"allan_{k}_floor", floor.tolist(), "rad/s" if k == "gyro" else "m/s^2")
+        s.put(f"allan_{k}_floor_tau", tf.tolist(), "s")
+        s.put(f"allan_{k}_rrw", m.rrw.tolist(),
+              "rad/s/sqrt(s)" if k == "gyro" else "m/s^2/sqrt(s)")
+    s.blocks.append(Table(
+        ["sensors", "white noise N", "bias instability (Allan peak)", "Gauss-Markov",
+         "rate random walk K"], allan_rows(models), widths=[1.3, 1.4, 2.0, 1.7, 1.6],
+        caption=("Sensor noise as a datasheet gives it (IEEE Std 952): the Allan "
+                 "deviation is N / sqrt(tau) for white noise, K sqrt(tau / 3) for a rate "
+                 "random walk, and a first-order Gauss-Markov bias (sigma, T) peaks at "
+                 f"{GM_PEAK:.4f} sigma at tau = {GM_PEAK_TAU:.4f} T, which the package "
+                 "takes as the datasheet's bias instability (its Allan floor; an IEEE "
+                 f"flicker coefficient B has a floor of {FLICKER_FLOOR:.3f} B)."),
+        align=["l", "r", "r", "r", "r"], size=7.5))
+
+    def draw(fig, rect):
+        axs = subaxes(fig, rect, 1, 2, wspace=0.09)
+        plot_allan(models, axes=axs)
+    s.blocks.append(FigureBlock(draw, height=2.8, caption=(
+        "Allan deviation of the specified sensors (the model's closed form, one curve per "
+        "triad or group of axes with the same spec): the sum of the white noise (slope "
+        "-1/2), Gauss-Markov bias and rate random walk (slope +1/2) terms, each drawn "
+        "thin; the point marks the bias instability (the Gauss-Markov peak). Checked in "
+        "the tests against the simulated sensor output with allantools.")))
