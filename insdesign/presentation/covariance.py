@@ -22,7 +22,7 @@ SETTING_TEXTS = {
         "gyrocompass": "stationary gyrocompass"},
     "process_noise": {
         "arw-vrw-gauss-markov": "gyro ARW, accel VRW (white, sensor frame), "
-                                "Gauss-Markov driving"},
+                                "Gauss-Markov and rate-random-walk driving"},
     "cep": {"exact": "exact for the 2x2 horizontal covariance"},
     "growth": {"least-squares": "least-squares slope of sigma_h(t) over the whole mission"},
 }
