@@ -306,3 +306,23 @@ def test_allan_plot_and_report_figure():
     plt.close(f)
     assert s.units["allan_gyro_rrw"] == "rad/s/sqrt(s)"
     assert s.numbers["allan_gyro_rrw"] == pytest.approx([0.001 * RRW_DEG_PER_H_SQRT_H] * 3)
+
+
+def test_check_json_and_text_give_the_sensor_noise():
+    """``insdesign check``: the noise terms with their Allan floors, SI with units in the
+    JSON, datasheet units in the text (comment lines: the text still loads back)."""
+    from insdesign.cli.commands import check
+    d = load_design(None, ["imu.gyro.datasheet.bias_instability=0.003 deg/h",
+                           "imu.gyro.datasheet.bias_instability_tau=400 s",
+                           "imu.accel.rrw=5 ug/sqrt(h)"])
+    res = check(d, None)
+    g = res.data["sensor_noise"]["gyro"]
+    assert g["allan_floor"] == pytest.approx([0.003 * DEG_PER_H] * 3)
+    assert g["allan_floor_tau"] == pytest.approx([400.0] * 3)
+    assert res.data["sensor_noise"]["accel"]["rrw"] == pytest.approx([5 * RRW_UG_PER_SQRT_H] * 3)
+    units = res.data["units"]["sensor_noise"]
+    for k in ("gyro", "accel"):
+        assert set(units[k]) == set(res.data["sensor_noise"][k])
+    assert units["accel"]["rrw"] == "m/s^2/sqrt(s)"
+    assert "bias instability 0.003 deg/h at 400 s" in res.text
+    assert "rate random walk 5 ug/sqrt(h)" in res.text

@@ -127,3 +127,33 @@ def allan_rows(models: dict) -> list[list[str]]:
                          + fmt(float(m.gm_tau[i]), "s"),
                          fmt(float(m.rrw[i]), ku)])
     return rows
+
+
+#: SI unit of each entry of :func:`sensor_noise_json`, per triad.
+SI_UNITS = {"gyro": {"white": "rad/sqrt(s)", "gm_sigma": "rad/s", "gm_tau": "s",
+                     "rrw": "rad/s/sqrt(s)", "allan_floor": "rad/s", "allan_floor_tau": "s"},
+            "accel": {"white": "m/s/sqrt(s)", "gm_sigma": "m/s^2", "gm_tau": "s",
+                      "rrw": "m/s^2/sqrt(s)", "allan_floor": "m/s^2",
+                      "allan_floor_tau": "s"}}
+
+
+def sensor_noise_json(models: dict) -> tuple[dict, dict]:
+    """The noise terms of each triad as JSON (SI, per axis): white density, Gauss-Markov
+    sigma and time, rate random walk, and the Allan floor the Gauss-Markov bias stands for
+    (value and tau); and their units (:data:`SI_UNITS`)."""
+    out = {}
+    for k, m in models.items():
+        floor, tf = m.floor()
+        out[k] = {"white": m.white.tolist(), "gm_sigma": m.gm_sigma.tolist(),
+                  "gm_tau": m.gm_tau.tolist(), "rrw": m.rrw.tolist(),
+                  "allan_floor": floor.tolist(), "allan_floor_tau": tf.tolist()}
+    return out, {k: dict(SI_UNITS[k]) for k in models}
+
+
+def sensor_noise_lines(models: dict) -> list[str]:
+    """One line per triad and axis group, in datasheet units, for the terminal."""
+    lines = []
+    for row in allan_rows(models):
+        lines.append(f"{row[0]}: white {row[1]}, bias instability {row[2]} "
+                     f"(Gauss-Markov {row[3]}), rate random walk {row[4]}")
+    return lines

@@ -28,13 +28,27 @@ def check_json(design: Any, schema: Mapping[str, Any]) -> dict:
     (``normalized``, strings with units) and its SI values (``si``, dotted keys), with the
     SI unit of each in ``units["si"]`` (from the design ``schema``)."""
     si = design.si()
-    return {"normalized": design.normalized(), "si": si,
-            "units": {"si": si_units(schema, si)}}
+    noise, noise_units = _sensor_noise(design)
+    return {"normalized": design.normalized(), "si": si, "sensor_noise": noise,
+            "units": {"si": si_units(schema, si), "sensor_noise": noise_units}}
+
+
+def _sensor_noise(design: Any):
+    """The IMU's noise terms and Allan floors (:mod:`insdesign.presentation.allan`)."""
+    from ..allan import imu_allan
+    from ..sensors import ImuSpec
+    from .allan import sensor_noise_json
+    return sensor_noise_json(imu_allan(ImuSpec.from_design(design)))
 
 
 def check_text(design: Any) -> str:
     """The text of ``insdesign check``: a header, then the normalised design as TOML
     (it loads back as is)."""
+    from ..allan import imu_allan
+    from ..sensors import ImuSpec
+    from .allan import sensor_noise_lines
+    noise = "".join(f"# sensor noise, {line}\n" for line in
+                    sensor_noise_lines(imu_allan(ImuSpec.from_design(design))))
     return (f"# design {design.name!r} from {design.source}, valid\n"
             f"# normalised design (sha256 {design.digest()[:16]}); it loads back as is\n"
-            + design.to_toml())
+            + noise + design.to_toml())

@@ -106,7 +106,7 @@ _INTERVAL = _body({"value": _NUMBER, "low": _NUMBER, "high": _NUMBER,
 
 #: Command -> JSON Schema of its body (the keys beside the envelope).
 BODIES: dict[str, dict] = {
-    "check": _body({"normalized": _OBJ, "si": _OBJ}),
+    "check": _body({"normalized": _OBJ, "si": _OBJ}, sensor_noise=_OBJ),
     "modulation": _body({
         "law": _STR, "axes": {"type": "array", "items": _STR}, "period": _NUMBER,
         "horizontal_residual_fraction": _NUMBER, "vertical_residual_fraction": _NUMBER,
