@@ -326,3 +326,65 @@ def test_check_json_and_text_give_the_sensor_noise():
     assert units["accel"]["rrw"] == "m/s^2/sqrt(s)"
     assert "bias instability 0.003 deg/h at 400 s" in res.text
     assert "rate random walk 5 ug/sqrt(h)" in res.text
+
+
+def _rrw_design(*extra):
+    return load_design(None, ["mission.profile=stationary", "mission.duration=2 h",
+                              "imu.gyro.rrw=0.01 deg/h/sqrt(h)",
+                              "imu.accel.rrw=10 ug/sqrt(h)", *extra])
+
+
+def test_gyrocompass_leaves_the_walk_at_k_sqrt_t_and_a_consistent_joint_covariance():
+    """After a gyrocompass of T = alignment.duration the walks have sigma K sqrt(T), and
+    the mission's initial joint covariance [[P_nn, P_nz], [P_zn, diag(sigma^2)]] is positive
+    semi-definite (measured smallest eigenvalue of its correlation form: 1.8e-3)."""
+    from insdesign.alignment import align
+    d = _rrw_design("alignment.mode=gyrocompass")
+    al = align(d)
+    T = float(d.alignment.duration)
+    i = al.sensor_names.index("rwg_x")
+    assert al.sensor_sigma[i] == pytest.approx(0.01 * RRW_DEG_PER_H_SQRT_H * math.sqrt(T))
+    i = al.sensor_names.index("rwa_z")
+    assert al.sensor_sigma[i] == pytest.approx(10 * RRW_UG_PER_SQRT_H * math.sqrt(T))
+    nn, s = al.P_nav.shape[0], al.sensor_sigma
+    keep = s > 0
+    J = np.block([[al.P_nav, al.P_nz[:, keep]], [al.P_nz[:, keep].T, np.diag(s[keep] ** 2)]])
+    dinv = 1 / np.sqrt(np.diag(J))
+    assert np.linalg.eigvalsh(J * dinv[:, None] * dinv[None, :]).min() > -1e-9
+
+
+@pytest.mark.parametrize("mode", ["perfect", "gyrocompass"])
+def test_budget_gives_the_rrw_its_own_source_and_still_sums_to_the_total(mode):
+    """Measured: the contributions sum to the total to 7e-13 (perfect) and 2e-13
+    (gyrocompass) of the final east variance."""
+    from insdesign.error_budget import error_budget
+    b = error_budget(_rrw_design(f"alignment.mode={mode}"))
+    assert "rate-random-walk" in b.source
+    assert {"rwg_x", "rwa_y"} <= set(b.names)
+    iE = b.state_names.index("dE")
+    err = np.max(np.abs(b.var.sum(0)[:, iE] - b.P_total[:, iE, iE]))
+    assert err < 1e-9 * b.P_total[-1, iE, iE]
+    rw = [k for k, s in enumerate(b.source) if s == "rate-random-walk"]
+    assert b.var[rw, -1, iE].sum() > 0
+
+
+@pytest.mark.parametrize("triad, rel", [("gyro", 1e-5), ("accel", 1e-3)])
+def test_objective_rrw_term_agrees_with_the_covariance_analysis(triad, rel):
+    """The optimiser's RRW term (objective._rate_random_walk) against the covariance
+    analysis, RRW only (white noise off), stationary sinusoid, 2 h, final statistic, both
+    engines. Measured: 1.6e-6 (gyro), 3.6e-4 (accel: the objective's step model)."""
+    from insdesign.covariance_analysis import covariance_analysis
+    from insdesign.objective import NavigationObjective
+    from insdesign.rotation import law_from_design
+    key = {"gyro": "imu.gyro.rrw=0.01 deg/h/sqrt(h)", "accel": "imu.accel.rrw=100 ug/sqrt(h)"}
+    d = load_design(None, [key[triad], "mission.duration=2 h", "alignment.mode=perfect",
+                           "mission.profile=stationary", "imu.gyro.arw=0 deg/sqrt(h)",
+                           "imu.accel.vrw=0 m/s/sqrt(h)"])
+    law = law_from_design(d)
+    c = covariance_analysis(d, law=law, terms=("rate-random-walk",))
+    iE, iN = c.state_names.index("dE"), c.state_names.index("dN")
+    want = math.sqrt(c.P_nav[-1, iE, iE] + c.P_nav[-1, iN, iN])
+    for engine in ("compiled", "numpy"):
+        ob = NavigationObjective(d, sources=[f"{triad}.rrw"], kind="final", engine=engine)
+        assert ob.term_names == (f"{triad}.rrw",)
+        assert ob.sigma(law) == pytest.approx(want, rel=rel)
