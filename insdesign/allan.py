@@ -33,7 +33,8 @@ curves agree; far from it the Gauss-Markov curve falls as ``tau^-1/2`` (long ``t
 as ``tau^+1/2`` (short ``tau``), where a real flicker floor stays flat. The model curve of a
 spec (:func:`triad_allan`) is the sum of its white, Gauss-Markov and rate-random-walk terms.
 
-The estimator (:func:`overlapping_adev`) is the overlapping Allan deviation of rate
+The plot of the model curves is :func:`insdesign.presentation.allan.plot_allan`. The
+estimator (:func:`overlapping_adev`) is the overlapping Allan deviation of rate
 samples; the tests check it against ``allantools`` and the closed forms against the
 product's own simulated sensor output (:mod:`insdesign.imu`).
 """
@@ -177,11 +178,6 @@ class TriadAllan:
         return a[np.arange(3), i], tau[i]
 
 
-    def plot(self, axes=None, tau: ArrayLike | None = None):
-        """The model Allan deviation, log-log with its asymptotes
-        (:func:`insdesign.presentation.allan.plot_allan`); returns the Figure."""
-        from .presentation.allan import plot_allan
-        return plot_allan({self.sensor: self}, axes, tau)
 
 
 def triad_allan(spec, sensor: str) -> TriadAllan:

@@ -79,7 +79,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from . import kernels
+from . import bias_walk, kernels
 from .error_model.pinson import nav_matrix
 from .errors import ArgumentError, DesignError
 from .sensors import ImuSpec
@@ -489,14 +489,7 @@ class NavigationObjective:
             self._sub_w = 0.5 * w
         self.term_names = tuple(s for s in SOURCES if s in self.sources
                                 and self._has(s))
-        # rate random walk: its own term on the (numpy) per-step kernels, either engine
-        self._D_rw = None
-        if any(s.endswith(".rrw") for s in self.term_names):
-            Wg, Wa = horizontal_kernel(self.path, F, self.ends.index)
-            root = np.sqrt(self.ends.weights)[None, :, None, None]
-            R = 2 * self.ends.index.size
-            self._D_rw = {t: [np.ascontiguousarray((W * root)[:, :, :, m].reshape(K, R).T)
-                              for m in range(3)] for t, W in (("gyro", Wg), ("accel", Wa))}
+        self._walk = bias_walk.term(self, horizontal_kernel, F, _C_bs)   # either engine
 
     def _factor_kernels(self, F: NDArray) -> None:
         """The kernels of the compiled pass, factored through the 9 error states at the
@@ -533,8 +526,7 @@ class NavigationObjective:
     def _has(self, source: str) -> bool:
         triad, term = source.split(".")
         tri = self.spec.gyro if triad == "gyro" else self.spec.accel
-        attr = {"arw": "noise_density", "vrw": "noise_density",
-                "rrw": "rate_random_walk"}.get(term, term)
+        attr = {"arw": "noise_density", "vrw": "noise_density"}.get(term, term)
         return bool(np.any(np.asarray(getattr(tri, attr)) > 0))
 
     # ------------------------------------------------------------------ signals
@@ -581,49 +573,8 @@ class NavigationObjective:
 
     def _evaluate(self, alpha, dalpha, beta, dbeta) -> dict[str, NDArray]:
         """Variance terms for signals (K, N) (or (K, S, N) with substeps)."""
-        if self.engine == "numpy":
-            out = self._evaluate_numpy(alpha, dalpha, beta, dbeta)
-        else:
-            out = self._evaluate_compiled(alpha, dalpha, beta, dbeta)
-        if self._D_rw is not None:
-            C = _C_bs(alpha, beta)
-            n = next(a.shape[-1] for a in (alpha, beta) if a is not None) \
-                if (alpha is not None or beta is not None) else 1
-            for triad in ("gyro", "accel"):
-                if f"{triad}.rrw" in self.term_names:
-                    tri = self.spec.gyro if triad == "gyro" else self.spec.accel
-                    out[f"{triad}.rrw"] = np.broadcast_to(self._rate_random_walk(
-                        self._D_rw[triad], C, tri.rate_random_walk, n), (n,)).copy()
-        return out
-
-    def _rate_random_walk(self, D: list, C, K_rw: NDArray, n: int) -> NDArray:
-        """Rate random walk of each sensor axis (density ``K_i``, zero at the mission
-        start): with ``a_k = sum_m D[m][:, k] C_bs[m, i]_k`` the error per unit bias held
-        over step ``k``, and the walk at mid-step ``k`` the sum of its increments (the
-        first over ``dt / 2``, the others over ``dt``), the variance is
-        ``K_i^2 dt (|S_0|^2 / 2 + sum_{m >= 1} |S_m|^2)`` with ``S_m = sum_{k >= m} a_k``."""
-        K = self.t.size
-        total = np.zeros(n)
-        step = max(1, (1 << 22) // max(1, D[0].shape[0] * K))   # laws per pass (memory)
-        for i in range(3):
-            q = float(K_rw[i]) ** 2
-            if q == 0:
-                continue
-            cols = [None if _is_zero(C[m][i]) else C[m][i] if isinstance(C[m][i], float)
-                    else np.broadcast_to(self._mean_step(C[m][i]).reshape(K, -1), (K, n))
-                    for m in range(3)]
-            for j0 in range(0, n, step):
-                j1 = min(n, j0 + step)
-                a = np.zeros((D[0].shape[0], K, j1 - j0))      # (R, K, laws)
-                for m, c in enumerate(cols):
-                    if c is None:
-                        continue
-                    a += (D[m] * c)[:, :, None] if isinstance(c, float) else \
-                        D[m][:, :, None] * c[None, :, j0:j1]
-                S = np.cumsum(a[:, ::-1], axis=1)[:, ::-1]      # S_m = sum_{k >= m} a_k
-                S2 = np.sum(S * S, axis=0)                      # (K, laws)
-                total[j0:j1] += q * self.dt * (S2[1:].sum(axis=0) + 0.5 * S2[0])
-        return total
+        ev = self._evaluate_numpy if self.engine == "numpy" else self._evaluate_compiled
+        return {**ev(alpha, dalpha, beta, dbeta), **(self._walk(alpha, beta) if self._walk else {})}
 
     def _evaluate_compiled(self, alpha, dalpha, beta, dbeta) -> dict[str, NDArray]:
         """The terms from :func:`insdesign.kernels.objective_sums` (one pass over the

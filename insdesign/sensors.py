@@ -281,6 +281,11 @@ class TriadSpec:
     misalignment: NDArray
     rate_random_walk: NDArray = field(default_factory=lambda: np.zeros(3))
 
+    @property
+    def rrw(self) -> NDArray:
+        """The rate random walk density (the design key's name): :attr:`rate_random_walk`."""
+        return self.rate_random_walk
+
 
 @dataclass(frozen=True)
 class AngleSensorSpec:

@@ -59,8 +59,12 @@ def check(design, args) -> CommandResult:
     """``insdesign check``: the normalised design, once its route is known to be flyable."""
     from ..trajectory import build_trajectory
     build_trajectory(design)  # the route must be flyable (bank, climb, poles)
+    from ..allan import imu_allan
     from ..design import SCHEMA
-    return CommandResult(pdesign.check_json(design, SCHEMA), pdesign.check_text(design))
+    from ..sensors import ImuSpec
+    noise = imu_allan(ImuSpec.from_design(design))      # the sensor noise, Allan terms
+    return CommandResult(pdesign.check_json(design, SCHEMA, noise),
+                         pdesign.check_text(design, noise))
 
 
 def modulation(design, args) -> CommandResult:

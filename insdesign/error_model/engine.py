@@ -442,9 +442,8 @@ class Discretization:
 
     ``x_nav[k+1] = A[k] x_nav[k] + Bz[k] z[k] + Gam[k] u[k]`` and
     ``z[k+1] = d * z[k]``, where ``u[k]`` is a sensor-frame error held constant over step
-    ``k``. Noise: ``Qnn[k]`` (white ARW/VRW and the driving noise of the Gauss-Markov and
-    rate-random-walk states, navigation block;
-    one matrix when it does not vary), ``Qnz[k]``, ``Qzz`` (diagonal).
+    ``k``. Noise: ``Qnn[k]`` (white ARW/VRW, Gauss-Markov and rate-random-walk driving,
+    navigation block; one matrix when it does not vary), ``Qnz[k]``, ``Qzz`` (diagonal).
 
     When the IMU is stationary and the law periodic with a period that is a whole number
     ``P`` of steps, only the ``P`` distinct steps are stored: step ``k`` uses row
@@ -469,9 +468,8 @@ class Discretization:
         sensor-frame input (:data:`~insdesign.error_model.pinson.SENSOR_INPUTS`: VRW x, y,
         z, then ARW x, y, z) separately; they sum to the white part of ``Qnn``.
     gm_weight : ndarray (nz,) or None
-        With ``split_noise``: the driving noise of sensor state ``c`` (Gauss-Markov or rate
-        random walk) adds
-        ``gm_weight[c] Qnz[k][:, c] Qnz[k][:, c]^T`` to ``Qnn[k]`` (see
+        With ``split_noise``: the driving noise of sensor state ``c`` (Gauss-Markov, rate
+        random walk) adds ``gm_weight[c] Qnz[k][:, c] Qnz[k][:, c]^T`` to ``Qnn[k]`` (see
         :meth:`gm_noise`); zero for the other states.
     """
 
@@ -631,10 +629,9 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
     ``nodes``-point Gauss-Legendre quadrature against the rotation; with ``noise`` (a dict
     of continuous white-noise densities, see :func:`noise_densities`) also
     ``Qnn_k = int expm(F_n s) G Q_w G^T expm(F_n s)^T`` by the same quadrature (van Loan's
-    integral, evaluated with the rotating ``G``), and the small terms of the driven bias
-    states: Gauss-Markov (``F_z = -1/tau``) and rate random walk (``F_z = 0``, driving
-    density ``K^2``; the step integrals are then ``I1 = h^2 / 2``, ``I2 = h^3 / 3``, the
-    ``tau -> inf`` limit of :func:`_gm_step_integrals`).
+    integral, evaluated with the rotating ``G``), and the small terms of the Gauss-Markov
+    and rate-random-walk states (``F_z = 0``, density ``K^2``: ``tau = inf`` in
+    :func:`_gm_step_integrals`, ``I1 = h^2 / 2``, ``I2 = h^3 / 3``).
 
     Parameters
     ----------
@@ -707,11 +704,9 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
                 2 * noise["gm_sigma_a"] ** 2 / layout.gm_tau_accel
             qgm[layout.slices["gm_g"].start - o:layout.slices["gm_g"].stop - o] = \
                 2 * noise["gm_sigma_g"] ** 2 / layout.gm_tau_gyro
-        for key, name in (("rw_a", "rrw_a"), ("rw_g", "rrw_g")):
-            # rate random walk: zero dynamics, driven by white noise of density K^2
-            if key in layout.slices:
-                sl = layout.slices[key]
-                qgm[sl.start - nn:sl.stop - nn] = np.asarray(noise.get(name, 0.0), float) ** 2
+        for key, sl in layout.slices.items():      # rate random walks: density K^2
+            if key in ("rw_a", "rw_g"):
+                qgm[sl.start - nn:sl.stop - nn] = np.asarray(noise.get("r" + key, 0.0), float) ** 2
         Qzz = np.where(Fz < 0, qgm * (1 - d ** 2) / np.where(Fz < 0, -2 * Fz, 1.0), qgm * h)
         Qnz = np.zeros((N, nn, nz)) if np.any(qgm) else None
         I1, I2 = _gm_step_integrals(np.where(Fz < 0, -1.0 / np.where(Fz < 0, Fz, -1.0), np.inf), h)
@@ -771,9 +766,7 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
 
 def noise_densities(spec) -> dict:
     """Continuous white-noise densities of an :class:`ImuSpec` for :func:`discretize`:
-    ``vrw``, ``arw`` (white), ``gm_sigma_a``, ``gm_sigma_g`` (Gauss-Markov sigma; the
-    driving density is ``2 sigma^2 / tau``) and ``rrw_a``, ``rrw_g`` (rate random walk
-    densities ``K``: the driving density of the ``rwa_*``, ``rwg_*`` states is ``K^2``)."""
+    ``vrw``, ``arw``, Gauss-Markov sigmas ``gm_sigma_a/_g``, rate random walks ``rrw_a/_g``."""
     return {"vrw": np.asarray(spec.accel.noise_density, float),
             "arw": np.asarray(spec.gyro.noise_density, float),
             "gm_sigma_a": np.asarray(spec.accel.bias_instability, float),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from .allan import sensor_noise_json, sensor_noise_lines
 from .display import si_unit
 
 
@@ -23,32 +24,26 @@ def si_units(schema: Mapping[str, Any], keys) -> dict:
     return out
 
 
-def check_json(design: Any, schema: Mapping[str, Any]) -> dict:
+def check_json(design: Any, schema: Mapping[str, Any], noise: dict | None = None) -> dict:
     """The body of ``insdesign check --json``: the normalised design as a person writes it
     (``normalized``, strings with units) and its SI values (``si``, dotted keys), with the
-    SI unit of each in ``units["si"]`` (from the design ``schema``)."""
+    SI unit of each in ``units["si"]`` (from the design ``schema``); with ``noise`` (the
+    :func:`insdesign.allan.imu_allan` models) also ``sensor_noise`` (SI, per axis) and
+    ``units["sensor_noise"]``."""
     si = design.si()
-    noise, noise_units = _sensor_noise(design)
-    return {"normalized": design.normalized(), "si": si, "sensor_noise": noise,
-            "units": {"si": si_units(schema, si), "sensor_noise": noise_units}}
+    out = {"normalized": design.normalized(), "si": si,
+           "units": {"si": si_units(schema, si)}}
+    if noise is not None:
+        out["sensor_noise"], out["units"]["sensor_noise"] = sensor_noise_json(noise)
+    return out
 
 
-def _sensor_noise(design: Any):
-    """The IMU's noise terms and Allan floors (:mod:`insdesign.presentation.allan`)."""
-    from ..allan import imu_allan
-    from ..sensors import ImuSpec
-    from .allan import sensor_noise_json
-    return sensor_noise_json(imu_allan(ImuSpec.from_design(design)))
-
-
-def check_text(design: Any) -> str:
-    """The text of ``insdesign check``: a header, then the normalised design as TOML
-    (it loads back as is)."""
-    from ..allan import imu_allan
-    from ..sensors import ImuSpec
-    from .allan import sensor_noise_lines
-    noise = "".join(f"# sensor noise, {line}\n" for line in
-                    sensor_noise_lines(imu_allan(ImuSpec.from_design(design))))
+def check_text(design: Any, noise: dict | None = None) -> str:
+    """The text of ``insdesign check``: a header (with ``noise``, the sensor noise in
+    datasheet units as comment lines), then the normalised design as TOML (it loads back
+    as is)."""
+    noise = "" if noise is None else "".join(f"# sensor noise, {line}\n"
+                                             for line in sensor_noise_lines(noise))
     return (f"# design {design.name!r} from {design.source}, valid\n"
             f"# normalised design (sha256 {design.digest()[:16]}); it loads back as is\n"
             + noise + design.to_toml())
