@@ -32,7 +32,8 @@ with ``b_gm`` a first-order Gauss-Markov process (exact discrete AR(1) on a grid
 15 % of sigma), ``b_rw`` a rate random walk of density ``K`` (exact Gaussian increments
 ``K sqrt(step)`` on the same grid, linear in between, from ``b_rw(0)``; the linear
 interpolation leaves out the Brownian bridge between grid points, whose Allan variance at
-``tau`` of one grid step is below ``K^2 tau / 3``, the term's own), and ``w`` white noise of variance ``density^2 h`` (standard normals drawn
+``tau`` of one grid step is below ``K^2 tau / 3``, the term's own), and ``w`` white
+noise of variance ``density^2 h`` (standard normals drawn
 as float32). Both are drawn in bounded chunks that continue one generator per process
 (:class:`ErrorStream`), so a seed gives the same draws whatever the chunk size. The
 turntable angle sensor reads ``angle + bias + noise``; the mechanisation uses it only in

@@ -78,9 +78,13 @@ IMU_FIELDS: dict[str, Field] = {
                                   "axes"),
     "imu.gyro.bias": quantity("deg/h", per_axis=3, doc="gyro turn-on bias, 1 sigma"),
     "imu.gyro.bias_instability": quantity("deg/h", **NONNEGATIVE, per_axis=3,
-                                          doc="gyro Gauss-Markov bias instability, 1 sigma"),
+                                          doc="gyro Gauss-Markov bias, 1 sigma (its Allan "
+                                              "deviation peaks at 0.617 sigma at 1.89 "
+                                              "correlation times; a datasheet floor goes "
+                                              "in imu.gyro.datasheet.bias_instability)"),
     "imu.gyro.bias_correlation_time": quantity("s", **POSITIVE, per_axis=3,
-                                               doc="gyro Gauss-Markov correlation time"),
+                                               doc="gyro Gauss-Markov correlation time "
+                                                   "(first-order: b' = -b / T + noise)"),
     "imu.gyro.arw": quantity("deg/sqrt(h)", **NONNEGATIVE, per_axis=3,
                              doc="gyro angle random walk"),
     "imu.gyro.rrw": quantity("deg/h/sqrt(h)", "0 deg/h/sqrt(h)", lo=0.0,
@@ -107,9 +111,13 @@ IMU_FIELDS: dict[str, Field] = {
                                       doc="gyro axis misalignment, 1 sigma per angle"),
     "imu.accel.bias": quantity("ug", per_axis=3, doc="accelerometer turn-on bias, 1 sigma"),
     "imu.accel.bias_instability": quantity("ug", **NONNEGATIVE, per_axis=3,
-                                           doc="accelerometer Gauss-Markov bias instability"),
+                                           doc="accelerometer Gauss-Markov bias, 1 sigma "
+                                               "(Allan peak 0.617 sigma at 1.89 "
+                                               "correlation times; a datasheet floor goes "
+                                               "in imu.accel.datasheet.bias_instability)"),
     "imu.accel.bias_correlation_time": quantity(
-        "s", **POSITIVE, per_axis=3, doc="accelerometer Gauss-Markov correlation time"),
+        "s", **POSITIVE, per_axis=3, doc="accelerometer Gauss-Markov correlation time "
+                                         "(first-order: b' = -b / T + noise)"),
     "imu.accel.vrw": quantity("m/s/sqrt(h)", **NONNEGATIVE, per_axis=3,
                               doc="accelerometer velocity random walk"),
     "imu.accel.rrw": quantity("ug/sqrt(h)", "0 ug/sqrt(h)", lo=0.0,

@@ -346,7 +346,7 @@ def test_gyrocompass_leaves_the_walk_at_k_sqrt_t_and_a_consistent_joint_covarian
     assert al.sensor_sigma[i] == pytest.approx(0.01 * RRW_DEG_PER_H_SQRT_H * math.sqrt(T))
     i = al.sensor_names.index("rwa_z")
     assert al.sensor_sigma[i] == pytest.approx(10 * RRW_UG_PER_SQRT_H * math.sqrt(T))
-    nn, s = al.P_nav.shape[0], al.sensor_sigma
+    s = al.sensor_sigma
     keep = s > 0
     J = np.block([[al.P_nav, al.P_nz[:, keep]], [al.P_nz[:, keep].T, np.diag(s[keep] ** 2)]])
     dinv = 1 / np.sqrt(np.diag(J))

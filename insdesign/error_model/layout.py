@@ -4,7 +4,8 @@
 :mod:`insdesign.error_model.pinson` (sensor frame, random constants unless stated):
 turn-on biases ``ba_*, bg_*``; first-order Gauss-Markov biases ``gma_*, gmg_*``
 (``-1/tau``); rate-random-walk biases ``rwa_*, rwg_*`` (``z' = K n(t)``: zero dynamics,
-driven by white noise of density ``K``, zero at switch-on); scale factors ``sfa_*, sfg_*`` (coupled through ``f_s`` and ``omega_is_s``);
+driven by white noise of density ``K``, zero at switch-on); scale factors ``sfa_*, sfg_*``
+(coupled through ``f_s`` and ``omega_is_s``);
 gyro scale-factor asymmetry ``asg_*`` (through ``|omega_is_s|``); misalignments ``ma_ij,
 mg_ij`` (error ``M_ij`` of axis ``i`` sensing the input about axis ``j``); and the turntable
 angle-sensor errors ``ang_inner, ang_outer`` (the error of C in eq. 3). The sensed rate is
