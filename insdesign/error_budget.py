@@ -15,8 +15,9 @@ How each kind of source is computed
   ``P_nz[:, j] P_nz[:, j]^T / sigma_j^2``.
 * **Gauss-Markov biases** and **rate random walks** (the driven bias states, per sensor
   axis) and **white noise** (ARW, VRW, per sensor axis) each get a small propagation of
-  the 9-state navigation block with that input's process noise only (:func:`~insdesign.error_model.discretize` with ``split_noise``:
-  the step matrices are computed once and shared by every propagation).
+  the 9-state navigation block with that input's process noise only
+  (:func:`~insdesign.error_model.discretize` with ``split_noise``: the step matrices are
+  computed once and shared by every propagation).
 * **Initial alignment.** The mission starts from the alignment's joint covariance
   (:mod:`insdesign.alignment`): ``x0 = A z + e`` with ``A = P_nz(0) diag(sigma)^-2``
   and ``e`` independent of the sensor errors ``z``. A sensor error's contribution
