@@ -11,8 +11,15 @@ The design's ``[alignment]`` section (:data:`ALIGNMENT_FIELDS`) chooses a mode:
     engine's exact discretisation (:func:`~insdesign.error_model.discretize`, with the
     process noise of the spec) and updated at every ``analysis.covariance_step`` with a
     zero-velocity measurement (the computed velocity, ``alignment.velocity_noise`` 1 sigma
-    per axis). With ``alignment.rotation = "law"`` the block turns by the design's rotation
-    law during the alignment, as in a rotating INS; ``"none"`` holds it at zero angle.
+    per axis). ``alignment.rotation`` says what the block does meanwhile: ``"law"`` turns it
+    by the design's rotation law, as a rotating INS aligns; ``"none"`` holds it at zero
+    angle; ``"auto"`` (the default, :func:`resolve_rotation`) means ``"law"`` when the law
+    turns (``rotation.law`` is not ``"none"``) and ``"none"`` when it does not. A held
+    gyrocompass leaves the heading error ``eps_E / (Omega cos L)`` that cancels the east
+    gyro bias of a held block; a block that turns afterwards modulates the bias away and
+    keeps the heading error, so a rotating design aligned with its block held navigates
+    worse than without rotation. Aligning with the law averages the gyro bias out of the
+    heading as well.
     Priors: position ``alignment.position`` (the surveyed start point), velocity
     ``alignment.velocity_noise``, tilt ``alignment.prior_tilt`` and heading
     ``alignment.prior_heading`` (what a coarse alignment leaves), sensor states at the
@@ -68,13 +75,17 @@ from .errors import ArgumentError, DesignError
 from .results import Tabular
 from .schema import NONNEGATIVE, POSITIVE, Field, quantity
 
-__all__ = ["ALIGNMENT_FIELDS", "MODES", "AlignmentResult", "align", "check_design",
-           "gyrocompass_heading_sigma", "sensor_states"]
+__all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "AlignmentResult", "align",
+           "check_design", "gyrocompass_heading_sigma", "resolve_auto", "resolve_rotation",
+           "sensor_states"]
 
 _DEG = math.pi / 180.0
 
 #: Alignment modes (``alignment.mode``).
 MODES = ("gyrocompass", "perfect", "given")
+
+#: What the block does during a gyrocompass (``alignment.rotation``).
+ROTATIONS = ("auto", "law", "none")
 
 #: The design keys of the ``[alignment]`` section: dotted key -> field.
 ALIGNMENT_FIELDS: dict[str, Field] = {
@@ -83,9 +94,10 @@ ALIGNMENT_FIELDS: dict[str, Field] = {
                                 "given sigmas"),
     "alignment.duration": quantity("min", "10 min", **POSITIVE, hi=24 * 3600.0,
                                    doc="length of the stationary gyrocompass"),
-    "alignment.rotation": Field("choice", default="none", choices=("none", "law"),
+    "alignment.rotation": Field("choice", default="auto", choices=ROTATIONS,
                                 doc="'law': the block turns by the design's rotation law "
-                                    "during the gyrocompass; 'none': it is held"),
+                                    "during the gyrocompass; 'none': it is held; 'auto': "
+                                    "'law' when the law turns, 'none' when it does not"),
     "alignment.velocity_noise": quantity("m/s", "0.01 m/s", **POSITIVE, hi=10.0,
                                          doc="1-sigma noise of each zero-velocity "
                                              "measurement (one per covariance step)"),
@@ -115,6 +127,34 @@ def check_design(design) -> None:
                 raise DesignError(f"alignment.mode = \"given\" needs alignment.{k} (a "
                                   f"1-sigma angle in {unit!r}, e.g. \"1 {unit}\")",
                                   f"alignment.{k}")
+
+
+def resolve_auto(values: dict) -> bool:
+    """Resolve ``alignment.rotation = "auto"`` in a design's SI values (in place), so that
+    the normalised design (``insdesign check``, the JSON's ``design``) shows what the
+    alignment does: ``"law"`` when ``rotation.law`` turns the block, ``"none"`` when it is
+    ``"none"``. Returns True when it resolved an ``"auto"`` (the key then counts as not
+    set, so that a design derived with another law resolves again)."""
+    if values.get("alignment.rotation", "auto") != "auto":
+        return False
+    values["alignment.rotation"] = "none" if values.get("rotation.law") == "none" \
+        else "law"
+    return True
+
+
+def resolve_rotation(design, law=None) -> str:
+    """What the block does during the design's gyrocompass: ``"law"`` or ``"none"``.
+
+    ``alignment.rotation`` as set in the design; when it is left to ``"auto"`` (not in
+    ``design.explicit``), ``"law"`` if ``law`` (default: the design's) turns the block and
+    ``"none"`` if it is :class:`~insdesign.rotation.NoRotation`, so that a law passed in
+    (an optimiser's candidate) is aligned with as the design's own law would be.
+    """
+    if "alignment.rotation" in design.explicit and design.alignment.rotation != "auto":
+        return design.alignment.rotation
+    if law is None:
+        return "none" if design.rotation.law == "none" else "law"
+    return "none" if getattr(law, "name", None) == "none" else "law"
 
 
 def gyrocompass_heading_sigma(arw: float, latitude: float, duration: float,
@@ -169,9 +209,10 @@ class AlignmentResult(Tabular):
         Their 1 sigma (the spec's; the alignment does not recalibrate the IMU).
     settings : dict
         Codes and numbers: ``mode``, ``duration_s``, ``step_s``, ``rotation`` (``"none"``
-        or ``"law"``), ``law`` (its description), ``velocity_noise``, ``prior_tilt``,
-        ``prior_heading``, ``position_sigma`` (SI), ``feedback`` ``"navigation-reset"``
-        (the navigation state is reset, the sensor estimates are not fed back),
+        or ``"law"``, resolved), ``rotation_setting`` (``"auto"`` when the design leaves
+        it to :func:`resolve_rotation`, else ``"set"``), ``law`` (its description),
+        ``velocity_noise``, ``prior_tilt``, ``prior_heading``, ``position_sigma`` (SI),
+        ``feedback`` ``"navigation-reset"`` (the navigation state is reset, the sensor estimates are not fed back),
         ``measurement`` ``"zero-velocity"``.
     """
 
@@ -343,9 +384,12 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
     settings = {"mode": mode, "feedback": "navigation-reset"}
     if mode == "gyrocompass":
         step = float(design.analysis.covariance_step if step is None else step)
-        t, sig, P = _gyrocompass(design, spec, layout, law, step)
-        settings.update(duration_s=float(t[-1]), step_s=step, rotation=a.rotation,
-                        law=(law.describe() if a.rotation == "law" else "held at zero "
+        rotation = resolve_rotation(design, law)
+        t, sig, P = _gyrocompass(design, spec, layout, law, step, rotation)
+        explicit = "alignment.rotation" in design.explicit and a.rotation != "auto"
+        settings.update(duration_s=float(t[-1]), step_s=step, rotation=rotation,
+                        rotation_setting="set" if explicit else "auto",
+                        law=(law.describe() if rotation == "law" else "held at zero "
                              "angle"),
                         measurement="zero-velocity", velocity_noise=float(a.velocity_noise),
                         prior_tilt=float(a.prior_tilt), prior_heading=float(a.prior_heading),
@@ -366,7 +410,7 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
                            settings)
 
 
-def _gyrocompass(design, spec, layout, law, step):
+def _gyrocompass(design, spec, layout, law, step, rotation):
     """The alignment filter: times (M,), navigation sigma (M, nn), final covariance (n, n).
 
     ``P`` is propagated as ``Phi P Phi^T + Q_d`` with the engine's step matrices of the
@@ -381,7 +425,7 @@ def _gyrocompass(design, spec, layout, law, step):
     t = np.arange(n_steps + 1) * step
     traj = stationary_trajectory(float(m.latitude), float(m.altitude), float(t[-1]),
                                  float(m.heading), float(m.longitude))
-    law_a = law if a.rotation == "law" else NoRotation(law.axes[0])
+    law_a = law if rotation == "law" else NoRotation(law.axes[0])
     disc = discretize(t, law_a, traj, layout=layout, noise=noise_densities(spec),
                       attitude=False)
     nn, nz = layout.n_nav, layout.n_sensor

@@ -41,6 +41,7 @@ import numpy as np
 
 from .alignment import ALIGNMENT_FIELDS
 from .alignment import check_design as check_alignment
+from .alignment import resolve_auto as resolve_alignment_auto
 from .errors import DesignError
 from .rotation import LAWS, design_fields, law_from_design
 from .schema import NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field, quantity
@@ -470,7 +471,10 @@ def _build(raw: dict, source: str, overrides: list[str]) -> Design:
     for key, f in SCHEMA.items():
         text = merged.get(key, f.default)
         values[key] = None if text is None else parse_field(key, text, f)
-    design = Design(values, source, overrides, explicit=set(merged))
+    explicit = set(merged)
+    if resolve_alignment_auto(values):   # "auto" shown resolved; re-resolved when derived
+        explicit.discard("alignment.rotation")
+    design = Design(values, source, overrides, explicit=explicit)
     _cross_check(design)
     return design
 

@@ -89,7 +89,8 @@ def test_turning_the_block_during_the_alignment_averages_the_gyro_bias_out_of_th
     """Held, the east gyro bias and the heading cannot be told apart (sigma_psi =
     eps / (Omega cos L) = 19.9 arcmin for 0.05 deg/h); turned by the sinusoid at the J0
     zero, the filter separates them."""
-    held = align(_design("imu.gyro.bias=0.05 deg/h", "rotation.law=sinusoidal"))
+    held = align(_design("imu.gyro.bias=0.05 deg/h", "rotation.law=sinusoidal",
+                         "alignment.rotation=none"))
     turned = align(_design("imu.gyro.bias=0.05 deg/h", "rotation.law=sinusoidal",
                            "alignment.rotation=law"))
     a = earth.RATE * math.cos(LAT)
@@ -112,8 +113,55 @@ def test_the_alignment_cancels_the_constant_errors_of_a_block_that_does_not_turn
     perfect = covariance_analysis(_design(*over, "alignment.mode=perfect"))
     aligned = covariance_analysis(_design(*over))
     assert aligned.final_horizontal_sigma < 0.02 * perfect.final_horizontal_sigma
-    turning = covariance_analysis(_design(*over, "rotation.law=sinusoidal"))
+    turning = covariance_analysis(_design(*over, "rotation.law=sinusoidal",
+                                          "alignment.rotation=none"))
     assert turning.final_horizontal_sigma > 20 * aligned.final_horizontal_sigma
+
+
+# ------------------------------------------------------------------ the default: as flown
+
+def test_a_rotating_design_aligns_with_its_law_by_default():
+    """``alignment.rotation = "auto"`` (the default) resolves to ``"law"`` when the law
+    turns and ``"none"`` when it does not; the normalised design shows it resolved, a
+    design derived with another law resolves again, a value set stays, and a law passed
+    to :func:`align` (an optimiser's candidate) is aligned with as the design's own."""
+    from insdesign.rotation import NoRotation
+    d = load_design(None)
+    assert d.alignment.rotation == "law" and "alignment.rotation" not in d.explicit
+    assert 'rotation = "law"' in d.to_toml()
+    assert d.si()["alignment.rotation"] == "law"
+    assert load_design(None, ["rotation.law=none"]).alignment.rotation == "none"
+    assert d.with_overrides(["rotation.law=none"]).alignment.rotation == "none"
+    assert load_design(None, ["alignment.rotation=auto"]).digest() == d.digest()
+    held = load_design(None, ["alignment.rotation=none"])
+    assert held.alignment.rotation == "none"
+    assert held.with_overrides(["rotation.amplitude=90 deg"]
+                               ).alignment.rotation == "none"
+    short = ["alignment.duration=2 min", "mission.profile=stationary"]
+    r = align(load_design(None, short))
+    assert r.settings["rotation"] == "law" and r.settings["rotation_setting"] == "auto"
+    r0 = align(load_design(None, short), law=NoRotation("z"))
+    assert r0.settings["rotation"] == "none"
+    rs = align(load_design(None, short + ["alignment.rotation=law"]))
+    assert rs.settings["rotation_setting"] == "set"
+    np.testing.assert_array_equal(rs.P_nav, r.P_nav)
+    with pytest.raises(DesignError, match="alignment.rotation"):
+        load_design(None, ["alignment.rotation=turning"])
+
+
+def test_on_the_default_design_the_sinusoid_beats_no_rotation_by_more_than_twice():
+    """The issue's must-show: with the default alignment, the paper's sinusoid gives a
+    final horizontal sigma at least 2x smaller than no rotation (measured 7292 m against
+    18369 m: 2.52x). Aligned with the block held and then rotated, the heading error that
+    cancelled the east gyro bias stays while the bias is modulated away, and rotation
+    does worse than none (20566 m): the reason for the default."""
+    sine = covariance_analysis(load_design(None))
+    still = covariance_analysis(load_design(None, ["rotation.law=none"]))
+    held = covariance_analysis(load_design(None, ["alignment.rotation=none"]))
+    assert sine.settings["alignment"]["rotation"] == "law"
+    assert still.settings["alignment"]["rotation"] == "none"
+    assert still.final_horizontal_sigma > 2.0 * sine.final_horizontal_sigma
+    assert held.final_horizontal_sigma > still.final_horizontal_sigma
 
 
 # ------------------------------------------------------------------ the mission's start
