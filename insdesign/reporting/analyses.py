@@ -254,8 +254,9 @@ def budget(ctx: ReportContext) -> dict:
 
 def alignment(ctx: ReportContext) -> dict:
     """The initial alignment (``insdesign.alignment.align``) and what it does to the
-    mission's CEP: with it, with a perfect one, and (for a held gyrocompass) with the
-    block turning by the law during it."""
+    mission's CEP: with it, with a perfect one, and (a gyrocompass of a design whose law
+    turns) with the block held and turning by the law during it, one of which is the
+    design's own (``effect["held"]``, ``effect["turning"]``)."""
     d, lw = ctx.design, ctx.get("law")
     al = align(d, law=lw)
     cov = ctx.get("covariance")
@@ -264,8 +265,11 @@ def alignment(ctx: ReportContext) -> dict:
     others = {}
     if al.mode != "perfect":
         others["perfect"] = ["alignment.mode=perfect"]
-    if al.mode == "gyrocompass" and d.alignment.rotation != "law":
-        others["turning"] = ["alignment.rotation=law"]
+    if al.mode == "gyrocompass" and getattr(lw, "name", None) != "none":
+        own = "turning" if al.settings.get("rotation") == "law" else "held"
+        effect[own] = effect["design"]
+        other = "held" if own == "turning" else "turning"
+        others[other] = [f"alignment.rotation={'none' if other == 'held' else 'law'}"]
     for key, ov in others.items():
         v = covariance_view(d.with_overrides(ov), lw)
         effect[key] = {"cep": v["cep"],

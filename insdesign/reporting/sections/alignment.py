@@ -21,8 +21,12 @@ ASSUMPTION = ("The alignment resets the navigation state and does not recalibrat
               "with the sensor errors at their specification. That keeps the cancellation "
               "a real alignment makes (levelling leaves a tilt of -b_a / g, gyrocompassing "
               "a heading error of eps_E / (Omega cos L)), which holds while the block does "
-              "not turn and is lost when it does. The taxi and take-off between the "
-              "alignment and the mission are not modelled.")
+              "not turn and is lost when it does: a block aligned held and turned in the "
+              "mission keeps the heading error while its gyro bias is modulated away. A "
+              "rotating INS therefore aligns with its block turning by its law "
+              "(alignment.rotation = \"auto\", the default, means \"law\" when the law "
+              "turns). The taxi and take-off between the alignment and the mission are not "
+              "modelled.")
 
 
 def closed_forms(design, al) -> dict:
@@ -53,6 +57,9 @@ def alignment_section(design, ctx) -> Section:
         return s
     al = view["result"]
     s.put("mode", al.mode, "")
+    if al.mode == "gyrocompass":
+        s.put("rotation", al.settings.get("rotation"), "")
+        s.put("rotation_setting", al.settings.get("rotation_setting"), "")
     s.blocks.append(Paragraph(f"Initial alignment: {alignment_text(view['settings'])}."))
     s.blocks.append(Paragraph(ASSUMPTION, size=8.5))
     rows = []
@@ -96,24 +103,59 @@ def alignment_section(design, ctx) -> Section:
     # what the alignment does to the mission
     eff = view.get("effect") or {}
     if eff:
-        cep_req = design.values.get("requirements.cep")
-        rows, colors = [], {}
-        for i, (key, label) in enumerate((("design", f"this alignment ({al.mode})"),
-                                          ("perfect", "perfect alignment"),
-                                          ("turning", "gyrocompass turning the block by "
-                                                      "the law"))):
-            if key not in eff:
-                continue
-            cep = s.put(f"cep_{key}", eff[key]["cep"], "m")
-            ok = None if cep_req is None else cep <= cep_req
-            rows.append([label, fmt(cep, "nmi"), fmt(eff[key]["final_horizontal_sigma"],
-                                                     "nmi"),
-                         "-" if ok is None else ("PASSED" if ok else "FAILED")])
-            if ok is not None:
-                colors[len(rows) - 1] = PASS_COLOR if ok else FAIL_COLOR
-        s.blocks.append(Table(["initial alignment", "CEP at mission end",
-                               "horizontal sigma", "requirements.cep"], rows,
-                              widths=[3.0, 1.3, 1.3, 1.3], row_colors=colors,
-                              caption="The mission's CEP (covariance) with each alignment.",
-                              align=["l", "r", "r", "l"]))
+        _effect_table(s, design, al, eff)
     return s
+
+
+def _effect_table(s: Section, design, al, eff: dict) -> None:
+    """The mission's CEP and final horizontal sigma with this alignment, a perfect one,
+    and the block held against turning by the law during the gyrocompass, with the
+    delta (turning - held): why a rotating INS aligns with its law."""
+    cep_req = design.values.get("requirements.cep")
+    own = "turning" if al.settings.get("rotation") == "law" else "held"
+    mine = " (this design)"
+    labels = {"design": f"this alignment ({al.mode})", "perfect": "perfect alignment",
+              "held": "gyrocompass, block held" + (mine if own == "held" else ""),
+              "turning": "gyrocompass, block turning by the law"
+                         + (mine if own == "turning" else "")}
+    keys = ["held", "turning", "perfect"] if "held" in eff and "turning" in eff \
+        else ["design", "perfect"]
+    rows, colors = [], {}
+    for key in keys:
+        if key not in eff:
+            continue
+        cep = s.put(f"cep_{key}", eff[key]["cep"], "m")
+        sig = s.put(f"final_horizontal_sigma_{key}", eff[key]["final_horizontal_sigma"], "m")
+        ok = None if cep_req is None else cep <= cep_req
+        rows.append([labels[key], fmt(cep, "nmi"), fmt(sig, "nmi"),
+                     "-" if ok is None else ("PASSED" if ok else "FAILED")])
+        if ok is not None:
+            colors[len(rows) - 1] = PASS_COLOR if ok else FAIL_COLOR
+    s.put("cep_design", eff["design"]["cep"], "m")
+    s.put("final_horizontal_sigma_design", eff["design"]["final_horizontal_sigma"], "m")
+    if "held" in eff and "turning" in eff:
+        dc = s.put("delta_cep", eff["turning"]["cep"] - eff["held"]["cep"], "m")
+        ds = s.put("delta_final_horizontal_sigma", eff["turning"]["final_horizontal_sigma"]
+                   - eff["held"]["final_horizontal_sigma"], "m")
+        rows.insert(2, ["delta: turning - held", fmt(dc, "nmi"), fmt(ds, "nmi"), ""])
+        colors = {(i + 1 if i >= 2 else i): c for i, c in colors.items()}
+        ratio = eff["held"]["final_horizontal_sigma"] / eff["turning"][
+            "final_horizontal_sigma"] if eff["turning"]["final_horizontal_sigma"] > 0 \
+            else float("inf")
+        s.put("held_over_turning_sigma", ratio, "1")
+        s.blocks.append(Paragraph(
+            f"Held during the gyrocompass, the block is aligned to a heading error that "
+            f"cancels its east gyro bias only as long as it does not turn; the law then "
+            f"modulates the bias away and the heading error stays. Turning the block by "
+            f"the law during the alignment averages the bias out of the heading: the "
+            f"final horizontal sigma is {fmt(eff['turning']['final_horizontal_sigma'], 'nmi')}"
+            f" against {fmt(eff['held']['final_horizontal_sigma'], 'nmi')} held "
+            f"(held: {ratio:.3g} times the sigma turning; CEP "
+            f"{fmt(eff['turning']['cep'], 'nmi')} against {fmt(eff['held']['cep'], 'nmi')}).",
+            size=9))
+    s.blocks.append(Table(["initial alignment", "CEP at mission end",
+                           "horizontal sigma", "requirements.cep"], rows,
+                          widths=[3.0, 1.3, 1.3, 1.3], row_colors=colors,
+                          caption="The mission's CEP and final horizontal sigma "
+                                  "(covariance) with each alignment of the design's law.",
+                          align=["l", "r", "r", "l"]))
