@@ -75,8 +75,9 @@ from .errors import ArgumentError, DesignError
 from .results import Tabular
 from .schema import NONNEGATIVE, POSITIVE, Field, quantity
 
-__all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "AlignmentResult", "align",
-           "check_design", "gyrocompass_heading_sigma", "resolve_auto", "resolve_rotation",
+__all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "PRIOR_TERMS", "WHITE_TERMS",
+           "AlignmentResult", "AlignmentSources", "align", "alignment_sources",
+           "check_design", "split_prior", "gyrocompass_heading_sigma", "resolve_auto", "resolve_rotation",
            "sensor_states"]
 
 _DEG = math.pi / 180.0
@@ -342,6 +343,134 @@ def sensor_states(sensor_names, errors) -> NDArray:
     return z
 
 
+#: Navigation state -> the budget term of its prior (``alignment.position``, ...).
+PRIOR_TERMS = {"dE": "prior_position", "dN": "prior_position", "dU": "prior_position",
+               "dVE": "prior_velocity", "dVN": "prior_velocity", "dVU": "prior_velocity",
+               "phiE": "prior_tilt", "phiN": "prior_tilt", "phiU": "prior_heading"}
+
+#: The engine's sensor-frame white-noise inputs (VRW x, y, z, then ARW x, y, z).
+WHITE_TERMS = ("vrw_x", "vrw_y", "vrw_z", "arw_x", "arw_y", "arw_z")
+
+
+@dataclass
+class AlignmentSources:
+    """The mission's initial joint covariance split exactly by independent source
+    (:func:`alignment_sources`); the parts sum to the alignment's
+    ``P_nav``, ``P_nz`` and the sensor variances.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Terms: ``prior_position``, ``prior_velocity``, ``prior_tilt``, ``prior_heading``
+        (the prior the alignment starts from), a sensor state (``bg_x``: its value at the
+        alignment's start and, for a driven state such as a Gauss-Markov bias, its driving
+        noise during the alignment), a white-noise input during the alignment (``arw_x``,
+        ``vrw_z``), ``zupt`` (the zero-velocity measurement noise).
+    state_names, sensor_names : tuple of str
+    P_nav : ndarray (ns, nn, nn)
+        Each term's part of the navigation covariance at the mission's start (SI).
+    P_nz : ndarray (ns, nn, nz)
+        Its part of the cross covariance with the true sensor errors.
+    var_z : ndarray (ns, nz)
+        Its part of the sensor states' variance (a term moves at most one sensor state).
+    """
+
+    names: tuple
+    state_names: tuple
+    sensor_names: tuple
+    P_nav: NDArray
+    P_nz: NDArray
+    var_z: NDArray
+
+    def get(self, name: str):
+        """``(P_nav, P_nz, var_z)`` of a term, or None if it has none."""
+        if name not in self.names:
+            return None
+        i = self.names.index(name)
+        return self.P_nav[i], self.P_nz[i], self.var_z[i]
+
+
+def split_prior(P0: NDArray, state_names) -> dict[str, NDArray]:
+    """An initial navigation covariance (nn, nn) split into the :data:`PRIOR_TERMS` (the
+    blocks of each group of states; the cross blocks between groups must be zero, as for
+    ``given`` sigmas or an attitude sigma); zero terms are left out."""
+    P0 = np.asarray(P0, float)
+    terms = [PRIOR_TERMS[n] for n in state_names]
+    out = {}
+    for term in dict.fromkeys(terms):
+        m = np.array([x == term for x in terms])
+        part = np.where(m[:, None] & m[None, :], P0, 0.0)
+        if np.any(part):
+            out[term] = part
+    rest = P0 - sum(out.values()) if out else P0
+    if np.any(np.abs(rest) > 1e-12 * max(float(np.abs(P0).max()), 1e-300)):
+        raise ArgumentError("the initial covariance correlates position, velocity, tilt "
+                            "and heading: it cannot be split into prior terms")
+    return out
+
+
+def alignment_sources(design, *, layout=None, law=None, spec=None,
+                      step: float | None = None) -> AlignmentSources:
+    """The design's alignment (:func:`align`, the same arguments) split by source.
+
+    With the gyrocompass filter's gains fixed by the full model, the estimation error and
+    the true sensor errors at the alignment's end are a linear function of independent
+    sources: the prior of each state, the white noise of each sensor input, the driving
+    noise of each driven sensor state (a Gauss-Markov bias), the zero-velocity
+    measurement noise. Their covariances add exactly to the filter's. (The filter's
+    ``P_nz`` is ``cov(e_nav, e_z)``; the split gives ``cov(e_nav, z)``, equal for the
+    optimal filter, see the module docstring.) With ``given`` sigmas the whole initial
+    covariance is the prior; ``perfect`` has no term.
+
+    Returns
+    -------
+    AlignmentSources
+    """
+    from .error_model.layout import ErrorStateLayout
+    from .rotation import law_from_design
+    from .sensors import ImuSpec
+    spec = ImuSpec.from_design(design) if spec is None else spec
+    law = law_from_design(design) if law is None else law
+    if layout is None:
+        layout = ErrorStateLayout.from_spec(spec, None, design.analysis.vertical_channel,
+                                            angle_axes=2 if "x" in law.axes else 1)
+    nn, nz = layout.n_nav, layout.n_sensor
+    state_names, sensor_names = tuple(layout.names[:nn]), tuple(layout.names[nn:])
+    acc: dict[str, list] = {}
+
+    def add(term, Pn, Pnz, vz):
+        if term in acc:
+            acc[term] = [acc[term][0] + Pn, acc[term][1] + Pnz, acc[term][2] + vz]
+        else:
+            acc[term] = [Pn, Pnz, vz]
+    if design.alignment.mode == "gyrocompass":
+        step = float(design.analysis.covariance_step if step is None else step)
+        _, _, _, split = _gyrocompass(design, spec, layout, law, step,
+                                      resolve_rotation(design, law), sources=True)
+        for (kind, i), Pn, Pnz, vz in split.parts():
+            if kind == "prior":
+                term = PRIOR_TERMS[state_names[i]] if i < nn else sensor_names[i - nn]
+            elif kind == "white":
+                term = WHITE_TERMS[i]
+            elif kind == "driven":
+                term = sensor_names[i]
+            else:
+                term = "zupt"
+            add(term, Pn, Pnz, vz)
+    elif design.alignment.mode == "given":
+        P = align(design, layout=layout, law=law, spec=spec, step=step).P_nav
+        for term, part in split_prior(P, state_names).items():
+            add(term, part, np.zeros((nn, nz)), np.zeros(nz))
+    names = tuple(acc)
+    if not names:
+        return AlignmentSources((), state_names, sensor_names, np.zeros((0, nn, nn)),
+                                np.zeros((0, nn, nz)), np.zeros((0, nz)))
+    return AlignmentSources(names, state_names, sensor_names,
+                            np.stack([acc[k][0] for k in names]),
+                            np.stack([acc[k][1] for k in names]),
+                            np.stack([acc[k][2] for k in names]))
+
+
 # ====================================================================== the alignment
 
 def align(design, *, layout=None, law=None, spec=None, step: float | None = None
@@ -385,7 +514,7 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
     if mode == "gyrocompass":
         step = float(design.analysis.covariance_step if step is None else step)
         rotation = resolve_rotation(design, law)
-        t, sig, P = _gyrocompass(design, spec, layout, law, step, rotation)
+        t, sig, P, _ = _gyrocompass(design, spec, layout, law, step, rotation)
         explicit = "alignment.rotation" in design.explicit and a.rotation != "auto"
         settings.update(duration_s=float(t[-1]), step_s=step, rotation=rotation,
                         rotation_setting="set" if explicit else "auto",
@@ -410,8 +539,10 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
                            settings)
 
 
-def _gyrocompass(design, spec, layout, law, step, rotation):
-    """The alignment filter: times (M,), navigation sigma (M, nn), final covariance (n, n).
+def _gyrocompass(design, spec, layout, law, step, rotation, sources: bool = False):
+    """The alignment filter: times (M,), navigation sigma (M, nn), final covariance (n, n)
+    and, with ``sources``, the split of its end state by source (:func:`_split_sources`'s
+    raw parts, else None).
 
     ``P`` is propagated as ``Phi P Phi^T + Q_d`` with the engine's step matrices of the
     augmented model and updated by each zero-velocity measurement (Joseph form), in
@@ -427,7 +558,7 @@ def _gyrocompass(design, spec, layout, law, step, rotation):
                                  float(m.heading), float(m.longitude))
     law_a = law if rotation == "law" else NoRotation(law.axes[0])
     disc = discretize(t, law_a, traj, layout=layout, noise=noise_densities(spec),
-                      attitude=False)
+                      attitude=False, split_noise=sources)
     nn, nz = layout.n_nav, layout.n_sensor
     n = nn + nz
     names = layout.names
@@ -461,6 +592,7 @@ def _gyrocompass(design, spec, layout, law, step, rotation):
     Q[:, nn:, nn:] = np.diag(disc.Qzz)
     Phi = Dinv[None, :, None] * Phi * D[None, None, :]
     Q = Dinv[None, :, None] * Q * Dinv[None, None, :]
+    split = _SourceSplit(disc, prior, D, R, rows) if sources else None
     eye = np.eye(n)
     sig = np.empty((n_steps + 1, nn))
     sig[0] = np.sqrt(np.diag(P)[:nn]) * D[:nn]
@@ -473,4 +605,90 @@ def _gyrocompass(design, spec, layout, law, step, rotation):
         P = IKH @ P @ IKH.T + K @ R @ K.T
         P = 0.5 * (P + P.T)
         sig[k + 1] = np.sqrt(np.maximum(np.diag(P)[:nn], 0.0)) * D[:nn]
-    return t, sig, D[:, None] * P * D[None, :]
+        if split is not None:
+            split.step(Phi[r], IKH, K, r)
+    return t, sig, D[:, None] * P * D[None, :], split
+
+
+class _SourceSplit:
+    """The alignment's end state split exactly by independent source, with the filter's
+    gains (those of the full model) held: the joint of the estimation error ``e`` (n) and
+    the true sensor errors ``z`` (nz), ``y = (e, z)``, evolves as
+    ``e <- (I - K H)(Phi e + w) - K v``, ``z <- d z + w_z``, linear in the prior
+    (``e_0 = (x_nav0, z_0)``, ``z = z_0``), the process noise ``w`` and the measurement
+    noise ``v``. Rank-one sources (each prior state) are carried as vectors ``Y``, the
+    noise sources (each white input, each driven sensor state, the measurement noise) as
+    covariances; all in the filter's scaled coordinates."""
+
+    def __init__(self, disc, prior, D, R, rows):
+        nn, nz = disc.layout.n_nav, disc.layout.n_sensor
+        n = nn + nz
+        self.nn, self.nz, self.D, self.R = nn, nz, D, R
+        self.d = np.asarray(disc.d, float)
+        live = np.flatnonzero(prior > 0)
+        self.rank1 = live                                   # prior states with a sigma
+        self.Ye = np.zeros((n, live.size))
+        self.Ye[live, np.arange(live.size)] = 1.0           # scaled: prior / D = 1
+        self.Yz = np.zeros((nz, live.size))
+        for c, i in enumerate(live):
+            if i >= nn:
+                self.Yz[i - nn, c] = 1.0
+        Dinv = 1.0 / D
+        qw = disc.Qw                                        # (P or 1, 6, nn, nn)
+        noise, Qs = [], []
+        for i in range(qw.shape[1]):
+            if np.any(qw[:, i]):
+                q = np.zeros((qw.shape[0], n, n))
+                q[:, :nn, :nn] = qw[:, i]
+                noise.append(("white", i))
+                Qs.append(np.broadcast_to(q, (rows, n, n)))
+        qzz = np.zeros(nz) if disc.Qzz is None else np.asarray(disc.Qzz, float)
+        for c in np.flatnonzero(qzz > 0):
+            q = np.zeros((rows, n, n))
+            if disc.Qnz is not None and disc.gm_weight is not None:
+                q[:, :nn, :nn] = disc.gm_noise(c)
+                q[:, :nn, nn + c] = disc.Qnz[:, :, c]
+                q[:, nn + c, :nn] = disc.Qnz[:, :, c]
+            q[:, nn + c, nn + c] = qzz[c]
+            noise.append(("driven", int(c)))
+            Qs.append(q)
+        self.noise = noise
+        m = len(noise)
+        self.Qs = (np.stack(Qs, axis=1) if m else np.zeros((rows, 0, n, n))) \
+            * Dinv[None, None, :, None] * Dinv[None, None, None, :]
+        self.Pee = np.zeros((m + 1, n, n))                  # the last: measurement noise
+        self.Pez = np.zeros((m + 1, n, nz))
+        self.pzz = np.zeros((m + 1, nz))
+
+    def step(self, Phi, IKH, K, r):
+        nn = self.nn
+        F = IKH @ Phi
+        self.Ye = F @ self.Ye
+        self.Yz = self.d[:, None] * self.Yz
+        Qs = self.Qs[r]
+        m = Qs.shape[0]
+        Pee = F @ self.Pee @ F.T
+        Pez = (F @ self.Pez) * self.d[None, None, :]
+        pzz = self.d ** 2 * self.pzz
+        if m:
+            Pee[:m] += IKH @ Qs @ IKH.T
+            Pez[:m] += IKH @ Qs[:, :, nn:]
+            pzz[:m] += np.diagonal(Qs[:, nn:, nn:], axis1=1, axis2=2)
+        Pee[m] += K @ self.R @ K.T
+        self.Pee, self.Pez, self.pzz = 0.5 * (Pee + np.swapaxes(Pee, 1, 2)), Pez, pzz
+
+    def parts(self):
+        """``(label, P_nav (nn, nn), P_nz (nn, nz), var_z (nz,))`` of each raw source in SI:
+        ``("prior", i)`` each prior state, ``("white", i)``, ``("driven", c)``,
+        ``("zupt", 0)``."""
+        nn, D = self.nn, self.D
+        Dn, Dz = D[:nn], D[nn:]
+        out = []
+        for c, i in enumerate(self.rank1):
+            v = Dn * self.Ye[:nn, c]
+            u = Dz * self.Yz[:, c]
+            out.append((("prior", int(i)), np.outer(v, v), np.outer(v, u), u ** 2))
+        for k, lab in enumerate(self.noise + [("zupt", 0)]):
+            out.append((lab, Dn[:, None] * self.Pee[k, :nn, :nn] * Dn[None, :],
+                        Dn[:, None] * self.Pez[k, :nn] * Dz[None, :], Dz ** 2 * self.pzz[k]))
+        return out
