@@ -6,31 +6,44 @@ covariance of :func:`insdesign.covariance_analysis.covariance_analysis` into one
 and sensor axis, and the terms sum to it (to rounding, about 1e-15 relative; tested to
 1e-9 at every output time).
 
-How each kind of source is computed
------------------------------------
-* **Random constants** (turn-on bias, scale factor, asymmetry, misalignment, angle-sensor
-  bias) need no extra run. With independent constants ``z_j`` of sigma ``sigma_j``, the
-  cross covariance ``P_nz(t)`` that the covariance engine propagates anyway holds each
-  constant's response: the contribution of constant ``j`` is
-  ``P_nz[:, j] P_nz[:, j]^T / sigma_j^2``.
-* **Gauss-Markov biases** (per sensor axis) and **white noise** (ARW, VRW, per sensor
-  axis) each get a small propagation of the 9-state navigation block with that input's
-  process noise only (:func:`~insdesign.error_model.discretize` with ``split_noise``:
-  the step matrices are computed once and shared by every propagation).
-* **Initial alignment.** The mission starts from the alignment's joint covariance
-  (:mod:`insdesign.alignment`): ``x0 = A z + e`` with ``A = P_nz(0) diag(sigma)^-2``
-  and ``e`` independent of the sensor errors ``z``. A sensor error's contribution
-  therefore includes its effect through the alignment (``A_j z_j``, e.g. the heading error
-  that an east gyro bias leaves after gyrocompassing); the ``alignment`` term is what the
-  alignment leaves independent of the mission's sensor errors: ``cov(e)``, from its
-  measurement noise, its prior, and the white and Gauss-Markov driving noise during the
-  alignment. With a perfect alignment it is zero; with ``given`` sigmas it is all of the
-  initial covariance.
+Sources and phases
+------------------
+A source is an independent random quantity of the error model: a sensor state's value
+(turn-on bias, scale factor, asymmetry, misalignment, angle-sensor bias, the Gauss-Markov
+bias with its driving noise), a white-noise input (gyro ARW, accelerometer VRW, per sensor
+axis), the prior the alignment starts from (``prior_position``, ``prior_velocity``,
+``prior_tilt``, ``prior_heading``) and the alignment's zero-velocity measurement noise
+(``zupt``). A sensor's noise during the alignment is that sensor's: the alignment is a
+*phase*, not a source. Each source's contribution is split into two phases that add:
 
-The exactness is that of linearity: the covariance recursion is linear in the initial
-covariance and the process noise, and these split into the terms above with no
-remainder (the Gauss-Markov state ``j`` starts with its part ``v_j v_j^T sigma_j^2`` of
-the initial joint covariance, ``v_j = [A_j; e_j]``).
+* ``alignment``: what it does through the navigation error the alignment leaves (the
+  mission's initial error, propagated over the mission);
+* ``mission``: what it does directly during the mission (the sensor error acting on the
+  navigation, the white noise of the mission).
+
+How it is computed (exact, by linearity)
+----------------------------------------
+The alignment filter's gains are fixed by the full model; with them held, the alignment's
+end state is a linear function of the sources, so each source's part of the mission's
+initial joint covariance (navigation, cross with the true sensor errors, sensor
+variance) is exact and the parts add to the whole
+(:func:`insdesign.alignment.alignment_sources`). Each source is then propagated over the
+mission on its own: the navigation block with its own initial covariance, its own sensor
+state (if any) and its own process noise (:func:`~insdesign.error_model.discretize` with
+``split_noise``: the step matrices are computed once and shared by every propagation). By
+linearity and independence the contributions add exactly to the covariance analysis'
+total. For a source that acts in both phases (a random constant: the heading error the
+gyrocompass leaves from an east gyro bias and the bias itself in the mission) the two
+responses ``a`` (through the alignment) and ``b`` (direct) are correlated: its variance is
+``a^2 + b^2 + 2ab``, and the cross term is shared equally between the phases
+(``alignment = a^2 + ab``, ``mission = b^2 + ab``, the Shapley split of two parts), so a
+phase can be negative when the alignment cancels a sensor error (a block that does not
+turn). A source's total does not depend on this convention.
+
+"One source at a time" is the reference this equals: a covariance analysis in which only
+that source is non-zero in truth, the alignment filter keeping the gains of the full
+model (a real filter does not retune itself to the errors present; tests/test_budget.py
+computes it on its own path).
 
 Contributions are variances. The horizontal position variance ``P_EE + P_NN``, the
 horizontal velocity variance and the heading (body azimuth ``psi_U``, with the turntable
@@ -57,39 +70,51 @@ from numpy.typing import NDArray
 from .covariance_analysis import (angle_sensor_attitude, cep_from_covariance, linear_validity,
                          mission_setup, propagate_covariance)
 from .covariance_analysis import WINDOW_STEPS, alignment_settings
+from .alignment import WHITE_TERMS, alignment_sources, split_prior
 from .error_model.engine import block_attitude, discretize_windows
 from .errors import ArgumentError
 from .output import Progress
 from .results import Tabular
 
-__all__ = ["SOURCES", "GROUPINGS", "BudgetResult", "error_budget"]
+__all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget"]
 
 #: Source codes of the budget, in display order.
-SOURCES = ("bias", "gauss-markov", "white-noise", "scale-factor", "asymmetry",
-           "misalignment", "angle-sensor", "alignment")
+SOURCES = ("bias", "gauss-markov", "angle-random-walk", "velocity-random-walk",
+           "scale-factor", "asymmetry", "misalignment", "angle-sensor", "prior", "zupt")
 
-#: How contributions can be grouped: by source, by sensor axis, or one by one.
-GROUPINGS = ("source", "axis", "term")
+#: The phases of a contribution: through the alignment's initial error, or in the mission.
+PHASES = ("alignment", "mission")
 
-#: State-name prefix of the layout -> (source, sensor)
+#: How contributions can be grouped: by source, by sensor axis, one by one, or by phase.
+GROUPINGS = ("source", "axis", "term", "phase")
+
+#: Term-name prefix -> (source, sensor): the registry of the budget's sources (a new
+#: sensor-error state of the layout needs a line here, and its words in
+#: :mod:`insdesign.presentation.budget`).
 _PREFIX = {"ba": ("bias", "accel"), "bg": ("bias", "gyro"),
            "gma": ("gauss-markov", "accel"), "gmg": ("gauss-markov", "gyro"),
            "sfa": ("scale-factor", "accel"), "sfg": ("scale-factor", "gyro"),
            "asg": ("asymmetry", "gyro"), "ma": ("misalignment", "accel"),
            "mg": ("misalignment", "gyro"), "ang": ("angle-sensor", "angle"),
-           "vrw": ("white-noise", "accel"), "arw": ("white-noise", "gyro")}
+           "vrw": ("velocity-random-walk", "accel"), "arw": ("angle-random-walk", "gyro"),
+           "prior": ("prior", "-"), "zupt": ("zupt", "-")}
 
 #: White-noise inputs, in the order of the engine's sensor-frame inputs.
-_WHITE = ("vrw_x", "vrw_y", "vrw_z", "arw_x", "arw_y", "arw_z")
+_WHITE = WHITE_TERMS
 
 
 def _classify(name: str) -> tuple[str, str, str]:
-    """(source, sensor, axis) of a contribution name."""
-    if name == "alignment":
-        return "alignment", "-", "-"
+    """(source, sensor, axis) of a term name (an unknown prefix is its own source, its
+    sensor read from its last letter: ``...g`` gyro, ``...a`` accelerometer)."""
     prefix, _, sub = name.partition("_")
-    source, sensor = _PREFIX[prefix]
-    return source, sensor, sub if sensor == "angle" else sub[0]
+    if prefix in _PREFIX:
+        source, sensor = _PREFIX[prefix]
+    else:
+        source = prefix
+        sensor = {"g": "gyro", "a": "accel"}.get(prefix[-1:], "-")
+    if sensor == "-":
+        return source, "-", "-"
+    return source, sensor, sub if sensor == "angle" else sub[:1]
 
 
 @dataclass
@@ -101,13 +126,17 @@ class BudgetResult(Tabular):
     t : ndarray (M,)
         Output times [s].
     names : tuple of str
-        The contributions: the layout's sensor states (``bg_x``, ``sfa_y``, ``mg_xz``,
-        ``gmg_z``, ``ang_inner``, ...), the white-noise inputs (``arw_x`` ... ``vrw_z``)
-        and ``alignment``.
+        The term of each contribution: the layout's sensor states (``bg_x``, ``sfa_y``,
+        ``mg_xz``, ``gmg_z``, ``ang_inner``, ...), the white-noise inputs (``arw_x`` ...
+        ``vrw_z``), the alignment's prior (``prior_tilt``, ``prior_heading``, ...) and
+        measurement noise (``zupt``). A term appears once per phase it acts in.
     source, sensor, axis : tuple of str
         Of each contribution: its source code (:data:`SOURCES`), ``"gyro"``,
         ``"accel"``, ``"angle"`` or ``"-"``, and ``"x"``, ``"y"``, ``"z"``,
         ``"inner"``, ``"outer"`` or ``"-"`` (the sensing axis of a misalignment).
+    phase : tuple of str
+        Of each contribution: ``"alignment"`` (through the navigation error the alignment
+        leaves) or ``"mission"`` (directly during the mission); see the module docstring.
     state_names : tuple of str
         Navigation states.
     var : ndarray (nc, M, nn)
@@ -124,8 +153,8 @@ class BudgetResult(Tabular):
         The total body azimuth variance [rad^2].
     settings : dict
         As :attr:`CovarianceResult.settings <insdesign.covariance_analysis.CovarianceResult>`,
-        with ``budget`` ``"exact-additive"`` and ``alignment_term``
-        ``"independent-of-sensor-errors"`` (codes worded by
+        with ``budget`` ``"exact-additive"`` and ``phases``
+        ``"alignment-mission-shapley"`` (codes worded by
         :mod:`insdesign.presentation.budget`).
     P : ndarray (nc, M, nn, nn) or None
         Each contribution's full navigation covariance (``error_budget(full=True)``).
@@ -136,6 +165,7 @@ class BudgetResult(Tabular):
     source: tuple
     sensor: tuple
     axis: tuple
+    phase: tuple
     state_names: tuple
     var: NDArray
     cov_EN: NDArray
@@ -172,45 +202,56 @@ class BudgetResult(Tabular):
         raise ArgumentError(f"unknown budget quantity {what!r} (what); use 'horizontal', "
                             f"'velocity', 'heading' or one of {', '.join(self.state_names)}")
 
-    def groups(self, by: str = "source") -> dict[str, list[int]]:
+    def groups(self, by: str = "source", phase: str | None = None) -> dict[str, list[int]]:
         """Group label -> indices of its contributions, in display order.
 
         Labels are codes: a source (:data:`SOURCES`), ``"<sensor> <axis>"`` (``"gyro
-        x"``, ``"angle inner"``, ``"alignment"``), or the contribution's name.
+        x"``, ``"angle inner"``; ``"prior"`` and ``"zupt"`` for the alignment's own), a
+        term name, or a phase (:data:`PHASES`). ``phase`` keeps the contributions of that
+        phase only.
         """
         if by not in GROUPINGS:
             raise ArgumentError(f"by must be one of {', '.join(GROUPINGS)}, got {by!r}")
-        out: dict[str, list[int]] = {}
+        if phase is not None and phase not in PHASES:
+            raise ArgumentError(f"phase must be one of {', '.join(PHASES)} or None, got "
+                                f"{phase!r}")
+        keep = [i for i in range(len(self.names)) if phase is None or self.phase[i] == phase]
         if by == "term":
-            return {n: [i] for i, n in enumerate(self.names)}
-        if by == "source":
-            for s in SOURCES:
-                idx = [i for i, x in enumerate(self.source) if x == s]
-                if idx:
-                    out[s] = idx
-            return out
-        order = [f"{s} {a}" for s in ("gyro", "accel") for a in "xyz"] + \
-            ["angle inner", "angle outer", "alignment"]
-        lab = ["alignment" if s == "-" else f"{s} {a}" for s, a in zip(self.sensor, self.axis)]
+            labels, order = self.names, list(dict.fromkeys(self.names))
+        elif by == "source":
+            labels = self.source
+            order = [x for x in SOURCES] + [x for x in dict.fromkeys(self.source)
+                                             if x not in SOURCES]
+        elif by == "phase":
+            labels, order = self.phase, list(PHASES)
+        else:
+            labels = [src if s == "-" else f"{s} {a}"
+                      for src, s, a in zip(self.source, self.sensor, self.axis)]
+            order = [f"{s} {a}" for s in ("gyro", "accel") for a in "xyz"] + \
+                ["angle inner", "angle outer", "prior", "zupt"]
+            order += [x for x in dict.fromkeys(labels) if x not in order]
+        out: dict[str, list[int]] = {}
         for g in order:
-            idx = [i for i, x in enumerate(lab) if x == g]
+            idx = [i for i in keep if labels[i] == g]
             if idx:
                 out[g] = idx
         return out
 
-    def grouped(self, what: str = "horizontal", by: str = "source") -> dict[str, NDArray]:
+    def grouped(self, what: str = "horizontal", by: str = "source",
+                phase: str | None = None) -> dict[str, NDArray]:
         """Group label -> its variance (M,) of ``what`` (see :meth:`quantity`)."""
         c, _ = self.quantity(what)
-        return {g: c[idx].sum(axis=0) for g, idx in self.groups(by).items()}
+        return {g: c[idx].sum(axis=0) for g, idx in self.groups(by, phase).items()}
 
-    def shares(self, what: str = "horizontal", by: str = "source", at: int = -1
-               ) -> dict[str, float]:
+    def shares(self, what: str = "horizontal", by: str = "source", at: int = -1,
+               phase: str | None = None) -> dict[str, float]:
         """Group label -> its fraction of the total variance of ``what`` at output ``at``
-        (the mission end by default); the fractions sum to 1."""
+        (the mission end by default); the fractions sum to 1 (over both phases; with
+        ``phase``, the fractions of that phase alone, of the whole total)."""
         _, tot = self.quantity(what)
         total = float(tot[at])
         return {g: (float(v[at]) / total if total > 0 else 0.0)
-                for g, v in self.grouped(what, by).items()}
+                for g, v in self.grouped(what, by, phase).items()}
 
     def dominant(self, by: str = "source", what: str = "horizontal"
                  ) -> tuple[str, float]:
@@ -221,6 +262,37 @@ class BudgetResult(Tabular):
             return None, 0.0
         g = max(sh, key=sh.get)
         return g, sh[g]
+
+    def group_sigma(self, group: str, by: str = "source", what: str = "horizontal",
+                    at: int = -1) -> float:
+        """The root of a group's variance of ``what`` at output ``at`` (SI): the sigma it
+        would give alone (for ``"horizontal"`` [m])."""
+        v = self.grouped(what, by).get(group)
+        if v is None:
+            raise ArgumentError(f"no {by} group {group!r}; the groups are "
+                                f"{', '.join(self.groups(by))}")
+        return float(math.sqrt(max(float(v[at]), 0.0)))
+
+    def phase_table(self, by: str = "source", what: str = "horizontal", at: int = -1
+                    ) -> list[dict]:
+        """The source x phase table at output ``at``: one row per group with
+        ``group``, ``alignment_share``, ``mission_share``, ``share`` (their sum),
+        ``alignment_variance``, ``mission_variance``, ``variance`` (SI, of ``what``) and
+        ``sigma`` (the root of the group's variance). The shares of all rows and both
+        phases sum to 1."""
+        _, tot = self.quantity(what)
+        total = float(tot[at])
+        ph = {p: self.grouped(what, by, p) for p in PHASES}
+        rows = []
+        for g in self.groups(by):
+            va = float(ph["alignment"][g][at]) if g in ph["alignment"] else 0.0
+            vm = float(ph["mission"][g][at]) if g in ph["mission"] else 0.0
+            f = (lambda v: v / total) if total > 0 else (lambda v: 0.0)  # noqa: E731
+            rows.append({"group": g, "alignment_share": f(va), "mission_share": f(vm),
+                         "share": f(va + vm), "alignment_variance": va,
+                         "mission_variance": vm, "variance": va + vm,
+                         "sigma": float(math.sqrt(max(va + vm, 0.0)))})
+        return rows
 
     def _P2(self, idx, at: int) -> NDArray:
         i, j = self._i("dE"), self._i("dN")
@@ -338,7 +410,8 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
     design : Design
     trajectory, law, terms, step, output_step, duration, alignment
         As for :func:`insdesign.covariance_analysis.covariance_analysis` (the same defaults: the
-        budget splits exactly that analysis' covariance).
+        budget splits exactly that analysis' covariance). An ``alignment`` given must be
+        the design's own (its split by source is recomputed from the design).
     quiet : bool
         No progress output.
     full : bool
@@ -353,81 +426,145 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
                        output_step=output_step, duration=duration, alignment=alignment)
     layout, t, idx = su.layout, su.t, su.idx
     nn, nz = layout.n_nav, layout.n_sensor
+    sensor_names = tuple(layout.names[nn:])
     sz0 = su.sz0
-    gm = layout.sensor_dynamics() < 0
-    Pnz0 = np.zeros((nn, nz)) if su.Pnz0 is None else su.Pnz0
-    const = [c for c in range(nz) if not gm[c] and sz0[c] > 0]
-    gms = [c for c in range(nz) if gm[c] and sz0[c] > 0]
+    # ---- the mission's initial joint covariance, by source
+    init: dict[str, tuple] = {}           # term -> (P_nav0, P_nz0 (nn, nz), var_z0 (nz,))
+    if su.alignment is not None and su.alignment.mode == "gyrocompass":
+        srcs = alignment_sources(design, layout=layout, law=su.law, spec=su.spec,
+                                 step=su.step)
+        _check_split(srcs, su)
+        init = {n: srcs.get(n) for n in srcs.names}
+    elif np.any(su.P0):
+        init = {n: (P, np.zeros((nn, nz)), np.zeros(nz))
+                for n, P in split_prior(su.P0, layout.names[:nn]).items()}
+    for c, n in enumerate(sensor_names):    # a sensor error not seen by an alignment
+        if n not in init and sz0[c] > 0:
+            vz = np.zeros(nz)
+            vz[c] = sz0[c] ** 2
+            init[n] = (np.zeros((nn, nn)), np.zeros((nn, nz)), vz)
     qw = np.concatenate([su.noise["vrw"], su.noise["arw"]]) ** 2
-    white = [i for i in range(6) if qw[i] > 0]
-    A = np.where(sz0 > 0, Pnz0 / np.where(sz0 > 0, sz0, 1.0) ** 2, 0.0)
-    P_res = su.P0 - (A * sz0 ** 2) @ A.T
-    P_res = 0.5 * (P_res + P_res.T)
-    has_res = bool(np.any(P_res != 0))
-    names = [layout.names[nn + c] for c in const + gms] + [_WHITE[i] for i in white]
-    angle = [n for n in layout.names[nn:] if n.startswith("ang_")]
-    names += [n for n in angle if n not in names] + (["alignment"] if has_res else [])
-    nc, M = len(names), idx.size
-    Pc = np.empty((nc, M, nn, nn))
-    Pc[len(const) + len(gms) + len(white):nc - has_res] = 0.0   # angle sensor: no nav
+    white = {_WHITE[i]: i for i in range(6) if qw[i] > 0}
+    # ---- the propagations: (term, kind, column, start)
+    #   kind "t": the whole of the source's start (navigation, cross, its sensor state)
+    #        "a": its navigation part alone (through the alignment)
+    #        "b": its sensor state alone (direct)
+    #        "w": the mission's process noise of the term, from zero
+    runs = []
+    col = {n: c for c, n in enumerate(sensor_names)}
+    for n, (Pn, Pnz, vz) in init.items():
+        c = col.get(n)
+        has_nav = bool(np.any(Pn))
+        if c is not None and n.startswith("ang_"):
+            continue                         # the angle sensor: heading output only
+        if c is not None and vz[c] > 0:
+            if has_nav:
+                runs.append((n, "t", c, (Pn, Pnz[:, [c]], np.sqrt(vz[[c]]))))
+                runs.append((n, "a", None, (Pn, None, np.zeros(0))))
+            runs.append((n, "b", c, (np.zeros((nn, nn)), None, np.sqrt(vz[[c]]))))
+        elif has_nav:
+            runs.append((n, "a", None, (Pn, None, np.zeros(0))))
+    for n, i in white.items():
+        runs.append((n, "w", ("white", i), (np.zeros((nn, nn)), None, np.zeros(0))))
+    qzz = {}
+    M = idx.size
+    out = {k: np.zeros((len(runs), M, nn)) for k in ("var",)}
+    en = np.zeros((len(runs), M))
+    Pfull = np.zeros((len(runs), M, nn, nn)) if full else None
     P_total = np.empty((M, nn, nn))
-    # the propagations' running states: (P_nn, P_nz, sigma_z)
     full_state = (su.P0, su.Pnz0, sz0)
-    gm_state = {c: (np.outer(Pnz0[:, c], Pnz0[:, c]) / sz0[c] ** 2, Pnz0[:, [c]],
-                    sz0[[c]]) for c in gms}
-    zero = (np.zeros((nn, nn)), None, np.zeros(0))
-    white_state = {i: zero for i in white}
-    res_state = (P_res, None, np.zeros(0))
-    n0 = len(const)
+    states = [r[3] for r in runs]
+    iE, iN = layout.index("dE"), layout.index("dN")
     n_steps = t.size - 1
+    driven = None
     with Progress(1.0, "error budget", quiet) as prog:
-        # the covariance analysis' windows (one period of step matrices for a stationary
-        # periodic law), keeping the covariances at the output steps only
         for a, b, disc in discretize_windows(t, su.law, su.traj, window=WINDOW_STEPS,
                                              layout=layout, noise=su.noise,
                                              attitude=False, split_noise=True):
             sel = (idx >= a) & (idx <= b)
             rows = idx[sel] - a
-            cross = np.empty((rows.size, nn, nz))
+            if driven is None:               # the driven states (Gauss-Markov): noise
+                q = np.zeros(nz) if disc.Qzz is None else np.asarray(disc.Qzz, float)
+                driven = [c for c in range(nz) if q[c] > 0]
+                for c in driven:
+                    runs.append((sensor_names[c], "w", ("driven", c),
+                                 (np.zeros((nn, nn)), np.zeros((nn, 1)), np.zeros(1))))
+                    states.append(runs[-1][3])
+                out["var"] = np.concatenate([out["var"], np.zeros((len(driven), M, nn))])
+                en = np.concatenate([en, np.zeros((len(driven), M))])
+                if full:
+                    Pfull = np.concatenate([Pfull, np.zeros((len(driven), M, nn, nn))])
             P, _, full_state = propagate_covariance(disc, full_state[0], full_state[2],
                                                     Pnz0=full_state[1], return_state=True,
-                                                    cross_out=cross, record=rows)
+                                                    record=rows)
             P_total[sel] = P
-            X = cross[:, :, const]                              # (m, nn, n0)
-            Pc[:n0, sel] = np.einsum("mic,mjc->cmij", X, X) / (sz0[const] ** 2)[:, None,
-                                                                                None, None]
-            for k, c in enumerate(gms):
-                part = _part(disc, layout, [c], disc.gm_noise(c), disc.Qnz[:, :, [c]],
-                             disc.Qzz[[c]])
-                s0 = gm_state[c]
-                Pk, _, gm_state[c] = propagate_covariance(part, s0[0], s0[2], Pnz0=s0[1],
-                                                          return_state=True, record=rows)
-                Pc[n0 + k, sel] = Pk
-            for k, i in enumerate(white):
-                part = _part(disc, layout, [], disc.Qw[:, i])
-                s0 = white_state[i]
-                Pk, _, white_state[i] = propagate_covariance(part, s0[0], s0[2],
-                                                             return_state=True, record=rows)
-                Pc[n0 + len(gms) + k, sel] = Pk
-            if has_res:
-                Pk, _, res_state = propagate_covariance(_part(disc, layout, []),
-                                                        res_state[0], res_state[2],
+            for k, (n, kind, c, _) in enumerate(runs):
+                if kind == "w" and c[0] == "white":
+                    part = _part(disc, layout, [], disc.Qw[:, c[1]])
+                elif kind == "w":
+                    cc = c[1]
+                    part = _part(disc, layout, [cc], disc.gm_noise(cc), disc.Qnz[:, :, [cc]],
+                                 disc.Qzz[[cc]])
+                else:
+                    part = _part(disc, layout, [] if c is None else [c])
+                s0 = states[k]
+                Pk, _, states[k] = propagate_covariance(part, s0[0], s0[2], Pnz0=s0[1],
                                                         return_state=True, record=rows)
-                Pc[-1, sel] = Pk
+                out["var"][k, sel] = np.diagonal(Pk, axis1=1, axis2=2)
+                en[k, sel] = Pk[:, iE, iN]
+                if full:
+                    Pfull[k, sel] = Pk
             prog.update((b - a) / n_steps)
+    # ---- the contributions: (term, phase) from the runs
+    var_r, en_r = out["var"], en
+    contrib: dict[tuple, list] = {}
+
+    def add(key, w, k):
+        contrib.setdefault(key, []).append((w, k))
+    by_term: dict[str, dict[str, int]] = {}
+    for k, (n, kind, _, _) in enumerate(runs):
+        by_term.setdefault(n, {})[kind] = k
+    for n, kinds in by_term.items():
+        if "t" in kinds:                     # Shapley: alignment a + ab, mission b + ab
+            kt, ka, kb = kinds["t"], kinds["a"], kinds["b"]
+            for w, k in ((0.5, kt), (0.5, ka), (-0.5, kb)):
+                add((n, "alignment"), w, k)
+            for w, k in ((0.5, kt), (-0.5, ka), (0.5, kb)):
+                add((n, "mission"), w, k)
+        else:
+            if "a" in kinds:
+                add((n, "alignment"), 1.0, kinds["a"])
+            if "b" in kinds:
+                add((n, "mission"), 1.0, kinds["b"])
+        if "w" in kinds:
+            add((n, "mission"), 1.0, kinds["w"])
+    angle = [n for n in sensor_names if n.startswith("ang_")]
+    keys = sorted(contrib, key=lambda key: (_order(key[0], sensor_names),
+                                            PHASES.index(key[1])))
+    keys += [(n, "mission") for n in angle]
+    nc = len(keys)
+    var = np.zeros((nc, M, nn))
+    cov_EN = np.zeros((nc, M))
+    Pc = np.zeros((nc, M, nn, nn)) if full else None
+    for j, key in enumerate(keys):
+        for w, k in contrib.get(key, []):
+            var[j] += w * var_r[k]
+            cov_EN[j] += w * en_r[k]
+            if full:
+                Pc[j] += w * Pfull[k]
     iU = layout.index("phiU")
-    heading = Pc[:, :, iU, iU].copy()
+    heading = var[:, :, iU].copy()
     heading_total = P_total[:, iU, iU].copy()
     if angle:
         C_rec, J_rec = block_attitude(su.law, su.traj, t[idx])
         for name in angle:
             ax = 0 if name == "ang_inner" else 1
             extra = angle_sensor_attitude(layout, su.spec, C_rec, J_rec, axis=ax)[:, 2, 2]
-            heading[names.index(name)] += extra
+            heading[keys.index((name, "mission"))] += extra
             heading_total += extra
+    names = tuple(k[0] for k in keys)
     cls = [_classify(n) for n in names]
-    iE, iN = layout.index("dE"), layout.index("dN")
-    k = layout.index("phiE")
+    kphi = layout.index("phiE")
     settings = {"step_s": su.step, "output_step_s": su.output_step,
                 "duration_s": float(t[-1]), "n_states": layout.n,
                 "states": list(layout.names), "terms": list(layout.terms),
@@ -436,11 +573,30 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
                                       else "flight"),
                 "rotation_law": su.law.describe(), "process_noise": "arw-vrw-gauss-markov",
                 "cep": "exact", "budget": "exact-additive",
-                "alignment_term": "independent-of-sensor-errors",
-                "linear_model": linear_validity(P_total[:, k:k + 3, k:k + 3]),
+                "phases": "alignment-mission-shapley",
+                "linear_model": linear_validity(P_total[:, kphi:kphi + 3, kphi:kphi + 3]),
                 "design_digest": design.digest()}
-    var = np.diagonal(Pc, axis1=2, axis2=3).copy()
-    return BudgetResult(t[idx], tuple(names), tuple(c[0] for c in cls),
+    return BudgetResult(t[idx], names, tuple(c[0] for c in cls),
                         tuple(c[1] for c in cls), tuple(c[2] for c in cls),
-                        tuple(layout.names[:nn]), var, Pc[:, :, iE, iN].copy(), heading,
-                        P_total, heading_total, settings, Pc if full else None)
+                        tuple(k[1] for k in keys), tuple(layout.names[:nn]), var, cov_EN,
+                        heading, P_total, heading_total, settings, Pc)
+
+
+def _order(term: str, sensor_names) -> tuple:
+    """Display order of a term: by source (:data:`SOURCES`), then the layout's order."""
+    src = _classify(term)[0]
+    s = SOURCES.index(src) if src in SOURCES else len(SOURCES)
+    if term in sensor_names:
+        return s, sensor_names.index(term)
+    return s, len(sensor_names) + (_WHITE.index(term) if term in _WHITE else 0), term
+
+
+def _check_split(srcs, su) -> None:
+    """The split by source must add up to the alignment the mission starts from (else
+    the alignment given is not the design's own)."""
+    P = srcs.P_nav.sum(axis=0)
+    sc = np.sqrt(np.maximum(np.diag(su.P0), 0.0))
+    scale = np.outer(sc, sc) + 1e-300
+    if np.any(np.abs(P - su.P0) > 1e-6 * scale):
+        raise ArgumentError("the alignment given is not the design's own: the error budget "
+                            "splits the design's alignment by source (pass alignment=None)")

@@ -277,3 +277,142 @@ def test_a_covariance_beyond_the_small_angle_range_is_a_warning_not_a_number():
         assert " ".join(err.getvalue().split()) == f"insdesign: warning: {text}"
     assert validity_warnings(covariance_analysis(load_design(None, SHORT_FLIGHT)).settings) \
         == []
+
+
+# ------------------------------------------------------------------ one source at a time
+
+def _frozen_gain_alignment(d, layout, law, spec_truth, sources):
+    """The gyrocompass of ``d`` as a truth model against a filter model, written apart
+    from insdesign.alignment (the classical covariance analysis of a suboptimal filter):
+    the filter (SI coordinates, its own loop) runs on the full model of ``d`` and gives
+    the gains ``K_k``; the truth has only the errors of ``spec_truth`` (``sources``:
+    which of "nav-prior", "sensors", "zupt" are on). With ``X = (x, e)``, ``e = x -
+    x_hat``: ``x <- Phi_t x + w``, ``e <- (I - K H)(Phi_f e + (Phi_t - Phi_f) x + w) -
+    K v``. (The pair ``(x, x_hat)`` would do as well in exact arithmetic, but loses 5
+    digits to the difference of two nearly equal covariances.) Returns the mission's
+    initial (P_nav, P_nz, var_z) of the truth: the navigation error ``e_nav`` and the true
+    sensor errors ``x_z``, and the filter's own covariance."""
+    from insdesign.rotation import NoRotation
+    from insdesign.trajectory import stationary_trajectory
+    from insdesign.alignment import resolve_rotation
+    a, m = d.alignment, d.mission
+    step = d.analysis.covariance_step
+    N = int(round(a.duration / step))
+    t = np.arange(N + 1) * step
+    traj = stationary_trajectory(m.latitude, m.altitude, t[-1], m.heading, m.longitude)
+    law_a = law if resolve_rotation(d, law) == "law" else NoRotation(law.axes[0])
+    nn, nz = layout.n_nav, layout.n_sensor
+    n = nn + nz
+
+    def model(spec):
+        disc = discretize(t, law_a, traj, layout=layout, noise=noise_densities(spec),
+                          attitude=False)
+        Phi = np.zeros((disc.Bz.shape[0], n, n))
+        Phi[:, :nn, :nn] = disc.A[0]
+        Phi[:, :nn, nn:] = disc.Bz
+        Phi[:, nn:, nn:] = np.diag(disc.d)
+        Q = np.zeros_like(Phi)
+        Q[:, :nn, :nn] = disc.Qnn
+        if disc.Qnz is not None:
+            Q[:, :nn, nn:] = disc.Qnz
+            Q[:, nn:, :nn] = np.swapaxes(disc.Qnz, 1, 2)
+        Q[:, nn:, nn:] = np.diag(disc.Qzz)
+        return Phi, Q, disc.index
+
+    nav0 = {"dE": a.position, "dN": a.position, "dU": a.position,
+            "dVE": a.velocity_noise, "dVN": a.velocity_noise, "dVU": a.velocity_noise,
+            "phiE": a.prior_tilt, "phiN": a.prior_tilt, "phiU": a.prior_heading}
+    prior = np.r_[[nav0[x] for x in layout.names[:nn]],
+                  layout.initial_sigma(ImuSpec.from_design(d))] ** 2
+    truth0 = np.r_[[nav0[x] for x in layout.names[:nn]] if "nav-prior" in sources
+                   else np.zeros(nn), layout.initial_sigma(spec_truth)] ** 2
+    Phi, Q, index = model(ImuSpec.from_design(d))
+    Phit, Qt, index_t = model(spec_truth)
+    iv = [layout.names.index(v) for v in ("dVE", "dVN", "dVU")]
+    H = np.zeros((3, n))
+    H[[0, 1, 2], iv] = 1.0
+    R = np.eye(3) * a.velocity_noise ** 2
+    Rt = R if "zupt" in sources else 0 * R
+    P = np.diag(prior)
+    X = np.zeros((2 * n, 2 * n))
+    X[:n, :n] = X[n:, n:] = X[:n, n:] = X[n:, :n] = np.diag(truth0)   # x_hat_0 = 0
+    I = np.eye(n)
+    for k in range(N):
+        r, rt = index[k], index_t[k]
+        P = Phi[r] @ P @ Phi[r].T + Q[r]
+        K = np.linalg.solve(H @ P @ H.T + R, H @ P).T
+        P = (I - K @ H) @ P @ (I - K @ H).T + K @ R @ K.T
+        IKH = I - K @ H
+        F = np.block([[Phit[rt], 0 * I], [IKH @ (Phit[rt] - Phi[r]), IKH @ Phi[r]]])
+        G = np.vstack([I, IKH])
+        L = np.vstack([0 * K, -K])
+        X = F @ X @ F.T + G @ Qt[rt] @ G.T + L @ Rt @ L.T
+    T = np.zeros((nn + nz, 2 * n))                 # (e_nav, x_z)
+    T[:nn, n:n + nn] = np.eye(nn)
+    T[nn:, nn:n] = np.eye(nz)
+    J = T @ X @ T.T
+    return J[:nn, :nn], J[:nn, nn:], np.diag(J)[nn:], P
+
+
+def _one_at_a_time(d, keys_on, sources):
+    """The final horizontal variance [m^2] with only ``keys_on`` (IMU keys) non-zero in
+    truth, through a frozen-gain alignment and a covariance analysis of the mission."""
+    from insdesign.alignment import AlignmentResult
+    from insdesign.covariance_analysis import mission_setup
+    su = mission_setup(d)
+    truth = load_design(None, list(d.overrides) + only(**keys_on))
+    Pn, Pnz, vz, _ = _frozen_gain_alignment(d, su.layout, su.law,
+                                            ImuSpec.from_design(truth), sources)
+    nn = su.layout.n_nav
+    lay = ErrorStateLayout.from_spec(ImuSpec.from_design(truth), None,
+                                     d.analysis.vertical_channel or "baro-damped",
+                                     angle_axes=su.layout.angle_axes)
+    cols = [su.layout.names[nn:].index(x) for x in lay.names[nn:]]
+    al = AlignmentResult("gyrocompass", np.zeros(1), tuple(lay.names[:nn]),
+                         tuple(lay.units[:nn]), np.zeros((1, nn)), Pn, Pnz[:, cols],
+                         tuple(lay.names[nn:]), np.sqrt(vz[cols]), {"mode": "gyrocompass"})
+    res = covariance_analysis(truth, law=su.law, alignment=al)
+    return res.final_horizontal_sigma ** 2
+
+
+#: source -> (the IMU keys it is, which parts of the alignment's truth are on)
+ONE_AT_A_TIME = {
+    "angle-random-walk": ({"gyro__arw": "0.005 deg/sqrt(h)"}, ("sensors",)),
+    "velocity-random-walk": ({"accel__vrw": "0.01 m/s/sqrt(h)"}, ("sensors",)),
+    "bias": ({"gyro__bias": "0.05 deg/h", "accel__bias": "100 ug"}, ("sensors",)),
+    "gauss-markov": ({"gyro__bias_instability": "0.005 deg/h",
+                      "accel__bias_instability": "10 ug"}, ("sensors",)),
+    "asymmetry": ({"gyro__scale_factor_asymmetry": "1 ppm"}, ("sensors",)),
+    "prior": ({}, ("nav-prior",)),
+    "zupt": ({}, ("zupt",)),
+}
+
+
+#: the cases of the default run (about 3 s each); the others are marked slow
+_FAST = {("angle-random-walk", "law"), ("angle-random-walk", "none"), ("bias", "law"),
+         ("prior", "law"), ("zupt", "none")}
+
+
+@pytest.mark.parametrize("source, rotation", [
+    pytest.param(src, rot, id=f"{src}-{rot}",
+                 marks=() if (src, rot) in _FAST else pytest.mark.slow)
+    for src in ONE_AT_A_TIME for rot in ("law", "none")])
+def test_a_source_share_equals_the_one_at_a_time_run_gyrocompass_included(source, rotation):
+    """The budget's share of a source (both phases) equals a run with only that source
+    non-zero in truth, the gyrocompass included: the alignment filter keeping the gains
+    the full model gives it (a real filter is tuned to the whole IMU, not to the error
+    present), then the mission's covariance. The reference is computed apart from the
+    budget: a truth-and-estimate propagation of the alignment in SI with its own filter
+    loop, and a covariance analysis of a design with only that source's keys. Measured
+    agreement 9e-13 relative at worst (all 14 cases); the issue asks for 1 %. On this
+    40-min flight the gyro ARW's share is 84 % aligned with the law and 6.8 % held (the
+    budget filed most of it under "initial alignment" before the phases)."""
+    base = SHORT_FLIGHT + [f"alignment.rotation={rotation}"]
+    d = load_design(None, base)
+    b = error_budget(d)
+    keys, parts = ONE_AT_A_TIME[source]
+    ref = _one_at_a_time(d, keys, parts)
+    total = b.quantity("horizontal")[1][-1]
+    got = b.grouped("horizontal", "source")[source][-1]
+    assert got == pytest.approx(ref, rel=1e-10), (got / total, ref / total)
+    assert b.shares()[source] == pytest.approx(ref / total, rel=1e-10)
