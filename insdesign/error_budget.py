@@ -328,7 +328,9 @@ class BudgetResult(Tabular):
         """One row per group at output ``at``: ``group``, ``horizontal_variance`` [m^2],
         ``horizontal_sigma`` [m] (the root of its variance), ``share`` (of the horizontal
         variance), ``cep_alone``, ``cep_without`` [m], ``velocity_sigma`` [m/s],
-        ``velocity_share``, ``heading_sigma`` [rad], ``heading_share``."""
+        ``velocity_share``, ``heading_sigma`` [rad], ``heading_share``,
+        ``alignment_share`` and ``mission_share`` (the phases of ``share``)."""
+        ph = {r["group"]: r for r in self.phase_table(by, "horizontal", at)}
         h = self.grouped("horizontal", by)
         v = self.grouped("velocity", by)
         a = self.grouped("heading", by)
@@ -340,7 +342,9 @@ class BudgetResult(Tabular):
                  "horizontal_sigma": root(h[g][at]), "share": sh[g],
                  "cep_alone": ca[g], "cep_without": cw[g],
                  "velocity_sigma": root(v[g][at]), "velocity_share": shv[g],
-                 "heading_sigma": root(a[g][at]), "heading_share": sha[g]}
+                 "heading_sigma": root(a[g][at]), "heading_share": sha[g],
+                 "alignment_share": ph[g]["alignment_share"],
+                 "mission_share": ph[g]["mission_share"]}
                 for g in h]
 
     # ------------------------------------------------------------------ tables, plot
@@ -353,22 +357,37 @@ class BudgetResult(Tabular):
             units[f"horizontal_variance_{g}"] = "m^2"
         return cols, units
 
-    def plot(self, axes=None, by: str = "source", labels: dict | None = None):
-        """Stacked horizontal position variance [nmi^2] and heading variance [arcmin^2]
-        by group against time: the parts add up to the total variance.
+    def plot(self, axes=None, by: str = "source", labels: dict | None = None,
+             kind: str = "ranked", legend_ax=None):
+        """The budget as a figure.
+
+        ``kind="ranked"`` (default): the ranked contribution bar chart at the mission end,
+        by source and by sensor axis, each bar split into its phases (through the
+        alignment, in the mission), each source in one colour in both panels
+        (:func:`insdesign.presentation.budget.ranked_figure`; ``by`` and ``labels`` are
+        not used). ``kind="time"``: the stacked horizontal position variance [nmi^2] and
+        heading variance [arcmin^2] by group against time; the parts add up to the total.
 
         Parameters
         ----------
         axes : sequence of 2 matplotlib Axes, optional
             Draw on these instead of a new figure.
-        by : {'source', 'axis', 'term'}
+        by : {'source', 'axis', 'term', 'phase'}
         labels : dict, optional
             Group code -> legend text (e.g. :func:`insdesign.presentation.budget.group_label`).
+        kind : {'ranked', 'time'}
+        legend_ax : matplotlib Axes, optional
+            With ``kind="ranked"``: where the legend goes.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
+        if kind == "ranked":
+            from .presentation.budget import ranked_figure
+            return ranked_figure(self, axes=axes, legend_ax=legend_ax)
+        if kind != "time":
+            raise ArgumentError(f"kind must be 'ranked' or 'time', got {kind!r}")
         from .presentation.plotting import Panel, Series, plot_panels
         labels = labels or {}
         panels = []

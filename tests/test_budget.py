@@ -78,8 +78,17 @@ def test_contributions_sum_to_the_total_covariance_at_every_output_time(case):
     assert b.final_cep == pytest.approx(cov.final_cep, rel=1e-12)
     for by in ("source", "axis", "term"):
         assert sum(b.shares("horizontal", by).values()) == pytest.approx(1.0, rel=1e-9)
-    # every contribution is a covariance: non-negative variances
-    assert np.all(b.var >= -1e-9 * np.diagonal(b.P_total, axis1=1, axis2=2)[None])
+    # every term (both phases) is a covariance: non-negative variances (a phase alone
+    # may be negative: the alignment cancels a sensor error of a block that does not turn)
+    floor = -1e-9 * np.diagonal(b.P_total, axis1=1, axis2=2)
+    for g, idx in b.groups("term").items():
+        assert np.all(b.var[idx].sum(axis=0) >= floor), g
+    # the phases of each source add up to it, and the source x phase table to one
+    rows = b.phase_table("source")
+    assert sum(r["alignment_share"] + r["mission_share"] for r in rows) == pytest.approx(
+        1.0, rel=1e-9)
+    for r in rows:
+        assert r["share"] == pytest.approx(b.shares()[r["group"]], rel=1e-12, abs=1e-15)
 
 
 def test_engine_split_process_noise_sums_to_the_whole():
@@ -170,7 +179,8 @@ def test_groups_shares_and_cep():
     assert list(by_source) == [s for s in SOURCES if s in by_source]
     assert set(i for g in by_source.values() for i in g) == set(range(len(b.names)))
     axis = b.groups("axis")
-    assert {"gyro x", "accel z", "alignment"} <= set(axis)
+    assert {"gyro x", "accel z", "prior", "zupt"} <= set(axis)
+    assert set(b.groups("phase")) == {"alignment", "mission"}
     assert all(b.sensor[i] == "gyro" and b.axis[i] == "x" for i in axis["gyro x"])
     g, share = b.dominant("source")
     assert share == max(b.shares("horizontal", "source").values())
@@ -187,9 +197,15 @@ def test_groups_shares_and_cep():
     # the one line "what dominates", made from the numbers
     top = max((n for n, s in zip(b.names, b.source) if s == g),
               key=lambda n: b.shares("horizontal", "term")[n])
+    # the dominant source's own sigma (the root of its variance), not the total's
+    own = math.sqrt(b.grouped("horizontal", "source")[g][-1])
+    assert b.group_sigma(g) == pytest.approx(own, rel=1e-12)
+    row = next(r for r in b.phase_table() if r["group"] == g)
     assert dominant_text(b) == (
         f"What dominates: {group_label(g, 'source')}, {fmt_pct(share)} of the horizontal "
-        f"position variance at the end (sigma {fmt(b.final_horizontal_sigma, 'nmi')}); "
+        f"position variance at the end (its own sigma {fmt(own, 'nmi')}, of a total "
+        f"{fmt(b.final_horizontal_sigma, 'nmi')}); {fmt_pct(row['alignment_share'])} "
+        f"through the alignment, {fmt_pct(row['mission_share'])} in the mission; "
         f"the largest single term is {term_label(top)} "
         f"({fmt_pct(b.shares('horizontal', 'term')[top])}).")
     assert term_label("mg_xz") == "gyro x misalignment (about z)"
@@ -199,7 +215,7 @@ def test_groups_shares_and_cep():
 def test_bad_arguments_name_what_is_accepted():
     b = error_budget(load_design(None, ["mission.profile=stationary",
                                         "mission.duration=10 min"]))
-    with pytest.raises(ArgumentError, match="by must be one of source, axis, term"):
+    with pytest.raises(ArgumentError, match="by must be one of source, axis, term, phase"):
         b.groups("sensor")
     with pytest.raises(ArgumentError, match="unknown budget quantity 'tilt'"):
         b.quantity("tilt")
@@ -217,7 +233,7 @@ def test_budget_table_export_and_plot(tmp_path):
     np.testing.assert_allclose(np.sum(parts, axis=0), cols["horizontal_variance_total"],
                                rtol=1e-9, atol=1e-12)
     assert units["horizontal_variance_bias"] == "m^2"
-    fig = b.plot(labels={"bias": "turn-on bias"})
+    fig = b.plot(labels={"bias": "turn-on bias"}, kind="time")
     axes = fig.axes
     assert axes[0].get_ylabel() == "horizontal position variance [nmi^2]"
     assert axes[1].get_ylabel() == "heading variance [arcmin^2]"
