@@ -432,3 +432,55 @@ def test_a_source_share_equals_the_one_at_a_time_run_gyrocompass_included(source
     got = b.grouped("horizontal", "source")[source][-1]
     assert got == pytest.approx(ref, rel=1e-10), (got / total, ref / total)
     assert b.shares()[source] == pytest.approx(ref / total, rel=1e-10)
+
+
+def test_the_ranked_chart_shows_each_source_in_one_colour_with_its_phases():
+    """``BudgetResult.plot()``: two panels (by source, by sensor axis), ranked, labelled
+    with units; a bar's segments add to its share; each source has one colour in both
+    panels; the alignment phase is hatched; the tick labels do not overlap."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    from insdesign.presentation.budget import source_colors
+    b = error_budget(load_design(None, ["mission.profile=stationary",
+                                        "mission.duration=20 min"]))
+    fig = b.plot()
+    ax_s, ax_a = fig.axes[:2]
+    assert ax_s.get_title().startswith("by source") and \
+        ax_a.get_title().startswith("by sensor axis")
+    for ax in (ax_s, ax_a):
+        assert ax.get_xlabel().endswith("[%]") and "horizontal position" in ax.get_xlabel()
+    labels = [t.get_text() for t in ax_s.get_yticklabels()]
+    shares = b.shares("horizontal", "source")
+    ranked = [g for g in sorted(shares, key=shares.get, reverse=True) if shares[g] != 0]
+    short = {"zero-velocity measurement noise": "ZUPT noise",
+             "scale-factor asymmetry": "SF asymmetry"}
+    words = [group_label(g, "source") for g in ranked]
+    assert labels == [short.get(w, w) for w in words]          # largest first, at the top
+    assert list(ax_s.get_yticks()) == sorted(ax_s.get_yticks(), reverse=True)
+    # bars: the segments of the top source add to its share, in its colour
+    top = ranked[0]
+    colour = source_colors(b.source)[top]
+    y_top = ax_s.get_yticks()[0]
+    segs = [p for p in ax_s.patches if isinstance(p, Rectangle)
+            and abs(p.get_y() + p.get_height() / 2 - y_top) < 1e-9]
+    assert sum(p.get_width() for p in segs) == pytest.approx(100 * shares[top], rel=1e-9)
+    assert all(np.allclose(p.get_facecolor()[:3], colour) for p in segs)
+    # one colour per source in both panels, alignment hatched
+    cols = {tuple(np.round(p.get_facecolor()[:3], 6)) for p in ax_a.patches}
+    assert cols <= {tuple(np.round(c, 6)) for c in source_colors(b.source).values()}
+    assert any(p.get_hatch() for p in ax_s.patches) and any(not p.get_hatch()
+                                                            for p in ax_s.patches)
+    texts = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else \
+        [t.get_text() for a in fig.axes for t in (a.get_legend().get_texts()
+                                                  if a.get_legend() else [])]
+    assert "through the alignment" in texts and "in the mission" in texts
+    # readable: no two tick labels of a panel overlap
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in (ax_s, ax_a):
+        boxes = [t.get_window_extent(r) for t in ax.get_yticklabels() if t.get_text()]
+        assert not any(a.overlaps(c) for i, a in enumerate(boxes) for c in boxes[i + 1:])
+        boxes = [t.get_window_extent(r) for t in ax.get_xticklabels() if t.get_text()]
+        assert not any(a.overlaps(c) for i, a in enumerate(boxes) for c in boxes[i + 1:])
+    plt.close("all")
