@@ -266,3 +266,55 @@ def test_result_table_and_plot(tmp_path):
                                np.degrees(r.sigma[:, i]) * 60, rtol=1e-12)
     assert ax.get_xlabel() == "time in the alignment [s]"
     plt.close("all")
+
+
+# ------------------------------------------------------------------ the README's figures
+
+def _readme():
+    from pathlib import Path
+    return " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+
+
+def _figure(text, pattern):
+    """The number a README phrase states (the one capture group), and its decimals."""
+    import re
+    m = re.search(pattern, text)
+    assert m is not None, f"README no longer says {pattern!r}"
+    s = m.group(1)
+    return float(s), len(s.partition(".")[2])
+
+
+def test_the_readme_alignment_figures_are_the_products():
+    """Every figure of the README's set-up and alignment paragraphs against the
+    covariance analysis that gives it, to the precision printed."""
+    nmi = 1852.0
+    text = _readme()
+    runs = {k: covariance_analysis(load_design(None, ov)) for k, ov in (
+        ("default", []), ("held", ["alignment.rotation=none"]),
+        ("none", ["rotation.law=none"]), ("perfect", ["alignment.mode=perfect"]))}
+    d = load_design(None)
+    checks = [
+        (r"FAILED \(CEP ([\d.]+) nmi against", runs["default"].final_cep / nmi),
+        (r"against 2 nmi, growth ([\d.]+) nmi/h", runs["default"].horizontal_sigma_growth
+         * 3600 / nmi),
+        (r"CEP [\d.]+ nmi against ([\d.]+) nmi, growth", d.requirements.cep / nmi),
+        (r"nmi/h against ([\d.]+) nmi/h\)", d.requirements.horizontal_error_growth
+         * 3600 / nmi),
+        (r"horizontal sigma of ([\d.]+) nmi \(CEP [\d.]+ nmi\), worse",
+         runs["held"].final_horizontal_sigma / nmi),
+        (r"horizontal sigma of [\d.]+ nmi \(CEP ([\d.]+) nmi\), worse",
+         runs["held"].final_cep / nmi),
+        (r"worse than the ([\d.]+) nmi of no rotation", runs["none"].final_horizontal_sigma
+         / nmi),
+        (r"default design ends at ([\d.]+) nmi \(CEP", runs["default"].final_horizontal_sigma
+         / nmi),
+        (r"ends at [\d.]+ nmi \(CEP ([\d.]+) nmi\)", runs["default"].final_cep / nmi),
+        (r"nmi\), ([\d.]+) times better than no rotation",
+         runs["none"].final_horizontal_sigma / runs["default"].final_horizontal_sigma),
+        (r"a perfect alignment gives ([\d.]+) nmi \(PASSED\)", runs["perfect"].final_cep
+         / nmi),
+    ]
+    for pattern, value in checks:
+        said, decimals = _figure(text, pattern)
+        assert said == round(value, decimals), (pattern, said, value)
+    assert runs["perfect"].final_cep <= d.requirements.cep < runs["default"].final_cep

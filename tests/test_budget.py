@@ -484,3 +484,36 @@ def test_the_ranked_chart_shows_each_source_in_one_colour_with_its_phases():
         boxes = [t.get_window_extent(r) for t in ax.get_xticklabels() if t.get_text()]
         assert not any(a.overlaps(c) for i, a in enumerate(boxes) for c in boxes[i + 1:])
     plt.close("all")
+
+
+def test_the_readme_budget_figures_are_the_products():
+    """The README's budget paragraph: the output block is the CLI's text of the default
+    design (its totals and its "what dominates" line)."""
+    import re
+    from pathlib import Path
+    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    out = io.StringIO()
+    with redirect_stdout(out), redirect_stderr(io.StringIO()):
+        assert cli.main(["budget", "-q"]) == 0
+    lines = out.getvalue().splitlines()
+    assert f"$ insdesign budget -q {lines[3]} {lines[4]} ```" in text
+
+
+@pytest.mark.slow
+def test_the_readme_held_and_perfect_budget_figures_are_the_products():
+    """The README's held and perfect-alignment budget figures (two 3-h budgets)."""
+    import re
+    from pathlib import Path
+    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    held = error_budget(load_design(None, ["alignment.rotation=none"]))
+    src, share = held.dominant()
+    m = re.search(r"Held during the alignment, the (.+?) dominates instead \(([\d.]+) %, "
+                  r"its own sigma ([\d.]+) nmi\)", text)
+    assert m and m.group(1) == group_label(src, "source")
+    assert m.group(2) == fmt_pct(share).split()[0]
+    assert m.group(3) == fmt(held.group_sigma(src), "nmi").split()[0]
+    perfect = error_budget(load_design(None, ["alignment.mode=perfect"]))
+    m = re.search(r"With a perfect alignment the vertical gyro's bias dominates \(([\d.]+) %",
+                  text)
+    term, tshare = perfect.dominant("term")
+    assert term == "bg_z" and m.group(1) == fmt_pct(tshare).split()[0]
