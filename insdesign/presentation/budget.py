@@ -183,8 +183,7 @@ def budget_json(budget: Any) -> dict:
                   "cep_alone": "m", "cep_without": "m", "velocity_sigma": "m/s",
                   "heading_sigma": "rad", "share": "1", "velocity_share": "1",
                   "heading_share": "1", "alignment_share": "1", "mission_share": "1",
-                  "dominant.horizontal_sigma": "m", "dominant.share": "1",
-                  "dominant.term_share": "1"},
+                  "term_share": "1"},
     }
 
 

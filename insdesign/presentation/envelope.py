@@ -128,10 +128,12 @@ BODIES: dict[str, dict] = {
     "budget": _body({
         "duration": _NUMBER, "final_horizontal_sigma": _NUMBER, "final_cep": _NUMBER,
         "dominant": _body({"source": _STR_OR_NULL, "share": _NUMBER,
-                           "term": _STR_OR_NULL, "term_share": _NUMBER, "text": _STR}),
+                           "term": _STR_OR_NULL, "term_share": _NUMBER,
+                           "horizontal_sigma": _NUMBER, "text": _STR}),
         "by_source": {"type": "array", "items": _OBJ},
         "by_axis": {"type": "array", "items": _OBJ},
-        "by_term": {"type": "array", "items": _OBJ}, "labels": _OBJ, "settings": _OBJ}),
+        "by_term": {"type": "array", "items": _OBJ},
+        "by_phase": {"type": "array", "items": _OBJ}, "labels": _OBJ, "settings": _OBJ}),
     "montecarlo": _body({
         "runs": _INT, "seed": _INT, "duration": _NUMBER, "statistics": _body({
             "final": _body({"cep50": _INTERVAL, "cep95": _INTERVAL, "rms": _INTERVAL}),
