@@ -469,73 +469,95 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
     #        "a": its navigation part alone (through the alignment)
     #        "b": its sensor state alone (direct)
     #        "w": the mission's process noise of the term, from zero
-    runs = []
+    # The random constants (no driving noise) are rank one: their responses are vectors,
+    # ``a_j(t) = Phi(t) v_j`` (through the alignment, one propagation of the transition
+    # applied to all of them) and ``b_j(t)`` (direct, from the cross covariance of one
+    # propagation of all of them from a zero navigation error).
     col = {n: c for c, n in enumerate(sensor_names)}
-    for n, (Pn, Pnz, vz) in init.items():
-        c = col.get(n)
-        has_nav = bool(np.any(Pn))
-        if c is not None and n.startswith("ang_"):
-            continue                         # the angle sensor: heading output only
-        if c is not None and vz[c] > 0:
-            if has_nav:
-                runs.append((n, "t", c, (Pn, Pnz[:, [c]], np.sqrt(vz[[c]]))))
-                runs.append((n, "a", None, (Pn, None, np.zeros(0))))
-            runs.append((n, "b", c, (np.zeros((nn, nn)), None, np.sqrt(vz[[c]]))))
-        elif has_nav:
-            runs.append((n, "a", None, (Pn, None, np.zeros(0))))
-    for n, i in white.items():
-        runs.append((n, "w", ("white", i), (np.zeros((nn, nn)), None, np.zeros(0))))
-    qzz = {}
     M = idx.size
-    out = {k: np.zeros((len(runs), M, nn)) for k in ("var",)}
-    en = np.zeros((len(runs), M))
-    Pfull = np.zeros((len(runs), M, nn, nn)) if full else None
     P_total = np.empty((M, nn, nn))
     full_state = (su.P0, su.Pnz0, sz0)
-    states = [r[3] for r in runs]
     iE, iN = layout.index("dE"), layout.index("dN")
     n_steps = t.size - 1
-    driven = None
+    runs = None
+
+    def plan(disc):
+        q = np.zeros(nz) if disc.Qzz is None else np.asarray(disc.Qzz, float)
+        runs, const = [], []
+        for n, (Pn, Pnz, vz) in init.items():
+            c = col.get(n)
+            has_nav = bool(np.any(Pn))
+            if c is not None and n.startswith("ang_"):
+                continue                     # the angle sensor: heading output only
+            if c is not None and vz[c] > 0 and q[c] == 0:
+                const.append((n, c, Pnz[:, c] / math.sqrt(vz[c]), math.sqrt(vz[c])))
+            elif c is not None and vz[c] > 0:
+                if has_nav:
+                    runs.append((n, "t", c, (Pn, Pnz[:, [c]], np.sqrt(vz[[c]]))))
+                    runs.append((n, "a", None, (Pn, None, np.zeros(0))))
+                runs.append((n, "b", c, (np.zeros((nn, nn)), None, np.sqrt(vz[[c]]))))
+            elif has_nav:
+                runs.append((n, "a", None, (Pn, None, np.zeros(0))))
+        for n, i in white.items():
+            runs.append((n, "w", ("white", i), (np.zeros((nn, nn)), None, np.zeros(0))))
+        for c in range(nz):
+            if q[c] > 0:
+                runs.append((sensor_names[c], "w", ("driven", c),
+                             (np.zeros((nn, nn)), np.zeros((nn, 1)), np.zeros(1))))
+        return runs, const
+
     with Progress(1.0, "error budget", quiet) as prog:
         for a, b, disc in discretize_windows(t, su.law, su.traj, window=WINDOW_STEPS,
                                              layout=layout, noise=su.noise,
                                              attitude=False, split_noise=True):
             sel = (idx >= a) & (idx <= b)
             rows = idx[sel] - a
-            if driven is None:               # the driven states (Gauss-Markov): noise
-                q = np.zeros(nz) if disc.Qzz is None else np.asarray(disc.Qzz, float)
-                driven = [c for c in range(nz) if q[c] > 0]
-                for c in driven:
-                    runs.append((sensor_names[c], "w", ("driven", c),
-                                 (np.zeros((nn, nn)), np.zeros((nn, 1)), np.zeros(1))))
-                    states.append(runs[-1][3])
-                out["var"] = np.concatenate([out["var"], np.zeros((len(driven), M, nn))])
-                en = np.concatenate([en, np.zeros((len(driven), M))])
-                if full:
-                    Pfull = np.concatenate([Pfull, np.zeros((len(driven), M, nn, nn))])
+            if runs is None:
+                runs, const = plan(disc)
+                states = [r[3] for r in runs]
+                var_r = np.zeros((len(runs), M, nn))
+                en_r = np.zeros((len(runs), M))
+                Pfull = np.zeros((len(runs), M, nn, nn)) if full else None
+                kc = len(const)
+                cc = [x[1] for x in const]
+                V = np.array([x[2] for x in const]).T.reshape(nn, kc)   # v_j (nn, kc)
+                sig_c = np.array([x[3] for x in const])
+                alpha = np.empty((M, nn, kc))            # a_j(t)
+                beta = np.empty((M, nn, kc))             # b_j(t) sigma_j
+                phi_state = (np.zeros((nn, nn)), V, np.zeros(kc))
+                dir_state = (np.zeros((nn, nn)), None, sig_c)
             P, _, full_state = propagate_covariance(disc, full_state[0], full_state[2],
                                                     Pnz0=full_state[1], return_state=True,
                                                     record=rows)
             P_total[sel] = P
+            if kc:
+                cross = np.empty((rows.size, nn, kc))
+                _, _, phi_state = propagate_covariance(
+                    _transition(disc, layout, kc), phi_state[0], phi_state[2],
+                    Pnz0=phi_state[1], return_state=True, cross_out=cross, record=rows)
+                alpha[sel] = cross
+                cross = np.empty((rows.size, nn, kc))
+                _, _, dir_state = propagate_covariance(
+                    _part(disc, layout, cc), dir_state[0], dir_state[2],
+                    Pnz0=dir_state[1], return_state=True, cross_out=cross, record=rows)
+                beta[sel] = cross / sig_c
             for k, (n, kind, c, _) in enumerate(runs):
                 if kind == "w" and c[0] == "white":
                     part = _part(disc, layout, [], disc.Qw[:, c[1]])
                 elif kind == "w":
-                    cc = c[1]
-                    part = _part(disc, layout, [cc], disc.gm_noise(cc), disc.Qnz[:, :, [cc]],
-                                 disc.Qzz[[cc]])
+                    part = _part(disc, layout, [c[1]], disc.gm_noise(c[1]),
+                                 disc.Qnz[:, :, [c[1]]], disc.Qzz[[c[1]]])
                 else:
                     part = _part(disc, layout, [] if c is None else [c])
                 s0 = states[k]
                 Pk, _, states[k] = propagate_covariance(part, s0[0], s0[2], Pnz0=s0[1],
                                                         return_state=True, record=rows)
-                out["var"][k, sel] = np.diagonal(Pk, axis1=1, axis2=2)
-                en[k, sel] = Pk[:, iE, iN]
+                var_r[k, sel] = np.diagonal(Pk, axis1=1, axis2=2)
+                en_r[k, sel] = Pk[:, iE, iN]
                 if full:
                     Pfull[k, sel] = Pk
             prog.update((b - a) / n_steps)
-    # ---- the contributions: (term, phase) from the runs
-    var_r, en_r = out["var"], en
+    # ---- the contributions: (term, phase) -> weighted runs, or a constant's vectors
     contrib: dict[tuple, list] = {}
 
     def add(key, w, k):
@@ -557,6 +579,12 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
                 add((n, "mission"), 1.0, kinds["b"])
         if "w" in kinds:
             add((n, "mission"), 1.0, kinds["w"])
+    vec = {}                                 # constant term -> its column j
+    for j, (n, _, v, _) in enumerate(const):
+        vec[n] = j
+        if np.any(v):
+            contrib.setdefault((n, "alignment"), [])
+        contrib.setdefault((n, "mission"), [])
     angle = [n for n in sensor_names if n.startswith("ang_")]
     keys = sorted(contrib, key=lambda key: (_order(key[0], sensor_names),
                                             PHASES.index(key[1])))
@@ -571,6 +599,14 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
             cov_EN[j] += w * en_r[k]
             if full:
                 Pc[j] += w * Pfull[k]
+        if key[0] in vec:                    # a constant: a^2 + ab, b^2 + ab
+            al, be = alpha[:, :, vec[key[0]]], beta[:, :, vec[key[0]]]
+            x, y = (al, be) if key[1] == "alignment" else (be, al)
+            var[j] = x * x + x * y
+            cov_EN[j] = x[:, iE] * x[:, iN] + 0.5 * (x[:, iE] * y[:, iN] + x[:, iN] * y[:, iE])
+            if full:
+                xy = np.einsum("mi,mj->mij", x, y)
+                Pc[j] = np.einsum("mi,mj->mij", x, x) + 0.5 * (xy + np.swapaxes(xy, 1, 2))
     iU = layout.index("phiU")
     heading = var[:, :, iU].copy()
     heading_total = P_total[:, iU, iU].copy()
@@ -599,6 +635,16 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
                         tuple(c[1] for c in cls), tuple(c[2] for c in cls),
                         tuple(k[1] for k in keys), tuple(layout.names[:nn]), var, cov_EN,
                         heading, P_total, heading_total, settings, Pc)
+
+
+def _transition(disc, layout, k: int):
+    """A view of ``disc`` whose ``k`` sensor states do not act and do not move (``Bz =
+    0``, ``d = 1``): the cross covariance it propagates from ``P_nz0 = V`` is
+    ``Phi(t) V``, the navigation transition applied to the columns of ``V``."""
+    return SimpleNamespace(
+        t=disc.t, A=disc.A, Bz=np.zeros((disc.Bz.shape[0], layout.n_nav, k)),
+        d=np.ones(k), index=disc.index, Qnn=None, Qnz=None, Qzz=None,
+        layout=SimpleNamespace(n_nav=layout.n_nav, n_sensor=k, vertical=layout.vertical))
 
 
 def _order(term: str, sensor_names) -> tuple:
