@@ -49,6 +49,21 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
         s.put("initial_alignment", alignment_text(cov["settings"]), "")
         s.blocks.append(Paragraph(f"Initial alignment: {alignment_text(cov['settings'])} "
                                   f"(see 'The initial alignment').", size=8.5))
+        al = sections.get("alignment")
+        aln = al.numbers if al is not None else {}
+        if "cep_held" in aln and "cep_turning" in aln:
+            turning = aln.get("rotation") == "law"
+            s.put("alignment_cep_held", aln["cep_held"], "m")
+            s.put("alignment_cep_turning", aln["cep_turning"], "m")
+            s.blocks.append(Paragraph(
+                (f"The block turns by its law during the alignment, as a rotating INS "
+                 f"aligns: CEP at mission end {fmt(aln['cep_turning'], 'nmi')}, against "
+                 f"{fmt(aln['cep_held'], 'nmi')} with the block held while aligning."
+                 if turning else
+                 f"The block is held during the alignment: CEP at mission end "
+                 f"{fmt(aln['cep_held'], 'nmi')}; aligned turning by its law, as a "
+                 f"rotating INS aligns, it would be {fmt(aln['cep_turning'], 'nmi')}."),
+                size=8.5))
         for w in validity_warnings(cov["settings"]):
             s.numbers.setdefault("warnings", []).append(w)
             s.blocks.append(Notice(f"Warning: {w}.", color=FAIL_COLOR))
