@@ -231,7 +231,7 @@ def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 1
         Most bars per panel (the rest are summed in "others").
     legend_ax : matplotlib Axes, optional
         Where the legend goes (turned off as an axis); default: below the panels of a new
-        figure, or in the second panel of ``axes``.
+        figure (a figure legend), or in the second panel of ``axes``.
 
     Returns
     -------
@@ -239,11 +239,9 @@ def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 1
     """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
+    below = axes is None and legend_ax is None
     if axes is None:
-        fig = plt.figure(figsize=(12.0, 5.6), constrained_layout=True)
-        gs = fig.add_gridspec(2, 2, height_ratios=[6.0, 1.0])
-        axes = [fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])]
-        legend_ax = fig.add_subplot(gs[1, :])
+        fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.6), layout="constrained")
     axes = list(np.ravel(axes)) if not isinstance(axes, list) else axes
     fig = axes[0].figure
     _, tot = budget.quantity(what)
@@ -253,8 +251,8 @@ def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 1
     c, _ = budget.quantity(what)
     frac = c[:, -1] / total if total > 0 else np.zeros(len(budget.names))
     used = set()
-    for ax, by, title in ((axes[0], "source", "by source"),
-                          (axes[1], "axis", "by sensor axis")):
+    for ax, by, title, ylabel in ((axes[0], "source", "by source", "error source"),
+                                  (axes[1], "axis", "by sensor axis", "sensor axis")):
         groups = budget.groups(by)
         share = {g: float(frac[idx].sum()) for g, idx in groups.items()}
         order = sorted((g for g in groups if share[g] != 0.0), key=lambda g: share[g],
@@ -291,6 +289,7 @@ def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 1
         ax.axvline(0.0, color="0.3", linewidth=0.6)
         ax.set_xlabel(f"share of the {_WHAT[what]}\nat the mission end [%]", fontsize=8)
         ax.set_title(f"{title} (sigma alone in brackets)", fontsize=9.5)
+        ax.set_ylabel(ylabel, fontsize=8.5)
         lo = min(0.0, 100 * float(min(0.0, frac.min())))
         ax.set_xlim(lo - 2.0, 100 * max(share.values(), default=0.0) * 1.6 + 8.0)
         ax.tick_params(axis="x", labelsize=8)
@@ -301,7 +300,10 @@ def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 1
     handles += [Patch(facecolor="0.75", hatch=PHASE_HATCH["alignment"], edgecolor="white",
                       label="through the alignment"),
                 Patch(facecolor="0.75", label="in the mission")]
-    if legend_ax is not None:
+    if below:
+        fig.legend(handles=handles, fontsize=7.5, loc="outside lower center", ncol=6,
+                   frameon=False)
+    elif legend_ax is not None:
         legend_ax.axis("off")
         legend_ax.legend(handles=handles, fontsize=7, loc="center", ncol=4,
                          frameon=False)
