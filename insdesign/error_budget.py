@@ -3,7 +3,7 @@
 In the linear error model (5)-(8) the navigation error is a sum of the responses to
 independent sources, so their covariances add **exactly**: the budget splits the total
 covariance of :func:`insdesign.covariance_analysis.covariance_analysis` into one term per source
-and sensor axis, and the terms sum to it (to rounding, about 1e-15 relative; tested to
+and sensor axis, and the terms sum to it (to rounding, about 1e-12 relative; tested to
 1e-9 at every output time).
 
 Sources and phases
@@ -32,7 +32,9 @@ mission on its own: the navigation block with its own initial covariance, its ow
 state (if any) and its own process noise (:func:`~insdesign.error_model.discretize` with
 ``split_noise``: the step matrices are computed once and shared by every propagation). By
 linearity and independence the contributions add exactly to the covariance analysis'
-total. For a source that acts in both phases (a random constant: the heading error the
+total. (A random constant's responses are vectors: the transition applied to what the
+alignment left of it, and its direct response, two propagations for all of them.) For a
+source that acts in both phases (a random constant: the heading error the
 gyrocompass leaves from an east gyro bias and the bias itself in the mission) the two
 responses ``a`` (through the alignment) and ``b`` (direct) are correlated: its variance is
 ``a^2 + b^2 + 2ab``, and the cross term is shared equally between the phases
