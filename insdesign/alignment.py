@@ -11,8 +11,15 @@ The design's ``[alignment]`` section (:data:`ALIGNMENT_FIELDS`) chooses a mode:
     engine's exact discretisation (:func:`~insdesign.error_model.discretize`, with the
     process noise of the spec) and updated at every ``analysis.covariance_step`` with a
     zero-velocity measurement (the computed velocity, ``alignment.velocity_noise`` 1 sigma
-    per axis). With ``alignment.rotation = "law"`` the block turns by the design's rotation
-    law during the alignment, as in a rotating INS; ``"none"`` holds it at zero angle.
+    per axis). ``alignment.rotation`` says what the block does meanwhile: ``"law"`` turns it
+    by the design's rotation law, as a rotating INS aligns; ``"none"`` holds it at zero
+    angle; ``"auto"`` (the default, :func:`resolve_rotation`) means ``"law"`` when the law
+    turns (``rotation.law`` is not ``"none"``) and ``"none"`` when it does not. A held
+    gyrocompass leaves the heading error ``eps_E / (Omega cos L)`` that cancels the east
+    gyro bias of a held block; a block that turns afterwards modulates the bias away and
+    keeps the heading error, so a rotating design aligned with its block held navigates
+    worse than without rotation. Aligning with the law averages the gyro bias out of the
+    heading as well.
     Priors: position ``alignment.position`` (the surveyed start point), velocity
     ``alignment.velocity_noise``, tilt ``alignment.prior_tilt`` and heading
     ``alignment.prior_heading`` (what a coarse alignment leaves), sensor states at the
@@ -68,13 +75,18 @@ from .errors import ArgumentError, DesignError
 from .results import Tabular
 from .schema import NONNEGATIVE, POSITIVE, Field, quantity
 
-__all__ = ["ALIGNMENT_FIELDS", "MODES", "AlignmentResult", "align", "check_design",
-           "gyrocompass_heading_sigma", "sensor_states"]
+__all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "PRIOR_TERMS", "WHITE_TERMS",
+           "AlignmentResult", "AlignmentSources", "align", "alignment_sources",
+           "check_design", "split_prior", "gyrocompass_heading_sigma", "resolve_auto", "resolve_rotation",
+           "sensor_states"]
 
 _DEG = math.pi / 180.0
 
 #: Alignment modes (``alignment.mode``).
 MODES = ("gyrocompass", "perfect", "given")
+
+#: What the block does during a gyrocompass (``alignment.rotation``).
+ROTATIONS = ("auto", "law", "none")
 
 #: The design keys of the ``[alignment]`` section: dotted key -> field.
 ALIGNMENT_FIELDS: dict[str, Field] = {
@@ -83,9 +95,10 @@ ALIGNMENT_FIELDS: dict[str, Field] = {
                                 "given sigmas"),
     "alignment.duration": quantity("min", "10 min", **POSITIVE, hi=24 * 3600.0,
                                    doc="length of the stationary gyrocompass"),
-    "alignment.rotation": Field("choice", default="none", choices=("none", "law"),
+    "alignment.rotation": Field("choice", default="auto", choices=ROTATIONS,
                                 doc="'law': the block turns by the design's rotation law "
-                                    "during the gyrocompass; 'none': it is held"),
+                                    "during the gyrocompass; 'none': it is held; 'auto': "
+                                    "'law' when the law turns, 'none' when it does not"),
     "alignment.velocity_noise": quantity("m/s", "0.01 m/s", **POSITIVE, hi=10.0,
                                          doc="1-sigma noise of each zero-velocity "
                                              "measurement (one per covariance step)"),
@@ -115,6 +128,34 @@ def check_design(design) -> None:
                 raise DesignError(f"alignment.mode = \"given\" needs alignment.{k} (a "
                                   f"1-sigma angle in {unit!r}, e.g. \"1 {unit}\")",
                                   f"alignment.{k}")
+
+
+def resolve_auto(values: dict) -> bool:
+    """Resolve ``alignment.rotation = "auto"`` in a design's SI values (in place), so that
+    the normalised design (``insdesign check``, the JSON's ``design``) shows what the
+    alignment does: ``"law"`` when ``rotation.law`` turns the block, ``"none"`` when it is
+    ``"none"``. Returns True when it resolved an ``"auto"`` (the key then counts as not
+    set, so that a design derived with another law resolves again)."""
+    if values.get("alignment.rotation", "auto") != "auto":
+        return False
+    values["alignment.rotation"] = "none" if values.get("rotation.law") == "none" \
+        else "law"
+    return True
+
+
+def resolve_rotation(design, law=None) -> str:
+    """What the block does during the design's gyrocompass: ``"law"`` or ``"none"``.
+
+    ``alignment.rotation`` as set in the design; when it is left to ``"auto"`` (not in
+    ``design.explicit``), ``"law"`` if ``law`` (default: the design's) turns the block and
+    ``"none"`` if it is :class:`~insdesign.rotation.NoRotation`, so that a law passed in
+    (an optimiser's candidate) is aligned with as the design's own law would be.
+    """
+    if "alignment.rotation" in design.explicit and design.alignment.rotation != "auto":
+        return design.alignment.rotation
+    if law is None:
+        return "none" if design.rotation.law == "none" else "law"
+    return "none" if getattr(law, "name", None) == "none" else "law"
 
 
 def gyrocompass_heading_sigma(arw: float, latitude: float, duration: float,
@@ -171,9 +212,10 @@ class AlignmentResult(Tabular):
         alignment's duration, ``K sqrt(T)``).
     settings : dict
         Codes and numbers: ``mode``, ``duration_s``, ``step_s``, ``rotation`` (``"none"``
-        or ``"law"``), ``law`` (its description), ``velocity_noise``, ``prior_tilt``,
-        ``prior_heading``, ``position_sigma`` (SI), ``feedback`` ``"navigation-reset"``
-        (the navigation state is reset, the sensor estimates are not fed back),
+        or ``"law"``, resolved), ``rotation_setting`` (``"auto"`` when the design leaves
+        it to :func:`resolve_rotation`, else ``"set"``), ``law`` (its description),
+        ``velocity_noise``, ``prior_tilt``, ``prior_heading``, ``position_sigma`` (SI),
+        ``feedback`` ``"navigation-reset"`` (the navigation state is reset, the sensor estimates are not fed back),
         ``measurement`` ``"zero-velocity"``.
     """
 
@@ -306,6 +348,134 @@ def sensor_states(sensor_names, errors) -> NDArray:
     return z
 
 
+#: Navigation state -> the budget term of its prior (``alignment.position``, ...).
+PRIOR_TERMS = {"dE": "prior_position", "dN": "prior_position", "dU": "prior_position",
+               "dVE": "prior_velocity", "dVN": "prior_velocity", "dVU": "prior_velocity",
+               "phiE": "prior_tilt", "phiN": "prior_tilt", "phiU": "prior_heading"}
+
+#: The engine's sensor-frame white-noise inputs (VRW x, y, z, then ARW x, y, z).
+WHITE_TERMS = ("vrw_x", "vrw_y", "vrw_z", "arw_x", "arw_y", "arw_z")
+
+
+@dataclass
+class AlignmentSources:
+    """The mission's initial joint covariance split exactly by independent source
+    (:func:`alignment_sources`); the parts sum to the alignment's
+    ``P_nav``, ``P_nz`` and the sensor variances.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Terms: ``prior_position``, ``prior_velocity``, ``prior_tilt``, ``prior_heading``
+        (the prior the alignment starts from), a sensor state (``bg_x``: its value at the
+        alignment's start and, for a driven state such as a Gauss-Markov bias, its driving
+        noise during the alignment), a white-noise input during the alignment (``arw_x``,
+        ``vrw_z``), ``zupt`` (the zero-velocity measurement noise).
+    state_names, sensor_names : tuple of str
+    P_nav : ndarray (ns, nn, nn)
+        Each term's part of the navigation covariance at the mission's start (SI).
+    P_nz : ndarray (ns, nn, nz)
+        Its part of the cross covariance with the true sensor errors.
+    var_z : ndarray (ns, nz)
+        Its part of the sensor states' variance (a term moves at most one sensor state).
+    """
+
+    names: tuple
+    state_names: tuple
+    sensor_names: tuple
+    P_nav: NDArray
+    P_nz: NDArray
+    var_z: NDArray
+
+    def get(self, name: str):
+        """``(P_nav, P_nz, var_z)`` of a term, or None if it has none."""
+        if name not in self.names:
+            return None
+        i = self.names.index(name)
+        return self.P_nav[i], self.P_nz[i], self.var_z[i]
+
+
+def split_prior(P0: NDArray, state_names) -> dict[str, NDArray]:
+    """An initial navigation covariance (nn, nn) split into the :data:`PRIOR_TERMS` (the
+    blocks of each group of states; the cross blocks between groups must be zero, as for
+    ``given`` sigmas or an attitude sigma); zero terms are left out."""
+    P0 = np.asarray(P0, float)
+    terms = [PRIOR_TERMS[n] for n in state_names]
+    out = {}
+    for term in dict.fromkeys(terms):
+        m = np.array([x == term for x in terms])
+        part = np.where(m[:, None] & m[None, :], P0, 0.0)
+        if np.any(part):
+            out[term] = part
+    rest = P0 - sum(out.values()) if out else P0
+    if np.any(np.abs(rest) > 1e-12 * max(float(np.abs(P0).max()), 1e-300)):
+        raise ArgumentError("the initial covariance correlates position, velocity, tilt "
+                            "and heading: it cannot be split into prior terms")
+    return out
+
+
+def alignment_sources(design, *, layout=None, law=None, spec=None,
+                      step: float | None = None) -> AlignmentSources:
+    """The design's alignment (:func:`align`, the same arguments) split by source.
+
+    With the gyrocompass filter's gains fixed by the full model, the estimation error and
+    the true sensor errors at the alignment's end are a linear function of independent
+    sources: the prior of each state, the white noise of each sensor input, the driving
+    noise of each driven sensor state (a Gauss-Markov bias), the zero-velocity
+    measurement noise. Their covariances add exactly to the filter's. (The filter's
+    ``P_nz`` is ``cov(e_nav, e_z)``; the split gives ``cov(e_nav, z)``, equal for the
+    optimal filter, see the module docstring.) With ``given`` sigmas the whole initial
+    covariance is the prior; ``perfect`` has no term.
+
+    Returns
+    -------
+    AlignmentSources
+    """
+    from .error_model.layout import ErrorStateLayout
+    from .rotation import law_from_design
+    from .sensors import ImuSpec
+    spec = ImuSpec.from_design(design) if spec is None else spec
+    law = law_from_design(design) if law is None else law
+    if layout is None:
+        layout = ErrorStateLayout.from_spec(spec, None, design.analysis.vertical_channel,
+                                            angle_axes=2 if "x" in law.axes else 1)
+    nn, nz = layout.n_nav, layout.n_sensor
+    state_names, sensor_names = tuple(layout.names[:nn]), tuple(layout.names[nn:])
+    acc: dict[str, list] = {}
+
+    def add(term, Pn, Pnz, vz):
+        if term in acc:
+            acc[term] = [acc[term][0] + Pn, acc[term][1] + Pnz, acc[term][2] + vz]
+        else:
+            acc[term] = [Pn, Pnz, vz]
+    if design.alignment.mode == "gyrocompass":
+        step = float(design.analysis.covariance_step if step is None else step)
+        _, _, _, split = _gyrocompass(design, spec, layout, law, step,
+                                      resolve_rotation(design, law), sources=True)
+        for (kind, i), Pn, Pnz, vz in split.parts():
+            if kind == "prior":
+                term = PRIOR_TERMS[state_names[i]] if i < nn else sensor_names[i - nn]
+            elif kind == "white":
+                term = WHITE_TERMS[i]
+            elif kind == "driven":
+                term = sensor_names[i]
+            else:
+                term = "zupt"
+            add(term, Pn, Pnz, vz)
+    elif design.alignment.mode == "given":
+        P = align(design, layout=layout, law=law, spec=spec, step=step).P_nav
+        for term, part in split_prior(P, state_names).items():
+            add(term, part, np.zeros((nn, nz)), np.zeros(nz))
+    names = tuple(acc)
+    if not names:
+        return AlignmentSources((), state_names, sensor_names, np.zeros((0, nn, nn)),
+                                np.zeros((0, nn, nz)), np.zeros((0, nz)))
+    return AlignmentSources(names, state_names, sensor_names,
+                            np.stack([acc[k][0] for k in names]),
+                            np.stack([acc[k][1] for k in names]),
+                            np.stack([acc[k][2] for k in names]))
+
+
 # ====================================================================== the alignment
 
 def align(design, *, layout=None, law=None, spec=None, step: float | None = None
@@ -348,9 +518,12 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
     settings = {"mode": mode, "feedback": "navigation-reset"}
     if mode == "gyrocompass":
         step = float(design.analysis.covariance_step if step is None else step)
-        t, sig, P = _gyrocompass(design, spec, layout, law, step)
-        settings.update(duration_s=float(t[-1]), step_s=step, rotation=a.rotation,
-                        law=(law.describe() if a.rotation == "law" else "held at zero "
+        rotation = resolve_rotation(design, law)
+        t, sig, P, _ = _gyrocompass(design, spec, layout, law, step, rotation)
+        explicit = "alignment.rotation" in design.explicit and a.rotation != "auto"
+        settings.update(duration_s=float(t[-1]), step_s=step, rotation=rotation,
+                        rotation_setting="set" if explicit else "auto",
+                        law=(law.describe() if rotation == "law" else "held at zero "
                              "angle"),
                         measurement="zero-velocity", velocity_noise=float(a.velocity_noise),
                         prior_tilt=float(a.prior_tilt), prior_heading=float(a.prior_heading),
@@ -373,8 +546,10 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
                            settings)
 
 
-def _gyrocompass(design, spec, layout, law, step):
-    """The alignment filter: times (M,), navigation sigma (M, nn), final covariance (n, n).
+def _gyrocompass(design, spec, layout, law, step, rotation, sources: bool = False):
+    """The alignment filter: times (M,), navigation sigma (M, nn), final covariance (n, n)
+    and, with ``sources``, the split of its end state by source (:func:`_split_sources`'s
+    raw parts, else None).
 
     ``P`` is propagated as ``Phi P Phi^T + Q_d`` with the engine's step matrices of the
     augmented model and updated by each zero-velocity measurement (Joseph form), in
@@ -388,9 +563,9 @@ def _gyrocompass(design, spec, layout, law, step):
     t = np.arange(n_steps + 1) * step
     traj = stationary_trajectory(float(m.latitude), float(m.altitude), float(t[-1]),
                                  float(m.heading), float(m.longitude))
-    law_a = law if a.rotation == "law" else NoRotation(law.axes[0])
+    law_a = law if rotation == "law" else NoRotation(law.axes[0])
     disc = discretize(t, law_a, traj, layout=layout, noise=noise_densities(spec),
-                      attitude=False)
+                      attitude=False, split_noise=sources)
     nn, nz = layout.n_nav, layout.n_sensor
     n = nn + nz
     names = layout.names
@@ -424,6 +599,7 @@ def _gyrocompass(design, spec, layout, law, step):
     Q[:, nn:, nn:] = np.diag(disc.Qzz)
     Phi = Dinv[None, :, None] * Phi * D[None, None, :]
     Q = Dinv[None, :, None] * Q * Dinv[None, None, :]
+    split = _SourceSplit(disc, prior, D, R, rows) if sources else None
     eye = np.eye(n)
     sig = np.empty((n_steps + 1, nn))
     sig[0] = np.sqrt(np.diag(P)[:nn]) * D[:nn]
@@ -436,4 +612,90 @@ def _gyrocompass(design, spec, layout, law, step):
         P = IKH @ P @ IKH.T + K @ R @ K.T
         P = 0.5 * (P + P.T)
         sig[k + 1] = np.sqrt(np.maximum(np.diag(P)[:nn], 0.0)) * D[:nn]
-    return t, sig, D[:, None] * P * D[None, :]
+        if split is not None:
+            split.step(Phi[r], IKH, K, r)
+    return t, sig, D[:, None] * P * D[None, :], split
+
+
+class _SourceSplit:
+    """The alignment's end state split exactly by independent source, with the filter's
+    gains (those of the full model) held: the joint of the estimation error ``e`` (n) and
+    the true sensor errors ``z`` (nz), ``y = (e, z)``, evolves as
+    ``e <- (I - K H)(Phi e + w) - K v``, ``z <- d z + w_z``, linear in the prior
+    (``e_0 = (x_nav0, z_0)``, ``z = z_0``), the process noise ``w`` and the measurement
+    noise ``v``. Rank-one sources (each prior state) are carried as vectors ``Y``, the
+    noise sources (each white input, each driven sensor state, the measurement noise) as
+    covariances; all in the filter's scaled coordinates."""
+
+    def __init__(self, disc, prior, D, R, rows):
+        nn, nz = disc.layout.n_nav, disc.layout.n_sensor
+        n = nn + nz
+        self.nn, self.nz, self.D, self.R = nn, nz, D, R
+        self.d = np.asarray(disc.d, float)
+        live = np.flatnonzero(prior > 0)
+        self.rank1 = live                                   # prior states with a sigma
+        self.Ye = np.zeros((n, live.size))
+        self.Ye[live, np.arange(live.size)] = 1.0           # scaled: prior / D = 1
+        self.Yz = np.zeros((nz, live.size))
+        for c, i in enumerate(live):
+            if i >= nn:
+                self.Yz[i - nn, c] = 1.0
+        Dinv = 1.0 / D
+        qw = disc.Qw                                        # (P or 1, 6, nn, nn)
+        noise, Qs = [], []
+        for i in range(qw.shape[1]):
+            if np.any(qw[:, i]):
+                q = np.zeros((qw.shape[0], n, n))
+                q[:, :nn, :nn] = qw[:, i]
+                noise.append(("white", i))
+                Qs.append(np.broadcast_to(q, (rows, n, n)))
+        qzz = np.zeros(nz) if disc.Qzz is None else np.asarray(disc.Qzz, float)
+        for c in np.flatnonzero(qzz > 0):
+            q = np.zeros((rows, n, n))
+            if disc.Qnz is not None and disc.gm_weight is not None:
+                q[:, :nn, :nn] = disc.gm_noise(c)
+                q[:, :nn, nn + c] = disc.Qnz[:, :, c]
+                q[:, nn + c, :nn] = disc.Qnz[:, :, c]
+            q[:, nn + c, nn + c] = qzz[c]
+            noise.append(("driven", int(c)))
+            Qs.append(q)
+        self.noise = noise
+        m = len(noise)
+        self.Qs = (np.stack(Qs, axis=1) if m else np.zeros((rows, 0, n, n))) \
+            * Dinv[None, None, :, None] * Dinv[None, None, None, :]
+        self.Pee = np.zeros((m + 1, n, n))                  # the last: measurement noise
+        self.Pez = np.zeros((m + 1, n, nz))
+        self.pzz = np.zeros((m + 1, nz))
+
+    def step(self, Phi, IKH, K, r):
+        nn = self.nn
+        F = IKH @ Phi
+        self.Ye = F @ self.Ye
+        self.Yz = self.d[:, None] * self.Yz
+        Qs = self.Qs[r]
+        m = Qs.shape[0]
+        Pee = F @ self.Pee @ F.T
+        Pez = (F @ self.Pez) * self.d[None, None, :]
+        pzz = self.d ** 2 * self.pzz
+        if m:
+            Pee[:m] += IKH @ Qs @ IKH.T
+            Pez[:m] += IKH @ Qs[:, :, nn:]
+            pzz[:m] += np.diagonal(Qs[:, nn:, nn:], axis1=1, axis2=2)
+        Pee[m] += K @ self.R @ K.T
+        self.Pee, self.Pez, self.pzz = 0.5 * (Pee + np.swapaxes(Pee, 1, 2)), Pez, pzz
+
+    def parts(self):
+        """``(label, P_nav (nn, nn), P_nz (nn, nz), var_z (nz,))`` of each raw source in SI:
+        ``("prior", i)`` each prior state, ``("white", i)``, ``("driven", c)``,
+        ``("zupt", 0)``."""
+        nn, D = self.nn, self.D
+        Dn, Dz = D[:nn], D[nn:]
+        out = []
+        for c, i in enumerate(self.rank1):
+            v = Dn * self.Ye[:nn, c]
+            u = Dz * self.Yz[:, c]
+            out.append((("prior", int(i)), np.outer(v, v), np.outer(v, u), u ** 2))
+        for k, lab in enumerate(self.noise + [("zupt", 0)]):
+            out.append((lab, Dn[:, None] * self.Pee[k, :nn, :nn] * Dn[None, :],
+                        Dn[:, None] * self.Pez[k, :nn] * Dz[None, :], Dz ** 2 * self.pzz[k]))
+        return out
