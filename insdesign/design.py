@@ -139,12 +139,20 @@ _ANALYSIS_REQUIREMENTS: dict[str, Field] = {
                                        choices=("baro-damped", "free", "none"),
                                        doc="vertical channel of the error model and simulation"),
     "analysis.objective": Field("choice", default="end-window",
-                                choices=("end-window", "final", "mission-rms"),
-                                doc="statistic of the horizontal sigma the optimiser "
-                                    "minimises"),
+                                choices=("end-window", "final", "mission-rms",
+                                         "final-cep", "peak"),
+                                doc="statistic of the horizontal error the optimiser "
+                                    "minimises (from the design's alignment)"),
     "analysis.objective_window": Field("ratio", default=0.1, lo=0.01, hi=1.0,
                                        doc="fraction of the mission at its end over "
                                            "which 'end-window' averages"),
+    "analysis.objective_phases": Field("int", default=4, lo=1, hi=64,
+                                       doc="start offsets of the law over its period "
+                                           "that the objective combines (1: off)"),
+    "analysis.objective_phase_statistic": Field("choice", default="mean",
+                                                choices=("mean", "worst"),
+                                                doc="how the objective combines its "
+                                                    "phases: root mean square or worst"),
     "analysis.covariance_step": quantity("s", "1 s", **POSITIVE, hi=600.0,
                                          doc="time step of the covariance analysis"),
     "analysis.output_step": quantity("s", "10 s", **POSITIVE, hi=3600.0,

@@ -25,9 +25,9 @@ compiled here with ``jit(inline=True)`` so that the loops of :mod:`insdesign.str
 
 Loops
 -----
-The objective's pass over the grid (:func:`objective_sums`) and its backward sweep of
-the transition matrices (:func:`segment_sweep`), for
-:class:`insdesign.objective.NavigationObjective`.
+The objective's pass over the grid (:func:`objective_sums`), its backward sweep of
+the transition matrices (:func:`segment_sweep`) and the gyrocompass of a candidate law
+(:func:`gyrocompass_filter`), for :class:`insdesign.objective.NavigationObjective`.
 
 numba's on-disk cache of a loop does not notice a change of an inlined function in
 another file: after editing a formula in ``earth`` or ``frames``, delete the ``*.nbi`` /
@@ -46,7 +46,7 @@ from . import earth, frames
 
 __all__ = ["jit", "radii", "gravity", "earth_rate", "transport_rate", "nav_terms", "qmul",
            "q_rotate", "q_rotate_t", "qrotvec", "q_axis", "qmul_axis", "inv_i_plus_skew",
-           "baro_loop", "segment_sweep", "objective_sums"]
+           "baro_loop", "segment_sweep", "objective_sums", "gyrocompass_filter"]
 
 
 def jit(fn: Callable | None = None, *, inline: bool = False):
@@ -237,34 +237,38 @@ def segment_sweep(Phi, seg_end):
 
 
 @jit
-def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha,
-                   has_beta, sub_w, eps, gm_block, gm_rho):
-    """The quadratic sums of :class:`insdesign.objective.NavigationObjective` for a batch
-    of laws, in one pass over the grid.
+def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, has_beta,
+                   sub_w, eps, gm_block, gm_rho, gm_rate, white_on):
+    """The kernel vectors and quadratic forms of
+    :class:`insdesign.objective.NavigationObjective` for a batch of laws, in one pass
+    over the grid.
 
     For each law ``n``, step ``k`` and node ``s`` (weight ``w_s``):
     ``C_bs = R_x(beta) R_z(alpha)`` (eq. 9), the sensed signals ``sig = C_sb v_b +
     omega_bs_s`` (gyro, ``v_b = omega_ib_b``) or ``C_sb f_b`` (accel), and the kernel of
-    sensor axis ``i``, ``E_i = sum_m Z_k[:, m] C_mi``. Per triad ``t`` and axis ``i``:
+    sensor axis ``i``, ``E_i = sum_m Z_k[:, m] C_mi`` (9). The R rows are ``E, N`` at
+    each end time ``j`` (row ``2 j``, ``2 j + 1``). Per triad ``t`` and axis ``i``:
 
-    * ``sq[t, n, i, u] = sum_r (sum_ks w_s (P E_i)_r u)^2`` for ``u`` = 1, ``sig_0``,
-      ``sig_1``, ``sig_2``, ``sqrt(sig_i^2 + eps_i^2)`` (index 0-4; the last for the
-      gyros only, zero for the accelerometers);
-    * ``white[t, n, i] = sum_ks w_s C_:i^T Q_k C_:i`` (``Q_k = sum_r W_rk^T W_rk``);
-    * ``gm[t, n, i] = sum_ab b_a . b_b rho^|a-b|`` over the block sums ``b_a`` of
-      ``w_s P E_i`` over ``gm_block[t, i]`` steps (``rho = gm_rho[t, i]``), by the
-      recursion of :func:`insdesign.objective.gm_quadratic`.
+    * ``dp[t, n, 3 u + i, r] = sum_ks w_s (P E_i)_r u`` for ``u`` = 1, ``sig_0``,
+      ``sig_1``, ``sig_2``, ``sqrt(sig_i^2 + eps_i^2)`` (``u`` = 0-4; the last for the
+      gyros only): the horizontal error at each end time per unit random constant;
+    * ``dg[t, n, i, r]``: the same for ``u = 1`` weighted by ``exp(-t / tau)`` at the
+      middle of each Gauss-Markov block (the response to the Gauss-Markov state's
+      initial value);
+    * ``white[t, n, i, j, :] = sum_ks w_s (a^T E_i)(b^T E_i)`` for the row pairs
+      ``(a, b)`` = (E, E), (N, N), (E, N) of end ``j`` (only where ``white_on[t]``);
+    * ``gm[t, n, i, j, :] = sum_ab x_a y_b rho^|a-b|`` over the block sums of ``w_s P
+      E_i`` over ``gm_block[t, i]`` steps (``rho = gm_rho[t, i]``) for the same row
+      pairs, by the recursion of :func:`insdesign.objective.gm_quadratic`.
 
     Parameters
     ----------
     Z : ndarray (2, K, 3, 9)
         Factored kernels of the gyro and accel errors per body axis.
     P : ndarray (S, R, 9)
-        Rows of each segment.
+        Rows of each segment, ``R = 2 M``.
     seg_end : ndarray of int (S,)
-        Segment ends [steps].
-    Q : ndarray (2, K, 3, 3)
-        White-noise forms per step.
+        Segment ends [steps], one per end time.
     V : ndarray (2, K, 3)
         Body rate [rad/s] and specific force [m/s^2].
     ca, sa, dalpha, cb, sb, dbeta : ndarray (K, S, N)
@@ -278,24 +282,34 @@ def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha
         Gauss-Markov block length [steps] per triad and axis.
     gm_rho : ndarray (2, 3)
         Correlation of consecutive blocks.
+    gm_rate : ndarray (2, 3)
+        ``dt / tau`` per triad and axis.
+    white_on : ndarray of bool (2,)
+        Whether to form the white-noise sums of each triad.
 
     Returns
     -------
-    sq : ndarray (2, N, 3, 5)
-    white, gm : ndarray (2, N, 3)
+    dp : ndarray (2, N, 15, R)
+    dg : ndarray (2, N, 3, R)
+    white, gm : ndarray (2, N, 3, M, 3)
     """
     nseg, R, _ = P.shape
+    M = R // 2
     S = sub_w.size
     N = ca.shape[2] if has_alpha else (cb.shape[2] if has_beta else 1)
     last = seg_end[nseg - 1]
     # 9-state sums of the current segment: rows 0-2 the block sums of w E_i, then
     # E_i u for u = sig_0 (3-5), sig_1 (6-8), sig_2 (9-11), |sig_i| (12-14)
     acc = np.zeros((2, N, 15, 9))
+    X = np.zeros((2, N, 3, 9, 9))           # sum w E_i E_i^T of the segment (upper part)
     dp = np.zeros((2, N, 15, R))            # rows 0-2: the bias sums
+    dg = np.zeros((2, N, 3, R))
     blk = np.zeros((2, N, 3, R))
     gS = np.zeros((2, N, 3, R))
-    gm = np.zeros((2, N, 3))
-    white = np.zeros((2, N, 3))
+    blk0 = np.zeros((2, 3), dtype=np.int64)
+    gm = np.zeros((2, N, 3, M, 3))
+    white = np.zeros((2, N, 3, M, 3))
+    y = np.zeros((R, 9))
     E = np.zeros((4, 27))                  # E_i of the (1, 2 or 4) steps, (i, r)
     cu = np.zeros((4, 4))                   # their w, w sig_0, w sig_1, w sig_2
     ab = np.zeros((4, 3))                   # and w |sig_i|
@@ -367,20 +381,12 @@ def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha
                                 E[h, r] = d0 * c00 + d1 * c10
                                 E[h, 9 + r] = d0 * c01 + d1 * c11
                                 E[h, 18 + r] = Z[t, kk, 2, r]
-                        q00, q11, q22 = Q[t, kk, 0, 0], Q[t, kk, 1, 1], Q[t, kk, 2, 2]
-                        q01, q02, q12 = Q[t, kk, 0, 1], Q[t, kk, 0, 2], Q[t, kk, 1, 2]
-                        white[t, n, 0] += ws * (q00 * c00 * c00 + q11 * c10 * c10
-                                                + q22 * c20 * c20 + 2.0 * (
-                                                    q01 * c00 * c10 + q02 * c00 * c20
-                                                    + q12 * c10 * c20))
-                        white[t, n, 1] += ws * (q00 * c01 * c01 + q11 * c11 * c11
-                                                + q22 * c21 * c21 + 2.0 * (
-                                                    q01 * c01 * c11 + q02 * c01 * c21
-                                                    + q12 * c11 * c21))
-                        white[t, n, 2] += ws * (q00 * c02 * c02 + q11 * c12 * c12
-                                                + q22 * c22 * c22 + 2.0 * (
-                                                    q01 * c02 * c12 + q02 * c02 * c22
-                                                    + q12 * c12 * c22))
+                        if white_on[t]:
+                            for i in range(3):
+                                for a in range(9):
+                                    ea = ws * E[h, 9 * i + a]
+                                    for b in range(a, 9):
+                                        X[t, n, i, a, b] += ea * E[h, 9 * i + b]
                     if nk == 4:                    # rows (u, i): E_i u, four steps
                         for u in range(4):
                             x0, x1, x2, x3 = cu[0, u], cu[1, u], cu[2, u], cu[3, u]
@@ -417,13 +423,14 @@ def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha
                                     A[t, n, 4, 9 * i + r] += x0 * E[0, 9 * i + r]
         k += nk - 1                         # the last step of the group
         seg_done = k + 1 == seg_end[seg]
+        r0 = 2 * seg                        # the rows of the ends not passed yet
         for t in range(2):
             for i in range(3):
                 blk_done = (k + 1) % gm_block[t, i] == 0 or k == last - 1
                 if not (seg_done or blk_done):
                     continue
                 for n in range(N):             # this segment's part of the block sums
-                    for r in range(R):
+                    for r in range(r0, R):
                         x = 0.0
                         for j in range(9):
                             x += P[seg, r, j] * acc[t, n, i, j]
@@ -433,34 +440,181 @@ def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha
                 if not blk_done:
                     continue
                 rho = gm_rho[t, i]
+                decay = math.exp(-gm_rate[t, i] * 0.5 * (blk0[t, i] + k + 1))
+                blk0[t, i] = k + 1
                 for n in range(N):
-                    form = 0.0
+                    for j in range(M):
+                        bE, bN = blk[t, n, i, 2 * j], blk[t, n, i, 2 * j + 1]
+                        sE, sN = gS[t, n, i, 2 * j], gS[t, n, i, 2 * j + 1]
+                        gm[t, n, i, j, 0] += bE * bE + 2.0 * bE * sE
+                        gm[t, n, i, j, 1] += bN * bN + 2.0 * bN * sN
+                        gm[t, n, i, j, 2] += bE * bN + bE * sN + bN * sE
                     for r in range(R):
                         b = blk[t, n, i, r]
-                        form += b * b + 2.0 * b * gS[t, n, i, r]
                         gS[t, n, i, r] = rho * (gS[t, n, i, r] + b)
                         dp[t, n, i, r] += b
+                        dg[t, n, i, r] += decay * b
                         blk[t, n, i, r] = 0.0
-                    gm[t, n, i] += form
         if seg_done:
             for t in range(2):
                 for n in range(N):
                     for q in range(3, 15):
-                        for r in range(R):
+                        for r in range(r0, R):
                             x = 0.0
                             for j in range(9):
                                 x += P[seg, r, j] * acc[t, n, q, j]
                             dp[t, n, q, r] += x
                         for j in range(9):
                             acc[t, n, q, j] = 0.0
+                    if not white_on[t]:
+                        continue
+                    for i in range(3):
+                        for a in range(9):           # symmetric: the lower part
+                            for b in range(a):
+                                X[t, n, i, a, b] = X[t, n, i, b, a]
+                        for r in range(r0, R):
+                            for a in range(9):
+                                x = 0.0
+                                for b in range(9):
+                                    x += X[t, n, i, a, b] * P[seg, r, b]
+                                y[r, a] = x
+                        for j in range(seg, M):
+                            eE, eN, eC = 0.0, 0.0, 0.0
+                            for a in range(9):
+                                eE += P[seg, 2 * j, a] * y[2 * j, a]
+                                eN += P[seg, 2 * j + 1, a] * y[2 * j + 1, a]
+                                eC += P[seg, 2 * j, a] * y[2 * j + 1, a]
+                            white[t, n, i, j, 0] += eE
+                            white[t, n, i, j, 1] += eN
+                            white[t, n, i, j, 2] += eC
+                        for a in range(9):
+                            for b in range(9):
+                                X[t, n, i, a, b] = 0.0
             seg += 1
         k += 1
-    sq = np.zeros((2, N, 3, 5))
-    for t in range(2):
-        for n in range(N):
-            for q in range(15):
-                x = 0.0
-                for r in range(R):
-                    x += dp[t, n, q, r] * dp[t, n, q, r]
-                sq[t, n, q % 3, q // 3] = x
-    return sq, white, gm
+    return dp, dg, white, gm
+
+
+@jit
+def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
+    """The covariance of a stationary alignment filter (the gyrocompass of
+    :mod:`insdesign.objective.gyrocompass`), on its blocks.
+
+    Per step ``k``: ``P <- Phi P Phi^T + Q`` with ``Phi = [[A, Bz_k], [0, diag d]]``,
+    ``Q = [[Qnn_k, Qnz_k], [Qnz_k^T, diag qzz]]``, then the update with the measurement
+    ``y = hv * x[iv] + v`` (``cov v = r I``): ``P <- P - U S^-1 U^T``, ``U = P[:, iv]
+    diag(hv)``, ``S = diag(hv) P[iv, iv] diag(hv) + r I``.
+
+    Parameters
+    ----------
+    A : ndarray (nn, nn)
+    Bz : ndarray (N, nn, nz)
+    Qnn : ndarray (N or 1, nn, nn)
+    Qnz : ndarray (N or 1, nn, nz)
+    d, qzz : ndarray (nz,)
+    Pnn, Pnz, Pzz : ndarray
+        The prior blocks (updated in place).
+    iv : ndarray of int (3,)
+        Measured states.
+    hv : ndarray (3,)
+        Their measurement scale.
+    r : float
+        Measurement noise variance.
+
+    Returns
+    -------
+    Pnn, Pnz : ndarray
+        The final navigation block and cross block.
+    """
+    N, nn, nz = Bz.shape
+    nm = iv.size
+    T = np.empty((nn, nn))
+    M = np.empty((nn, nz))
+    Un = np.empty((nn, nm))
+    Uz = np.empty((nz, nm))
+    Wn = np.empty((nn, nm))
+    Wz = np.empty((nz, nm))
+    S = np.empty((nm, nm))
+    for k in range(N):
+        kq = 0 if Qnn.shape[0] == 1 else k
+        kz = 0 if Qnz.shape[0] == 1 else k
+        # M = A Pnz + B Pzz ; T = A Pnn + B Pzn
+        for i in range(nn):
+            for c in range(nz):
+                acc = 0.0
+                for b in range(nn):
+                    acc += A[i, b] * Pnz[b, c]
+                for b in range(nz):
+                    acc += Bz[k, i, b] * Pzz[b, c]
+                M[i, c] = acc
+            for j in range(nn):
+                acc = 0.0
+                for b in range(nn):
+                    acc += A[i, b] * Pnn[b, j]
+                for b in range(nz):
+                    acc += Bz[k, i, b] * Pnz[j, b]
+                T[i, j] = acc
+        for i in range(nn):
+            for j in range(i, nn):
+                acc = Qnn[kq, i, j]
+                for b in range(nn):
+                    acc += T[i, b] * A[j, b]
+                for b in range(nz):
+                    acc += M[i, b] * Bz[k, j, b]
+                Pnn[i, j] = acc
+                Pnn[j, i] = acc
+            for c in range(nz):
+                Pnz[i, c] = M[i, c] * d[c] + Qnz[kz, i, c]
+        for a in range(nz):
+            for c in range(a, nz):
+                x = d[a] * Pzz[a, c] * d[c]
+                if a == c:
+                    x += qzz[a]
+                Pzz[a, c] = x
+                Pzz[c, a] = x
+        # the update
+        for m in range(nm):
+            v = iv[m]
+            for i in range(nn):
+                Un[i, m] = Pnn[i, v] * hv[m]
+            for c in range(nz):
+                Uz[c, m] = Pnz[v, c] * hv[m]
+        for m in range(nm):
+            for m2 in range(nm):
+                S[m, m2] = Un[iv[m], m2] * hv[m]      # hv_m P[v_m, v_m2] hv_m2
+            S[m, m] += r
+        Si = np.linalg.inv(S)
+        for i in range(nn):
+            for m in range(nm):
+                acc = 0.0
+                for m2 in range(nm):
+                    acc += Un[i, m2] * Si[m2, m]
+                Wn[i, m] = acc
+        for c in range(nz):
+            for m in range(nm):
+                acc = 0.0
+                for m2 in range(nm):
+                    acc += Uz[c, m2] * Si[m2, m]
+                Wz[c, m] = acc
+        for i in range(nn):
+            for j in range(i, nn):
+                acc = 0.0
+                for m in range(nm):
+                    acc += Wn[i, m] * Un[j, m]
+                Pnn[i, j] -= acc
+                if j != i:
+                    Pnn[j, i] -= acc
+            for c in range(nz):
+                acc = 0.0
+                for m in range(nm):
+                    acc += Wn[i, m] * Uz[c, m]
+                Pnz[i, c] -= acc
+        for a in range(nz):
+            for c in range(a, nz):
+                acc = 0.0
+                for m in range(nm):
+                    acc += Wz[a, m] * Uz[c, m]
+                Pzz[a, c] -= acc
+                if c != a:
+                    Pzz[c, a] -= acc
+    return Pnn, Pnz

@@ -1,0 +1,154 @@
+"""The design's gyrocompass for a candidate law, fast (``alignment.rotation = "law"``).
+
+The same filter as :func:`insdesign.alignment.align` (its ``_gyrocompass``: a Kalman
+filter on the augmented error model, propagated on the engine's exact step matrices
+with the spec's process noise and updated with a zero-velocity measurement every
+``analysis.covariance_step``, in coordinates scaled by the prior sigmas), made fast for
+one law after another:
+
+* what does not depend on the law is computed once: the stationary navigation
+  transition and the node matrices ``expm(F_n (h - tau_j))``, the white process noise
+  of an isotropic triad, the priors, the Gauss-Markov step integrals;
+* the law's step matrices ``Bz_k`` (and the rotating noise terms) come from the
+  engine's own compiled quadrature (:func:`insdesign.error_model.engine.
+  _step_integrals`, the core of :func:`~insdesign.error_model.discretize`);
+* the filter is :func:`insdesign.kernels.gyrocompass_filter`, a compiled loop on the
+  blocks ``P_nn, P_nz, P_zz`` with ``Phi = [[A, Bz], [0, diag d]]`` (no dense n x n
+  products), in the standard form ``P - U S^-1 U^T`` of the optimal update (the
+  Joseph form of ``align`` equals it in exact arithmetic);
+* sensor states whose ``Bz`` column and Gauss-Markov noise are zero over the whole
+  alignment (e.g. the horizontal accelerometer scale factors of a level block turning
+  about the vertical, the turntable angle sensor) are dropped: their cross covariance
+  with the navigation error stays exactly zero (prior and propagation alike).
+
+Agreement with :func:`insdesign.alignment.align` is tested (``tests/test_objective.py``).
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from .. import kernels
+from ..error_model.engine import (QUADRATURE_NODES, _in_block, _of_block, _step_integrals,
+                                  _gm_step_integrals, block_state, expm_steps, gauss_nodes,
+                                  noise_densities)
+from ..error_model.pinson import nav_indices, nav_matrix
+
+__all__ = ["FastGyrocompass"]
+
+
+class FastGyrocompass:
+    """The gyrocompass of ``design`` for any law (see the module docstring).
+
+    Parameters
+    ----------
+    design : Design
+    spec : ImuSpec
+    vertical : str
+        Vertical channel of the error model.
+    step : float
+        Filter step and measurement interval [s].
+    """
+
+    def __init__(self, design, spec, vertical: str, step: float):
+        from ..trajectory import stationary_trajectory
+        a, m = design.alignment, design.mission
+        self.design, self.spec, self.step = design, spec, float(step)
+        self.n_steps = max(1, int(round(float(a.duration) / self.step)))
+        h = self.step
+        self.t = np.arange(self.n_steps + 1) * h
+        self.traj = stationary_trajectory(float(m.latitude), float(m.altitude),
+                                          float(self.t[-1]), float(m.heading),
+                                          float(m.longitude))
+        self.s0 = self.traj.sample(np.array([0.0]))
+        self.keep = nav_indices(vertical)
+        self.vertical = vertical
+        self.tau, self.w = gauss_nodes(h, QUADRATURE_NODES)
+        s0 = self.s0
+        Fn = nav_matrix(s0.lat[0], s0.alt[0], s0.V_n[0], s0.f_n[0], vertical)
+        self.E = expm_steps(_in_block(Fn[None], self.keep), np.r_[h, h - self.tau])
+        self.A = np.ascontiguousarray(_of_block(self.E[:, 0], self.keep)[0])
+        self.Ej = _of_block(self.E[0, 1:], self.keep)
+        self.noise = noise_densities(spec)
+        self.qw = np.concatenate([self.noise["vrw"], self.noise["arw"]]) ** 2
+        self.iso = bool(np.ptp(self.qw[:3]) == 0 and np.ptp(self.qw[3:]) == 0)
+        self.nodes_t = (self.t[:-1, None] + self.tau[None, :]).ravel()
+
+    def align(self, law, layout) -> SimpleNamespace:
+        """``P_nav``, ``P_nz``, ``sensor_names``, ``settings`` of the gyrocompass with
+        the block turning by ``law`` (on ``layout``, the mission's error states)."""
+        a = self.design.alignment
+        h, N, nq = self.step, self.n_steps, QUADRATURE_NODES
+        nn, nz = layout.n_nav, layout.n_sensor
+        Fz = layout.sensor_dynamics()
+        ez = np.exp(Fz[None, :] * self.tau[:, None])
+        d = np.exp(Fz * h)
+        qgm = np.zeros(nz)
+        o = nn
+        if "gm_a" in layout.slices:
+            qgm[layout.slices["gm_a"].start - o:layout.slices["gm_a"].stop - o] = \
+                2 * self.noise["gm_sigma_a"] ** 2 / layout.gm_tau_accel
+            qgm[layout.slices["gm_g"].start - o:layout.slices["gm_g"].stop - o] = \
+                2 * self.noise["gm_sigma_g"] ** 2 / layout.gm_tau_gyro
+        qzz = np.where(Fz < 0, qgm * (1 - d ** 2) / np.where(Fz < 0, -2 * Fz, 1.0), qgm * h)
+        I1, I2 = _gm_step_integrals(np.where(Fz < 0, -1.0 / np.where(Fz < 0, Fz, -1.0),
+                                             np.inf), h)
+        gm = bool(np.any(qgm))
+        b = block_state(law, self.traj, self.nodes_t, self.s0)
+        rows, vals = layout.sensor_coupling_sparse(b.f_s, b.omega_is_s)
+        Bz = np.empty((N, nn, nz))
+        Gam = np.empty((N, nn, 6))
+        Qnz = np.zeros((N, nn, nz)) if gm else np.zeros((1, nn, nz))
+        white = not self.iso
+        if self.iso:
+            GQG = np.diag(np.concatenate([np.zeros(3), self.qw]))[:9, :9]
+            GQG = GQG[np.ix_(self.keep, self.keep)]
+            Q0 = np.einsum("j,jab,bc,jdc->ad", self.w, self.Ej, GQG, self.Ej)
+            Qnn = np.repeat(Q0[None], N, axis=0) if gm else Q0[None].copy()
+        else:
+            Qnn = np.zeros((N, nn, nn))
+        _step_integrals(self.E, b.C_ns.reshape(N, nq, 3, 3), vals.reshape(N, nq, nz), rows,
+                        ez, self.w, h, self.keep, self.qw, qgm * I1, qgm * I2, True, white,
+                        gm, Gam, Bz, Qnn, Qnz if gm else np.zeros((1, 1, 1)))
+        # the states that stay exactly uncorrelated with the navigation error
+        live = np.any(Bz != 0.0, axis=(0, 1)) | (qgm > 0)
+        cols = np.flatnonzero(live)
+        names = layout.names
+        prior = np.zeros(nn + cols.size)
+        nav = {"dE": a.position, "dN": a.position, "dU": a.position,
+               "dVE": a.velocity_noise, "dVN": a.velocity_noise, "dVU": a.velocity_noise,
+               "phiE": a.prior_tilt, "phiN": a.prior_tilt, "phiU": a.prior_heading}
+        for i in range(nn):
+            prior[i] = float(nav[names[i]])
+        prior[nn:] = layout.initial_sigma(self.spec)[cols]
+        D = np.where(prior > 0, prior, 1.0)
+        Dn, Dz = D[:nn], D[nn:]
+        iv = np.array([names.index(v) for v in ("dVE", "dVN", "dVU") if v in names],
+                      np.int64)
+        As = self.A / Dn[:, None] * Dn[None, :]
+        Bs = np.ascontiguousarray(Bz[:, :, cols] / Dn[None, :, None] * Dz[None, None, :])
+        Qs = np.ascontiguousarray(Qnn / Dn[None, :, None] / Dn[None, None, :])
+        Qzs = np.ascontiguousarray((Qnz[:, :, cols] if gm else np.zeros((1, nn, cols.size)))
+                                   / Dn[None, :, None] / Dz[None, None, :])
+        Pnn = np.diag((prior[:nn] / Dn) ** 2)
+        Pnz = np.zeros((nn, cols.size))
+        Pzz = np.diag((prior[nn:] / Dz) ** 2)
+        Pnn, Pnz = kernels.gyrocompass_filter(
+            np.ascontiguousarray(As), Bs, Qs, Qzs, np.ascontiguousarray(d[cols]),
+            np.ascontiguousarray(qzz[cols] / Dz ** 2), Pnn, Pnz, Pzz, iv, D[iv],
+            float(a.velocity_noise) ** 2)
+        P_nz = np.zeros((nn, nz))
+        P_nz[:, cols] = Pnz * Dn[:, None] * Dz[None, :]
+        P_nav = Pnn * Dn[:, None] * Dn[None, :]
+        settings = {"mode": "gyrocompass", "feedback": "navigation-reset",
+                    "duration_s": float(self.t[-1]), "step_s": h, "rotation": "law",
+                    "law": law.describe(), "measurement": "zero-velocity",
+                    "velocity_noise": float(a.velocity_noise),
+                    "prior_tilt": float(a.prior_tilt),
+                    "prior_heading": float(a.prior_heading),
+                    "position_sigma": float(a.position), "filter": "compiled",
+                    "states_dropped": int(nz - cols.size)}
+        return SimpleNamespace(P_nav=0.5 * (P_nav + P_nav.T), P_nz=P_nz,
+                               sensor_names=tuple(names[nn:]), settings=settings)
