@@ -538,19 +538,22 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     for k in range(N):
         kq = 0 if Qnn.shape[0] == 1 else k
         kz = 0 if Qnz.shape[0] == 1 else k
-        # M = A Pnz + B Pzz ; T = A Pnn + B Pzn
+        # M = A Pnz + B Pzz ; T = A Pnn + B Pzn (Pnn, Pzz symmetric: rows read, so
+        # that every inner loop runs along contiguous memory)
         for i in range(nn):
             for c in range(nz):
                 acc = 0.0
-                for b in range(nn):
-                    acc += A[i, b] * Pnz[b, c]
                 for b in range(nz):
-                    acc += Bz[k, i, b] * Pzz[b, c]
+                    acc += Bz[k, i, b] * Pzz[c, b]
                 M[i, c] = acc
+            for b in range(nn):
+                aib = A[i, b]
+                for c in range(nz):
+                    M[i, c] += aib * Pnz[b, c]
             for j in range(nn):
                 acc = 0.0
                 for b in range(nn):
-                    acc += A[i, b] * Pnn[b, j]
+                    acc += A[i, b] * Pnn[j, b]
                 for b in range(nz):
                     acc += Bz[k, i, b] * Pnz[j, b]
                 T[i, j] = acc

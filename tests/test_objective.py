@@ -1,5 +1,6 @@
 """The navigation-error objective: closed forms, the covariance analysis (an independent
-path), dual-axis and heading-isolated laws, the statistics over end times, bad inputs."""
+path) for every statistic, alignment mode and rotation, dual-axis and heading-isolated
+laws, the fast gyrocompass against align, the phase-robust objective, bad inputs."""
 
 import math
 
@@ -7,16 +8,22 @@ import numpy as np
 import pytest
 
 from insdesign import earth
+from insdesign.alignment import align
 from insdesign.covariance_analysis import covariance_analysis
 from insdesign.design import load_design
 from insdesign.errors import ArgumentError, DesignError
 from insdesign.objective import (OBJECTIVES, NavigationObjective, end_times,
-                                 gm_quadratic)
+                                 gm_quadratic, shifted)
+from insdesign.objective.initial import InitialAlignment
 from insdesign.rotation import (Indexing, NoRotation, Sinusoidal, law_from_design,
                                 scheme_positions)
+from insdesign.sensors import ImuSpec
+
+from _objective_reference import NumpyReference
 
 DEG = math.pi / 180
 STATIONARY = ['mission.profile=stationary', 'mission.segments=[]']
+PERFECT = ['alignment.mode=perfect']
 #: a 1-h flight with two turns and a climb
 SHORT_FLIGHT = ['mission.duration=1 h',
                 'mission.segments=[{kind="straight", duration="15 min"}, '
@@ -46,45 +53,186 @@ def test_schuler_closed_form_for_an_east_accel_bias():
                                                    rel=5e-3)
 
 
-def _covariance_statistic(design, law, ends):
-    # the objective starts the error model from zero: a perfect alignment
-    cov = covariance_analysis(design.with_overrides(["alignment.mode=perfect"]), law=law)
-    idx = np.searchsorted(cov.t, ends.times - 1e-6)
-    assert np.allclose(cov.t[idx], ends.times)
-    return math.sqrt(float(ends.weights @ cov.horizontal_sigma[idx] ** 2))
+MODES = {"perfect": ['alignment.mode=perfect'],
+         "given": ['alignment.mode=given', 'alignment.tilt=0.5 arcmin',
+                   'alignment.heading=3 arcmin', 'alignment.velocity=0.05 m/s',
+                   'alignment.position=20 m'],
+         "gyrocompass-none": ['alignment.mode=gyrocompass', 'alignment.rotation=none'],
+         "gyrocompass-law": ['alignment.mode=gyrocompass', 'alignment.rotation=law']}
+
+LAWS = {"sinusoid": lambda: Sinusoidal(2.4, 120.0),
+        "4-position": lambda: Indexing(scheme_positions("4-position", 60.0, 10.0),
+                                       scheme="4-position"),
+        "dual-axis": lambda: Sinusoidal(2.0, 200.0, "z", 1.5, 300.0),
+        "none": lambda: NoRotation()}
 
 
-@pytest.mark.parametrize("kind", ["final", "end-window"])
+def _statistic(ob, cov):
+    """The objective's statistic of a covariance analysis (the independent path)."""
+    idx = np.searchsorted(cov.t, ob.ends.times - 1e-6)
+    assert np.allclose(cov.t[idx], ob.ends.times)
+    if ob.kind == "final-cep":
+        return cov.final_cep
+    if ob.kind == "peak":
+        return float(np.max(cov.horizontal_sigma[idx]))
+    return math.sqrt(float(ob.ends.weights @ cov.horizontal_sigma[idx] ** 2))
+
+
+@pytest.mark.parametrize("law", list(LAWS))
+@pytest.mark.parametrize("mode", list(MODES))
+def test_objective_is_the_covariance_of_the_design_alignment(mode, law):
+    """For every alignment mode and rotation and every kind of law, each statistic of
+    the objective equals the same statistic of the covariance analysis (a P-propagation
+    of the augmented model from align's joint covariance: its own discretisation, Gauss
+    nodes, noise handling). Measured on this 1-h flight with turns and a climb, over
+    all modes and statistics: sinusoid (2.4 rad / 120 s, 7 deg per 1-s step) up to
+    9.3e-4 (the law and the body attitude sampled at the step midpoints against the
+    covariance's 4-node quadrature), 4-position 2.5e-4, dual-axis 4.3e-4, none 1.5e-4
+    (the turns within a step); every mode is within these. Tolerances about 1.5x."""
+    d = load_design(overrides=SHORT_FLIGHT + MODES[mode] + ['turntable.angle_range=unlimited'])
+    lw = LAWS[law]()
+    cov = covariance_analysis(d, law=lw)
+    tol = {"sinusoid": 1.4e-3, "4-position": 4e-4, "dual-axis": 6.5e-4, "none": 2.5e-4}[law]
+    kinds = OBJECTIVES if mode == "gyrocompass-law" else ("end-window", "final-cep")
+    for kind in kinds:
+        ob = NavigationObjective(d, kind=kind, phases=1)
+        assert ob.sigma(lw) == pytest.approx(_statistic(ob, cov), rel=tol), kind
+
+
 @pytest.mark.parametrize("profile", ["stationary", "flight"])
-def test_objective_agrees_with_the_covariance_analysis(kind, profile):
-    """The covariance analysis propagates P of the augmented model (an independent
-    path: its own discretisation, Gauss nodes, noise handling)."""
-    d = load_design(overrides=STATIONARY if profile == "stationary" else [])
-    ob = NavigationObjective(d, kind=kind)
+def test_default_mission_agrees_with_the_covariance(profile):
+    """The 3-h default mission from its gyrocompass: measured 6e-7 stationary, 3.5e-6
+    on the flight (end-window); tolerance 1e-5 and 3e-5."""
+    d = load_design(overrides=(STATIONARY if profile == "stationary" else [])
+                    + ['alignment.mode=gyrocompass', 'alignment.rotation=none'])
     law = law_from_design(d)
-    tol = 1e-4 if profile == "stationary" else 5e-4
-    assert ob.sigma(law) == pytest.approx(_covariance_statistic(d, law, ob.ends), rel=tol)
+    ob = NavigationObjective(d, phases=1)
+    cov = covariance_analysis(d, law=law)
+    tol = 1e-5 if profile == "stationary" else 3e-5
+    assert ob.sigma(law) == pytest.approx(_statistic(ob, cov), rel=tol)
 
 
-def test_dual_axis_law_agrees_with_the_covariance_analysis():
+@pytest.mark.slow
+def test_the_alignment_flips_the_ranking_of_issue_20():
+    """Issue 20: from a perfect alignment 137.37 deg / 434.8 s beats 137.79 deg /
+    2700 s (4432 vs 5305 m end-window); from the design's gyrocompass the ranking flips
+    (20715 vs 20089 m), and the objective's order is the covariance's in both cases."""
+    laws = [Sinusoidal(math.radians(137.37), 434.8), Sinusoidal(math.radians(137.79), 2700.0)]
+    for mode, first_wins in (("perfect", True), ("gyrocompass", False)):
+        d = load_design(overrides=[f'alignment.mode={mode}', 'alignment.rotation=none'])
+        ob = NavigationObjective(d, phases=1)
+        obj = ob.sigmas(laws)
+        cov = [_statistic(ob, covariance_analysis(d, law=lw)) for lw in laws]
+        assert (obj[0] < obj[1]) == first_wins == (cov[0] < cov[1]), mode
+        np.testing.assert_allclose(obj, cov, rtol=3e-5)
+
+
+def test_fast_gyrocompass_equals_align():
+    """The compiled filter of the law-dependent gyrocompass against align itself
+    (Joseph form, scaled): measured 6e-14 in P_nn and 3e-11 in P_nz (relative to the
+    largest entry); tolerance 1e-9."""
+    d = load_design(overrides=['alignment.mode=gyrocompass', 'alignment.rotation=law',
+                               'turntable.angle_range=unlimited'])
+    spec = ImuSpec.from_design(d)
+    for law in (Sinusoidal(2.3, 434.8), LAWS["dual-axis"](), LAWS["4-position"](),
+                Indexing(scheme_positions("16-position", 30.0, 5.0), scheme="16-position")):
+        fast = InitialAlignment(d, spec, "baro-damped", fast=True).for_law(law)
+        ref = align(d, law=law, spec=spec,
+                    layout=InitialAlignment(d, spec, "baro-damped").layout(law))
+        assert fast.sensor_names == tuple(ref.sensor_names)
+        assert np.max(np.abs(fast.P_nn - ref.P_nav)) < 1e-9 * np.max(np.abs(ref.P_nav))
+        assert np.max(np.abs(fast.P_nz - ref.P_nz)) < 1e-9 * np.max(np.abs(ref.P_nz))
+
+
+def test_the_law_alignment_depends_on_the_law_and_none_does_not():
+    d = load_design(overrides=STATIONARY + ['mission.duration=1 h',
+                                            'alignment.rotation=law'])
+    ob = NavigationObjective(d, phases=1)
+    a, b = (ob.initial_state_terms(lw) for lw in (Sinusoidal(2.4, 120.0), NoRotation()))
+    assert not np.allclose(a["P_nz"], b["P_nz"])
+    d = d.with_overrides(['alignment.rotation=none'])
+    ob = NavigationObjective(d, phases=1)
+    a, b = (ob.initial_state_terms(lw) for lw in (Sinusoidal(2.4, 120.0), NoRotation()))
+    np.testing.assert_array_equal(a["P_nz"], b["P_nz"])
+
+
+def test_initial_state_terms_rebuild_the_alignment_term():
+    """The pieces a caller can build the objective from: ``Y P_nn Y^T`` plus the cross
+    terms with the kernel vectors gives the objective's alignment term."""
+    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=none'])
+    ob = NavigationObjective(d, phases=1, kind="final")
+    law = Sinusoidal(2.4, 120.0)
+    it = ob.initial_state_terms(law)
+    Y = it["response"]
+    assert Y.shape == (1, 2, 9) and len(it["kernel_index"]) == it["P_nz"].shape[1]
+    sums = ob._sums(**ob._batch([law]))
+    cov = np.einsum("mai,ij,mbj->mab", Y, it["P_nn"], Y)
+    for c, where in enumerate(it["kernel_index"]):
+        if where is None:
+            continue
+        arr, t, q = where
+        k = (sums.dp if arr == "dp" else sums.dg)[t, 0, q].reshape(-1, 2)
+        y = Y @ it["P_nz"][:, c]
+        cov = cov + y[:, :, None] * k[:, None, :] + k[:, :, None] * y[:, None, :]
+    assert ob.terms([law])["alignment"][0] == pytest.approx(np.trace(cov[0]), rel=1e-12)
+
+
+def test_each_phase_is_the_covariance_of_the_shifted_law():
+    """Phase p flies the law started p T / P into its cycle from the alignment of the
+    unshifted law: the covariance analysis with that law and that alignment agrees:
+    measured 3.1e-5 at offset 0 and 5.3e-4 at 100 s (the objective's 1-s grid: its
+    misalignment term at that offset moves from 2.4e-3 to 4e-5 of the covariance's
+    when the objective step goes from 1 s to 0.25 s; the covariance is converged at
+    1 s to 1e-4). The mean is the root mean square of the phase values."""
+    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=law'])
+    law = Sinusoidal(2.4, 300.0)
+    ob = NavigationObjective(d, phases=3, kind="final")
+    vals = ob.phase_values(law)
+    assert ob.phase_offsets(law).tolist() == pytest.approx([0.0, 100.0, 200.0])
+    st = InitialAlignment(d, ob.spec, "baro-damped")
+    al = align(d, law=law, spec=ob.spec, layout=st.layout(law))
+    for off, v in zip(ob.phase_offsets(law), vals):
+        cov = covariance_analysis(d, law=shifted(law, off), alignment=al)
+        assert v == pytest.approx(cov.final_horizontal_sigma, rel=1e-3)
+    assert ob.sigma(law) == pytest.approx(math.sqrt(np.mean(vals ** 2)), rel=1e-12)
+    worst = NavigationObjective(d, phases=3, kind="final", phase_statistic="worst")
+    assert worst.sigma(law) == pytest.approx(vals.max(), rel=1e-12)
+    assert len(ob.phase_values(NoRotation())) == 1          # no period: one phase
+
+
+@pytest.mark.slow
+def test_the_phase_robust_objective_does_not_reward_timing_luck():
+    """Issue 20's fragile case: a 16-position scheme with 1.244 s dwells on the default
+    flight (perfect alignment), rotate 24.44 s vs 24.64 s: 2846 vs 1882 m at phase 0
+    (a ratio of 1.51, the covariance agrees); over 8 phases the mean values are 2341 vs
+    2205 m (1.06) and each law's phase values spread by more than 25%."""
+    d = load_design(overrides=PERFECT + ['turntable.angle_range=unlimited'])
+    one = NavigationObjective(d, phases=1)
+    rob = NavigationObjective(d, phases=8)
+    laws = [Indexing(scheme_positions("16-position", 1.244, r), scheme="16-position")
+            for r in (24.44, 24.64)]
+    p1 = one.sigmas(laws)
+    cov = [_statistic(one, covariance_analysis(d, law=lw)) for lw in laws]
+    np.testing.assert_allclose(p1, cov, rtol=3e-5)
+    assert p1[0] / p1[1] > 1.4
+    p8 = rob.sigmas(laws)
+    assert abs(p8[0] / p8[1] - 1) < 0.1
+    for lw in laws:
+        v = rob.phase_values(lw)
+        assert v.size == 8 and v.max() / v.min() > 1.25
+
+
+def test_dual_axis_indexing_agrees_with_the_covariance_analysis():
     """A 16-position law drives both axes (C_bs = R_x(outer) R_z(inner))."""
     d = load_design(overrides=SHORT_FLIGHT + ['rotation.law=indexing',
                                'rotation.scheme=16-position', 'rotation.dwell=60 s',
-                               'rotation.rotate_time=10 s', 'turntable.angle_range=unlimited'])
+                               'rotation.rotate_time=10 s', 'turntable.angle_range=unlimited',
+                               'alignment.rotation=law'])
     law = law_from_design(d)
     assert law.axes == ("z", "x")
-    ob = NavigationObjective(d, kind="end-window", substeps=4)
-    assert ob.sigma(law) == pytest.approx(_covariance_statistic(d, law, ob.ends), rel=2e-3)
-
-
-def test_dual_axis_sinusoid_agrees_with_the_covariance_analysis():
-    d = load_design(overrides=STATIONARY + [
-        'mission.duration=1 h', 'rotation.outer_amplitude=120 deg',
-        'rotation.outer_period=300 s', 'turntable.angle_range=unlimited'])
-    law = law_from_design(d)
-    assert law.axes == ("z", "x")
-    ob = NavigationObjective(d, kind="final")
-    assert ob.sigma(law) == pytest.approx(_covariance_statistic(d, law, ob.ends), rel=5e-4)
+    ob = NavigationObjective(d, kind="end-window", substeps=4, phases=1)
+    assert ob.sigma(law) == pytest.approx(_statistic(ob, covariance_analysis(d, law=law)),
+                                          rel=2e-3)
 
 
 def test_the_outer_axis_cancels_the_vertical_gyro_bias():
@@ -93,22 +241,23 @@ def test_the_outer_axis_cancels_the_vertical_gyro_bias():
     d = load_design(overrides=STATIONARY + ['mission.duration=2 h',
                                             'imu.gyro.bias=["0 deg/h","0 deg/h","0.05 deg/h"]',
                                             'turntable.angle_range=unlimited'])
-    ob = NavigationObjective(d, sources=["gyro.bias"], kind="final")
+    ob = NavigationObjective(d, sources=["gyro.bias"], kind="final", phases=1)
     single = Indexing(scheme_positions("4-position", 60.0, 10.0), scheme="4-position")
     dual = Indexing(scheme_positions("16-position", 60.0, 10.0), scheme="16-position")
     assert ob.sigma(dual) < 0.1 * ob.sigma(single)
 
 
 def test_a_batch_equals_the_laws_one_by_one():
-    d = load_design(overrides=SHORT_FLIGHT)
-    ob = NavigationObjective(d)
+    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=law'])
+    ob = NavigationObjective(d, phases=2)
     laws = [Sinusoidal(2.4, 100.0), Sinusoidal(2.0, 333.0), NoRotation(),
             Indexing(scheme_positions("16-position", 30.0, 5.0), scheme="16-position"),
             Sinusoidal(1.0, 50.0, "z", 1.5, 70.0)]
     batch = ob.sigmas(laws)
     one = [ob.sigma(lw) for lw in laws]
     assert np.allclose(batch, one, rtol=1e-12, atol=0)
-    assert sum(v ** 2 for v in ob.breakdown(laws[0]).values()) == pytest.approx(
+    b = ob.breakdown(laws[0])
+    assert sum(math.copysign(v * v, v) for v in b.values()) == pytest.approx(
         one[0] ** 2, rel=1e-12)
 
 
@@ -116,18 +265,21 @@ def test_a_batch_equals_the_laws_one_by_one():
                                              ("final", 3)])
 def test_the_compiled_pass_equals_the_numpy_reference(kind, substeps):
     """The compiled pass (kernels factored through the 9 error states at the end times,
-    one loop over the grid) against the array products on the kernels themselves: every
-    term of a sinusoid, a dual-axis sinusoid, a 16-position indexing law and no rotation
-    on a flight with turns and a climb."""
-    d = load_design(overrides=SHORT_FLIGHT)
-    fast = NavigationObjective(d, kind=kind, substeps=substeps)
-    ref = NavigationObjective(d, kind=kind, substeps=substeps, engine="numpy")
+    one loop over the grid) against the array products on the kernels themselves
+    (tests/_objective_reference.py): every sensor term of a sinusoid, a dual-axis
+    sinusoid, a 16-position indexing law and no rotation on a flight with turns and a
+    climb. Anisotropic noise densities make the white-noise term law-dependent (the
+    compiled pass then forms it per law)."""
+    d = load_design(overrides=SHORT_FLIGHT + PERFECT + [
+        'imu.gyro.arw=["0.002 deg/sqrt(h)","0.003 deg/sqrt(h)","0.004 deg/sqrt(h)"]'])
+    fast = NavigationObjective(d, kind=kind, substeps=substeps, phases=1)
+    ref = NumpyReference(NavigationObjective(d, kind=kind, substeps=substeps, phases=1))
     laws = [Sinusoidal(2.4, 100.0), Sinusoidal(1.0, 50.0, "z", 1.5, 70.0),
             Indexing(scheme_positions("16-position", 30.0, 5.0), scheme="16-position"),
             NoRotation()]
     got, want = fast.terms(laws), ref.terms(laws)
     assert set(got) == set(want) == set(fast.term_names)
-    assert len(fast.term_names) == 11           # every source group is exercised
+    assert len(fast.term_names) == 11           # every sensor source group is exercised
     for name in want:
         assert np.all(want[name] > 0), name
         np.testing.assert_allclose(got[name], want[name], rtol=1e-12, atol=0,
@@ -136,22 +288,25 @@ def test_the_compiled_pass_equals_the_numpy_reference(kind, substeps):
 
 def test_heading_isolated_law_is_seen_alike_by_the_objective_and_the_covariance():
     """The isolated law's angles come from one place (its evaluate): the covariance
-    engine and the objective agree on it as on any law."""
+    engine and the objective agree on it as on any law, from the law's own alignment."""
     d = load_design(overrides=SHORT_FLIGHT + ['rotation.heading_isolation=on',
                                'rotation.law=indexing', 'rotation.scheme=4-position',
                                'rotation.dwell=100 s', 'rotation.rotate_time=10 s',
-                               'turntable.angle_range=unlimited'])
+                               'turntable.angle_range=unlimited', 'alignment.rotation=law'])
     law = law_from_design(d)
     assert law.follows_vehicle
-    ob = NavigationObjective(d, kind="final", substeps=4)
-    assert ob.sigma(law) == pytest.approx(_covariance_statistic(d, law, ob.ends), rel=2e-3)
+    ob = NavigationObjective(d, kind="final", substeps=4, phases=1)
+    assert ob.sigma(law) == pytest.approx(_statistic(ob, covariance_analysis(d, law=law)),
+                                          rel=2e-3)
+    # a shifted isolated law shifts its command, not the vehicle's heading
+    assert shifted(law, 30.0).follows_vehicle
 
 
 def test_substeps_average_a_fast_turn():
     """A turn sampled at 1 s midpoints: at 10 s (the indexing family's shortest, 8 steps)
     four Gauss nodes per step change nothing visible; a 4 s turn needs them."""
-    d = load_design(overrides=SHORT_FLIGHT)
-    mid, fine = NavigationObjective(d), NavigationObjective(d, substeps=4)
+    d = load_design(overrides=SHORT_FLIGHT + PERFECT)
+    mid, fine = NavigationObjective(d, phases=1), NavigationObjective(d, substeps=4, phases=1)
     law = Indexing(scheme_positions("4-position", 60.0, 10.0), scheme="4-position")
     assert abs(mid.sigma(law) / fine.sigma(law) - 1) < 1e-4
     law = Indexing(scheme_positions("4-position", 60.0, 4.0), scheme="4-position")
@@ -170,6 +325,7 @@ def test_gauss_markov_form_matches_the_exact_double_sum():
 def test_end_times_and_weights():
     f = end_times("final", 100, 2.0)
     assert f.index.tolist() == [100] and f.weights.tolist() == [1.0]
+    assert end_times("final-cep", 100, 2.0).index.tolist() == [100]
     w = end_times("end-window", 10800, 1.0, 0.1)
     assert w.times[0] == pytest.approx(9720.0) and w.times[-1] == 10800.0
     assert w.weights.sum() == pytest.approx(1.0) and np.all(w.weights > 0)
@@ -179,15 +335,24 @@ def test_end_times_and_weights():
     # sigma(0) = 0: the first trapezoid half-weight is dropped with it
     h = r.times[0]
     assert r.window == 1.0 and r.weights.sum() + h / 2 / 10800 == pytest.approx(1.0)
+    np.testing.assert_array_equal(end_times("peak", 10800, 1.0).times, r.times)
     assert OBJECTIVES[0] == "end-window"
 
 
-def test_the_design_key_selects_the_statistic():
+def test_the_design_keys_select_the_statistic_and_the_phases():
     d = load_design(overrides=['analysis.objective=mission-rms'])
     assert NavigationObjective(d).kind == "mission-rms"
-    assert NavigationObjective(load_design()).kind == "end-window"
-    d = load_design(overrides=['analysis.objective_window=0.2'])
-    assert NavigationObjective(d).window == pytest.approx(0.2)
+    ob = NavigationObjective(load_design())
+    assert ob.kind == "end-window" and ob.phases == 4 and ob.phase_statistic == "mean"
+    d = load_design(overrides=['analysis.objective_window=0.2',
+                               'analysis.objective=final-cep',
+                               'analysis.objective_phases=8',
+                               'analysis.objective_phase_statistic=worst'])
+    ob = NavigationObjective(d)
+    assert ob.window == 0.0 and ob.kind == "final-cep"
+    s = ob.settings()
+    assert (s["phases"], s["phase_statistic"], s["alignment"]) == (8, "worst",
+                                                                   "gyrocompass")
 
 
 def test_bad_inputs_are_typed_errors_that_name_them():
@@ -202,7 +367,9 @@ def test_bad_inputs_are_typed_errors_that_name_them():
         NavigationObjective(d, substeps=0)
     with pytest.raises(DesignError, match="analysis.covariance_step"):
         NavigationObjective(d, dt=-1.0)
-    with pytest.raises(ArgumentError, match="engine must be one of compiled, numpy"):
-        NavigationObjective(d, engine="fortran")
+    with pytest.raises(DesignError, match="analysis.objective_phases"):
+        NavigationObjective(d, phases=0)
+    with pytest.raises(DesignError, match="analysis.objective_phase_statistic"):
+        NavigationObjective(d, phase_statistic="median")
     with pytest.raises(DesignError, match="analysis.objective: 'max' is not one of"):
         load_design(overrides=['analysis.objective=max'])
