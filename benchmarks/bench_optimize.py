@@ -56,12 +56,24 @@ def main(argv=None):
     print(f"objective build (path, error model, kernels to {ob.ends.index.size} end times): "
           f"{t_ob:.3f} s")
     laws = [law_from_design(d)] * 8
-    ref = NavigationObjective(d, engine="numpy")
-    for name, o in (("compiled", ob), ("numpy reference", ref)):
+    from insdesign.rotation import Sinusoidal
+    for name, o in (("design objective", ob),
+                    ("one phase", NavigationObjective(d, phases=1)),
+                    ("one phase, alignment.rotation=law", NavigationObjective(
+                        d.with_overrides(["alignment.rotation=law"]), phases=1)),
+                    ("4 phases, alignment.rotation=law", NavigationObjective(
+                        d.with_overrides(["alignment.rotation=law"]), phases=4))):
+        o.sigmas(laws[:1])
         _, t1, _ = timed(lambda: o.terms(laws[:1]), n)
         _, t8, _ = timed(lambda: o.terms(laws), n)
-        print(f"objective evaluation, {name} engine: {1e3 * t1:.2f} ms for one law, "
-              f"{1e3 * t8 / 8:.2f} ms per law in a batch of 8")
+        # distinct laws: a law-dependent alignment is recomputed for each (not cached)
+        fresh = iter(range(10 ** 6))
+        _, tn, _ = timed(lambda: o.terms([Sinusoidal(2.4, 120.0 + 1e-3 * next(fresh))
+                                          for _ in range(8)]), n)
+        print(f"objective evaluation, {name} ({o.phases} phases, alignment "
+              f"{o.alignment.mode}/{o.alignment.rotation}): {1e3 * t1:.2f} ms for one law, "
+              f"{1e3 * t8 / 8:.2f} ms per law in a batch of 8 (the same law), "
+              f"{1e3 * tn / 8:.2f} ms per distinct law")
     prob, t_nlp, _ = timed(lambda: RotationProblem(d, None, ob), n)
     print(f"problem build (families, vehicle motion):                       {t_nlp:.3f} s")
     res, t_solve, _ = timed(lambda: prob.solve(), n)

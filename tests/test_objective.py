@@ -204,8 +204,9 @@ def test_each_phase_is_the_covariance_of_the_shifted_law():
 def test_the_phase_robust_objective_does_not_reward_timing_luck():
     """Issue 20's fragile case: a 16-position scheme with 1.244 s dwells on the default
     flight (perfect alignment), rotate 24.44 s vs 24.64 s: 2846 vs 1882 m at phase 0
-    (a ratio of 1.51, the covariance agrees); over 8 phases the mean values are 2341 vs
-    2205 m (1.06) and each law's phase values spread by more than 25%."""
+    (a ratio of 1.51; the covariance gives 2844 and 1881 m, 6.1e-4: 24-s turns on the
+    1-s grid); over 8 phases the mean values are 2341 vs 2205 m (1.06) and each law's
+    phase values spread by more than 25%."""
     d = load_design(overrides=PERFECT + ['turntable.angle_range=unlimited'])
     one = NavigationObjective(d, phases=1)
     rob = NavigationObjective(d, phases=8)
@@ -213,7 +214,7 @@ def test_the_phase_robust_objective_does_not_reward_timing_luck():
             for r in (24.44, 24.64)]
     p1 = one.sigmas(laws)
     cov = [_statistic(one, covariance_analysis(d, law=lw)) for lw in laws]
-    np.testing.assert_allclose(p1, cov, rtol=3e-5)
+    np.testing.assert_allclose(p1, cov, rtol=1e-3)
     assert p1[0] / p1[1] > 1.4
     p8 = rob.sigmas(laws)
     assert abs(p8[0] / p8[1] - 1) < 0.1

@@ -140,8 +140,11 @@ def optimize(design, args) -> CommandResult:
     except (AnalysisUnavailableError, DesignError):
         current = None
     breakdown = ob.breakdown(res.law) if res.law else {}
+    phases = (ob.phase_offsets(res.law), ob.phase_values(res.law)) if res.law else (None,
+                                                                                    None)
     return CommandResult(
-        popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed),
+        popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed,
+                           ob.settings(), *phases),
         popt.optimize_text(res, res.paper_amplitude, current, relaxed),
         0 if res.success else 1)
 

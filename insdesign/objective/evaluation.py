@@ -122,23 +122,42 @@ def alignment_term(ob, s: Sums, t: int | None = None) -> NDArray:
     correlation of the alignment with the sensor errors of the included sources."""
     N = s.dp.shape[1]
     Y = ob._Y                                                     # (M, 2, 9)
-    out = np.zeros((N, Y.shape[0], 2, 2))
+    M = Y.shape[0]
+    out = np.zeros((N, M, 2, 2))
     for n, st in enumerate(s.initial):
         if st.zero:
             continue
         out[n] = np.einsum("mai,ij,mbj->mab", Y, st.P_nn, Y)
-        for c, name in enumerate(st.sensor_names):
-            where = sensor_kernel_index(name)
-            if where is None or SENSOR_SOURCE[name.partition("_")[0]] not in ob.sources:
-                continue
-            col = st.P_nz[:, c]
-            if not np.any(col):
-                continue
-            arr, tt, q = where
-            k = (s.dp if arr == "dp" else s.dg)[tt, n, q].reshape(-1, 2)   # (M, 2)
-            y = Y @ col                                           # (M, 2)
-            cross = y[:, :, None] * k[:, None, :]
-            out[n] += cross + np.swapaxes(cross, 1, 2)
+        g = _gather(ob, st)
+        if g is None:
+            continue
+        cols, isdp, tt, q, yc = g
+        k = np.where(isdp[:, None], s.dp[tt, n, q], s.dg[tt, n, np.minimum(q, 2)])
+        cross = np.einsum("mac,cmb->mab", yc, k.reshape(-1, M, 2))
+        out[n] += cross + np.swapaxes(cross, 1, 2)
+    return out
+
+
+def _gather(ob, st):
+    """Where the response of each correlated sensor state of ``st`` is kept, and
+    ``Y P_nz`` of those states (cached on the state)."""
+    key = ("gather", id(ob))
+    hit = st.cache.get(key)
+    if hit is not None or key in st.cache:
+        return hit
+    rows = []
+    for c, name in enumerate(st.sensor_names):
+        where = sensor_kernel_index(name)
+        if where is None or SENSOR_SOURCE[name.partition("_")[0]] not in ob.sources \
+                or not np.any(st.P_nz[:, c]):
+            continue
+        rows.append((c, where[0] == "dp", where[1], where[2]))
+    out = None
+    if rows:
+        cols, isdp, tt, q = (np.array(x) for x in zip(*rows))
+        out = (cols, isdp.astype(bool), tt.astype(int), q.astype(int),
+               ob._Y @ st.P_nz[:, cols])                          # (M, 2, nc)
+    st.cache[key] = out
     return out
 
 

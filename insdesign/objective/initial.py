@@ -97,6 +97,7 @@ class InitialState:
     P_nz: NDArray
     sensor_names: tuple
     settings: dict = field(default_factory=dict)
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def zero(self) -> bool:

@@ -40,7 +40,48 @@ OBJECTIVE_WHY = {
     "final": "the horizontal sigma at the mission end (one instant: the optimum period "
              "can hinge on the table's phase at that instant)",
     "mission-rms": "the RMS of the horizontal sigma over the whole mission",
+    "final-cep": "the CEP at the mission end, from the 2x2 horizontal covariance (the "
+                 "CEP the covariance analysis prints)",
+    "peak": "the largest horizontal sigma over the mission (sampled every few minutes)",
 }
+
+
+def phase_text(settings: dict, values=None) -> str:
+    """How the objective treats the law's phase relative to the mission, and (with the
+    chosen law's per-phase values [m]) their spread."""
+    n = int(settings.get("phases", 1))
+    if n <= 1:
+        out = ("The law is evaluated at one phase only (analysis.objective_phases = 1): "
+               "started at the mission start.")
+    else:
+        how = ("the root mean square" if settings.get("phase_statistic") == "mean"
+               else "the worst")
+        out = (f"The objective is {how} of its values with the law started at {n} "
+               f"equally spaced offsets over its period (analysis.objective_phases, "
+               f"analysis.objective_phase_statistic), so that no law wins by timing its "
+               f"turns to this flight plan.")
+    if values is not None and len(values) > 1:
+        v = [float(x) for x in values]
+        out += (f" Across its {len(v)} phases the chosen law gives {number(min(v), '.5g')} "
+                f"to {number(max(v), '.5g')} m ({number(100 * (max(v) / min(v) - 1), '.3g')}% "
+                f"spread).")
+    return out
+
+
+def alignment_text(settings: dict) -> str:
+    """Where the objective's mission starts (the design's alignment)."""
+    mode = settings.get("alignment", "perfect")
+    if mode == "perfect":
+        return "The objective starts from a perfect alignment (alignment.mode = perfect)."
+    if mode == "given":
+        return ("The objective starts from the design's given alignment sigmas "
+                "(alignment.mode = given).")
+    rot = ("the block turning by each candidate law during it, so the alignment is "
+           "recomputed for every law" if settings.get("alignment_rotation") == "law"
+           else "the block held still during it")
+    return ("The objective starts from the design's gyrocompass alignment, with its "
+            f"correlation with the sensor errors ({rot}): the mission that the "
+            "covariance analysis reports.")
 
 
 def _limit(name: str):
@@ -270,15 +311,34 @@ def optimum_json(opt: Any, relaxed: list | None = None) -> dict:
 
 
 def optimize_json(opt: Any, paper_amplitude: float, current: float | None,
-                  breakdown: dict, relaxed: list | None = None) -> dict:
+                  breakdown: dict, relaxed: list | None = None,
+                  objective_settings: dict | None = None, phase_offsets=None,
+                  phase_values=None) -> dict:
     """The body of ``insdesign optimize --json`` for one family (SI, with ``units``; the
-    design's identity is the envelope's, :mod:`.envelope`)."""
+    design's identity is the envelope's, :mod:`.envelope`). ``objective_settings``
+    (:meth:`insdesign.objective.NavigationObjective.settings`) and the chosen law's
+    ``phase_values`` [m] at ``phase_offsets`` [s] are recorded when given."""
     out = optimum_json(opt, relaxed)
     out.update({"paper_amplitude": paper_amplitude, "design_law_objective": current,
                 "breakdown": breakdown,
                 "objective_text": objective_text(opt.objective_kind, opt.objective_window)})
     out["units"].update({"paper_amplitude": "rad", "design_law_objective": "m",
                          "breakdown": {k: "m" for k in breakdown}})
+    if objective_settings is not None:
+        st = {k: (v.tolist() if hasattr(v, "tolist") else v)
+              for k, v in objective_settings.items()}
+        out["objective_settings"] = st
+        out["objective_text"] += ". " + alignment_text(st)
+        out["units"]["objective_settings"] = {"window": "1", "step": "s",
+                                              "end_times": "s", "weights": "1"}
+    if phase_values is not None:
+        v = [float(x) for x in phase_values]
+        out["phase_values"] = v
+        out["phase_offsets"] = [float(x) for x in phase_offsets]
+        out["phase_spread"] = (max(v) / min(v) - 1) if v and min(v) > 0 else 0.0
+        out["phase_text"] = phase_text(objective_settings or {}, v)
+        out["units"].update({"phase_values": "m", "phase_offsets": "s",
+                             "phase_spread": "1"})
     return out
 
 

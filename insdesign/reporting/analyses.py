@@ -356,7 +356,12 @@ def optimum(ctx: ReportContext) -> dict:
             "status": r.solver_status, "code": int(r.status), "success": bool(r.success),
             "message": r.message, "active_constraints": list(r.active_constraints),
             "iterations": r.iterations, "certificate": r.certificate,
-            "options": dict(r.options), "relaxed": relaxed, "result": r}
+            "options": dict(r.options), "relaxed": relaxed, "result": r,
+            "objective_settings": prob.objective.settings(),
+            "phase_offsets": (prob.objective.phase_offsets(r.law) if r.law is not None
+                              else np.zeros(0)),
+            "phase_values": (prob.objective.phase_values(r.law) if r.law is not None
+                             else np.zeros(0))}
 
 
 #: Number of torque limits on the error-against-torque-limit curve.
@@ -439,6 +444,9 @@ def variant_covariance(design, overrides, perfect_alignment: bool = False) -> di
            "dominant": src, "dominant_share": share,
            "shares": b.shares("horizontal", "source")}
     if perfect_alignment:
+        # the optimiser's objective starts from the design's alignment, as this budget
+        out["objective_history"] = (b.t, np.sqrt(np.maximum(b.quantity("horizontal")[1],
+                                                            0.0)))
         if design.alignment.mode == "perfect":
             t, hs = b.t, np.sqrt(np.maximum(b.quantity("horizontal")[1], 0.0))
         else:
@@ -730,14 +738,18 @@ def comparison(ctx: ReportContext) -> list[dict]:
         try:
             cov = _covariance_of_row(ctx, name, design, ov)
             if cov is not None:
-                hist = cov.pop("perfect_alignment_history", None)
+                cov.pop("perfect_alignment_history", None)
+                hist = cov.pop("objective_history", None)
                 row.update(cov)
                 if name == "optimum" and hist is not None:
-                    # the optimiser's statistic of the same law (its objective assumes a
-                    # perfect alignment)
-                    ends = ctx.get("rotation_problem").objective.ends
-                    sig = np.interp(ends.times, hist[0], hist[1])
-                    row["objective_statistic"] = float(np.sqrt(ends.weights @ sig ** 2))
+                    # the optimiser's statistic of the same law at phase 0, from the
+                    # design's alignment (the objective's own mission)
+                    ob = ctx.get("rotation_problem").objective
+                    sig = np.interp(ob.ends.times, hist[0], hist[1])
+                    row["objective_statistic"] = (
+                        float(np.max(sig)) if ob.kind == "peak" else
+                        float(cov["cep"]) if ob.kind == "final-cep" else
+                        float(np.sqrt(ob.ends.weights @ sig ** 2)))
         except Unavailable as exc:
             row["why_error"] = str(exc)
         rows.append(row)

@@ -10,7 +10,8 @@ from ...modulation import J0_ZERO
 from ...optimization import OPTIMAL
 from ...presentation.display import VARIABLE_UNITS
 from ...presentation.format import fmt, fmt_pct
-from ...presentation.optimum import (certificate_text, constraint_rows, objective_text,
+from ...presentation.optimum import (alignment_text, certificate_text, constraint_rows,
+                                     objective_text, phase_text,
                                      pareto_status_texts)
 from ...presentation.report import effort_sentences
 from .. import figures
@@ -42,13 +43,23 @@ def optimization_section(design, ctx) -> Section:
             f"asymmetry, misalignment), subject to the turntable's torque, rate, power and "
             f"angle-range limits, with the vehicle's manoeuvres in the torque: a global "
             f"scan and IPOPT (CasADi Opti), checked against a dense grid on the same "
-            f"objective (the certificate). The objective assumes a perfect initial "
-            f"alignment (it starts the error model from zero); 'The initial alignment' "
-            f"shows what the design's alignment adds. The paper's amplitude, the first "
-            f"zero of J0, is {fmt(J0_ZERO, 'deg', 5)}."] + notes)))
+            f"objective (the certificate). "
+            + alignment_text(opt.get("objective_settings", {}))
+            + f" The paper's amplitude, the first zero of J0, is "
+            f"{fmt(J0_ZERO, 'deg', 5)}."] + notes)))
+        st = opt.get("objective_settings", {})
+        pv = np.asarray(opt.get("phase_values", []), float)
         s.blocks.append(Paragraph(
             "Objective: " + objective_text(opt["objective_kind"], opt["objective_window"])
-            + " (design key analysis.objective)."))
+            + " (design key analysis.objective). " + phase_text(st, pv)))
+        if st:
+            s.numbers["objective_alignment"] = st.get("alignment")
+            s.numbers["objective_alignment_rotation"] = st.get("alignment_rotation")
+            s.put("objective_phases", int(st.get("phases", 1)), "1")
+            s.numbers["objective_phase_statistic"] = st.get("phase_statistic")
+        if pv.size:
+            s.put("optimum_phase_values", pv, unit)
+            s.put("optimum_phase_offsets", np.asarray(opt["phase_offsets"], float), "s")
         s.numbers["optimum_family"] = opt["label"]
         s.numbers["objective_kind"] = opt["objective_kind"]
         s.put("objective_window", float(opt["objective_window"]), "1")
@@ -100,7 +111,9 @@ def optimization_section(design, ctx) -> Section:
             check = s.put("optimum_covariance_check", float(row["objective_statistic"]),
                           "m")
             s.put("optimum_covariance_final", float(row["final_horizontal_sigma"]), "m")
-            diff = float(opt["objective"]) - check
+            # the check is the mission of phase 0 (offset 0), the objective's first phase
+            ref = float(pv[0]) if pv.size else float(opt["objective"])
+            diff = ref - check
             if check != 0:
                 rel = s.put("optimum_objective_vs_covariance", diff / check, "1")
                 note = f"objective differs by {fmt_pct(rel, 2)}"
@@ -108,8 +121,8 @@ def optimization_section(design, ctx) -> Section:
                 s.put("optimum_objective_minus_covariance", diff, "m")
                 note = ("both zero" if diff == 0
                         else f"objective differs by {fmt(diff, 'm')}")
-            rows.append(["the same law and statistic, full covariance analysis (8), perfect "
-                         "alignment (the objective's assumption)",
+            rows.append(["the same law and statistic at phase 0, full covariance analysis "
+                         "(8) from the design's alignment",
                          fmt(check, "m"), note])
             rows.append(["the same law: horizontal sigma at mission end (covariance, this "
                          "design's alignment)",
