@@ -77,15 +77,21 @@ class FastGyrocompass:
         self.qw = np.concatenate([self.noise["vrw"], self.noise["arw"]]) ** 2
         self.iso = bool(np.ptp(self.qw[:3]) == 0 and np.ptp(self.qw[3:]) == 0)
         self.nodes_t = (self.t[:-1, None] + self.tau[None, :]).ravel()
+        GQG = np.diag(np.concatenate([np.zeros(3), self.qw]))[:9, :9]
+        GQG = GQG[np.ix_(self.keep, self.keep)]
+        #: the white process noise of an isotropic IMU (it does not depend on the law)
+        self.Q0 = np.einsum("j,jab,bc,jdc->ad", self.w, self.Ej, GQG, self.Ej)
+        self._per_layout: dict = {}
 
-    def align(self, law, layout) -> SimpleNamespace:
-        """``P_nav``, ``P_nz``, ``sensor_names``, ``settings`` of the gyrocompass with
-        the block turning by ``law`` (on ``layout``, the mission's error states)."""
+    def _layout_terms(self, layout) -> dict:
+        """What depends on the error-state layout only (cached per layout)."""
+        key = tuple(layout.names)
+        hit = self._per_layout.get(key)
+        if hit is not None:
+            return hit
+        h, nn, nz = self.step, layout.n_nav, layout.n_sensor
         a = self.design.alignment
-        h, N, nq = self.step, self.n_steps, QUADRATURE_NODES
-        nn, nz = layout.n_nav, layout.n_sensor
         Fz = layout.sensor_dynamics()
-        ez = np.exp(Fz[None, :] * self.tau[:, None])
         d = np.exp(Fz * h)
         qgm = np.zeros(nz)
         o = nn
@@ -97,47 +103,57 @@ class FastGyrocompass:
         qzz = np.where(Fz < 0, qgm * (1 - d ** 2) / np.where(Fz < 0, -2 * Fz, 1.0), qgm * h)
         I1, I2 = _gm_step_integrals(np.where(Fz < 0, -1.0 / np.where(Fz < 0, Fz, -1.0),
                                              np.inf), h)
-        gm = bool(np.any(qgm))
-        b = block_state(law, self.traj, self.nodes_t, self.s0)
-        rows, vals = layout.sensor_coupling_sparse(b.f_s, b.omega_is_s)
-        Bz = np.empty((N, nn, nz))
-        Gam = np.empty((N, nn, 6))
-        Qnz = np.zeros((N, nn, nz)) if gm else np.zeros((1, nn, nz))
-        white = not self.iso
-        if self.iso:
-            GQG = np.diag(np.concatenate([np.zeros(3), self.qw]))[:9, :9]
-            GQG = GQG[np.ix_(self.keep, self.keep)]
-            Q0 = np.einsum("j,jab,bc,jdc->ad", self.w, self.Ej, GQG, self.Ej)
-            Qnn = np.repeat(Q0[None], N, axis=0) if gm else Q0[None].copy()
-        else:
-            Qnn = np.zeros((N, nn, nn))
-        _step_integrals(self.E, b.C_ns.reshape(N, nq, 3, 3), vals.reshape(N, nq, nz), rows,
-                        ez, self.w, h, self.keep, self.qw, qgm * I1, qgm * I2, True, white,
-                        gm, Gam, Bz, Qnn, Qnz if gm else np.zeros((1, 1, 1)))
-        # the states that stay exactly uncorrelated with the navigation error
-        live = np.any(Bz != 0.0, axis=(0, 1)) | (qgm > 0)
-        cols = np.flatnonzero(live)
         names = layout.names
-        prior = np.zeros(nn + cols.size)
         nav = {"dE": a.position, "dN": a.position, "dU": a.position,
                "dVE": a.velocity_noise, "dVN": a.velocity_noise, "dVU": a.velocity_noise,
                "phiE": a.prior_tilt, "phiN": a.prior_tilt, "phiU": a.prior_heading}
-        for i in range(nn):
-            prior[i] = float(nav[names[i]])
-        prior[nn:] = layout.initial_sigma(self.spec)[cols]
-        iv = np.array([names.index(v) for v in ("dVE", "dVN", "dVU") if v in names],
-                      np.int64)
-        if cols.size < nz:
-            Bz = np.ascontiguousarray(Bz[:, :, cols])
-            Qnz = np.ascontiguousarray(Qnz[:, :, cols]) if gm else Qnz
+        out = {"ez": np.exp(Fz[None, :] * self.tau[:, None]), "d": d, "qgm": qgm,
+               "qzz": qzz, "qgm1": qgm * I1, "qgm2": qgm * I2,
+               "prior_n": np.array([float(nav[names[i]]) for i in range(nn)]),
+               "prior_z": layout.initial_sigma(self.spec),
+               "iv": np.array([names.index(v) for v in ("dVE", "dVN", "dVU")
+                               if v in names], np.int64)}
+        self._per_layout[key] = out
+        return out
+
+    def align(self, law, layout) -> SimpleNamespace:
+        """``P_nav``, ``P_nz``, ``sensor_names``, ``settings`` of the gyrocompass with
+        the block turning by ``law`` (on ``layout``, the mission's error states)."""
+        a = self.design.alignment
+        h, N, nq = self.step, self.n_steps, QUADRATURE_NODES
+        nn, nz = layout.n_nav, layout.n_sensor
+        L = self._layout_terms(layout)
+        qgm = L["qgm"]
+        b = block_state(law, self.traj, self.nodes_t, self.s0)
+        rows, vals = layout.sensor_coupling_sparse(b.f_s, b.omega_is_s)
+        # the states that stay exactly uncorrelated with the navigation error: no signal
+        # over the whole alignment (their Bz column is zero) and no driving noise
+        live = np.any(vals != 0.0, axis=0) | (qgm > 0)
+        cols = np.flatnonzero(live)
+        nl = cols.size
+        gm = bool(np.any(qgm))
+        Bz = np.empty((N, nn, nl))
+        Gam = np.empty((N, nn, 6))
+        Qnz = np.zeros((N, nn, nl)) if gm else np.zeros((1, nn, nl))
+        if self.iso:
+            Qnn = np.repeat(self.Q0[None], N, axis=0) if gm else self.Q0[None].copy()
+        else:
+            Qnn = np.zeros((N, nn, nn))
+        _step_integrals(self.E, b.C_ns.reshape(N, nq, 3, 3),
+                        vals[:, cols].reshape(N, nq, nl), rows[cols],
+                        np.ascontiguousarray(L["ez"][:, cols]), self.w, h, self.keep,
+                        self.qw, L["qgm1"][cols], L["qgm2"][cols], True, not self.iso, gm,
+                        Gam, Bz, Qnn, Qnz if gm else np.zeros((1, 1, 1)))
+        prior_z = L["prior_z"][cols]
         Pnn, Pnz = kernels.gyrocompass_filter(
-            self.A, Bz, Qnn, Qnz if gm else np.zeros((1, nn, cols.size)),
-            np.ascontiguousarray(d[cols]), np.ascontiguousarray(qzz[cols]),
-            np.diag(prior[:nn] ** 2), np.zeros((nn, cols.size)), np.diag(prior[nn:] ** 2),
-            iv, np.ones(iv.size), float(a.velocity_noise) ** 2)
+            self.A, Bz, Qnn, Qnz, np.ascontiguousarray(L["d"][cols]),
+            np.ascontiguousarray(L["qzz"][cols]), np.diag(L["prior_n"] ** 2),
+            np.zeros((nn, nl)), np.diag(prior_z ** 2), L["iv"], np.ones(L["iv"].size),
+            float(a.velocity_noise) ** 2)
         P_nz = np.zeros((nn, nz))
         P_nz[:, cols] = Pnz
         P_nav = Pnn
+        names = layout.names
         settings = {"mode": "gyrocompass", "feedback": "navigation-reset",
                     "duration_s": float(self.t[-1]), "step_s": h, "rotation": "law",
                     "law": law.describe(), "measurement": "zero-velocity",

@@ -133,11 +133,15 @@ class InitialAlignment:
         self._cache: dict = {}
         self._keep = nav_indices(self.vertical)
         self._gc = None
+        self._layouts: dict = {}
 
     def layout(self, law) -> ErrorStateLayout:
         """The mission's error-state layout for ``law`` (as the covariance builds it)."""
-        return ErrorStateLayout.from_spec(self.spec, None, self.vertical,
-                                          angle_axes=2 if "x" in law.axes else 1)
+        n = 2 if "x" in law.axes else 1
+        if n not in self._layouts:
+            self._layouts[n] = ErrorStateLayout.from_spec(self.spec, None, self.vertical,
+                                                          angle_axes=n)
+        return self._layouts[n]
 
     def _embed(self, res) -> InitialState:
         nz = res.P_nz.shape[1]
