@@ -24,6 +24,8 @@ from _objective_reference import NumpyReference
 DEG = math.pi / 180
 STATIONARY = ['mission.profile=stationary', 'mission.segments=[]']
 PERFECT = ['alignment.mode=perfect']
+GYRO_HELD = ['alignment.mode=gyrocompass', 'alignment.rotation=none']
+GYRO_LAW = ['alignment.mode=gyrocompass', 'alignment.rotation=law']
 #: a 1-h flight with two turns and a climb
 SHORT_FLIGHT = ['mission.duration=1 h',
                 'mission.segments=[{kind="straight", duration="15 min"}, '
@@ -146,7 +148,7 @@ def test_fast_gyrocompass_equals_align():
 
 def test_the_law_alignment_depends_on_the_law_and_none_does_not():
     d = load_design(overrides=STATIONARY + ['mission.duration=1 h',
-                                            'alignment.rotation=law'])
+                                            'alignment.mode=gyrocompass', 'alignment.rotation=law'])
     ob = NavigationObjective(d, phases=1)
     a, b = (ob.initial_state_terms(lw) for lw in (Sinusoidal(2.4, 120.0), NoRotation()))
     assert not np.allclose(a["P_nz"], b["P_nz"])
@@ -159,7 +161,7 @@ def test_the_law_alignment_depends_on_the_law_and_none_does_not():
 def test_initial_state_terms_rebuild_the_alignment_term():
     """The pieces a caller can build the objective from: ``Y P_nn Y^T`` plus the cross
     terms with the kernel vectors gives the objective's alignment term."""
-    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=none'])
+    d = load_design(overrides=SHORT_FLIGHT + GYRO_HELD)
     ob = NavigationObjective(d, phases=1, kind="final")
     law = Sinusoidal(2.4, 120.0)
     it = ob.initial_state_terms(law)
@@ -184,7 +186,7 @@ def test_each_phase_is_the_covariance_of_the_shifted_law():
     misalignment term at that offset moves from 2.4e-3 to 4e-5 of the covariance's
     when the objective step goes from 1 s to 0.25 s; the covariance is converged at
     1 s to 1e-4). The mean is the root mean square of the phase values."""
-    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=law'])
+    d = load_design(overrides=SHORT_FLIGHT + GYRO_LAW)
     law = Sinusoidal(2.4, 300.0)
     ob = NavigationObjective(d, phases=3, kind="final")
     vals = ob.phase_values(law)
@@ -228,7 +230,7 @@ def test_dual_axis_indexing_agrees_with_the_covariance_analysis():
     d = load_design(overrides=SHORT_FLIGHT + ['rotation.law=indexing',
                                'rotation.scheme=16-position', 'rotation.dwell=60 s',
                                'rotation.rotate_time=10 s', 'turntable.angle_range=unlimited',
-                               'alignment.rotation=law'])
+                               'alignment.mode=gyrocompass', 'alignment.rotation=law'])
     law = law_from_design(d)
     assert law.axes == ("z", "x")
     ob = NavigationObjective(d, kind="end-window", substeps=4, phases=1)
@@ -249,7 +251,7 @@ def test_the_outer_axis_cancels_the_vertical_gyro_bias():
 
 
 def test_a_batch_equals_the_laws_one_by_one():
-    d = load_design(overrides=SHORT_FLIGHT + ['alignment.rotation=law'])
+    d = load_design(overrides=SHORT_FLIGHT + GYRO_LAW)
     ob = NavigationObjective(d, phases=2)
     laws = [Sinusoidal(2.4, 100.0), Sinusoidal(2.0, 333.0), NoRotation(),
             Indexing(scheme_positions("16-position", 30.0, 5.0), scheme="16-position"),
@@ -293,7 +295,7 @@ def test_heading_isolated_law_is_seen_alike_by_the_objective_and_the_covariance(
     d = load_design(overrides=SHORT_FLIGHT + ['rotation.heading_isolation=on',
                                'rotation.law=indexing', 'rotation.scheme=4-position',
                                'rotation.dwell=100 s', 'rotation.rotate_time=10 s',
-                               'turntable.angle_range=unlimited', 'alignment.rotation=law'])
+                               'turntable.angle_range=unlimited'] + GYRO_LAW)
     law = law_from_design(d)
     assert law.follows_vehicle
     ob = NavigationObjective(d, kind="final", substeps=4, phases=1)

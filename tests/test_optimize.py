@@ -81,7 +81,8 @@ def test_optimum_amplitude_is_the_j0_zero_and_shifts_with_the_period():
     grows, the even harmonics J2, J4... of cos(phi_m sin wt) are no longer filtered out by
     the Schuler loop, and the optimum moves above the J0 zero."""
     d = load_design(overrides=HORIZONTAL_BIASES[:3])
-    ob = NavigationObjective(d, sources=["gyro.bias"], kind="final")
+    # one start of the law (phases=1): the classical J0 physics of a law started at 0
+    ob = NavigationObjective(d, sources=["gyro.bias"], kind="final", phases=1)
     amp = {}
     for T in (60.0, 600.0, 2400.0):
         r = optimize_rotation(d, "sinusoidal", objective=ob, bounds={"period": T})
@@ -332,7 +333,8 @@ ZERO_IMU = [f"imu.{k}=0" for k in (
 
 
 def test_an_imu_without_errors_gives_a_clean_optimum_and_no_solver_noise(capfd):
-    d = load_design(overrides=RATE_LIMITED + ZERO_IMU)
+    # a perfect alignment too: a gyrocompass leaves a (law-independent) error of its own
+    d = load_design(overrides=RATE_LIMITED + ZERO_IMU + ["alignment.mode=perfect"])
     ob = NavigationObjective(d)
     for family in ("sinusoidal", "trapezoidal-reversing"):
         prob = RotationProblem(d, family, ob)
@@ -348,7 +350,8 @@ def test_an_imu_without_errors_gives_a_clean_optimum_and_no_solver_noise(capfd):
     assert res.x["period"] == pytest.approx(float(d.mission.duration) / 4)
     capfd.readouterr()
     from insdesign.cli import main
-    args = ["optimize", "-q"] + [a for o in RATE_LIMITED + ZERO_IMU for a in ("--set", o)]
+    args = ["optimize", "-q"] + [a for o in RATE_LIMITED + ZERO_IMU + ["alignment.mode=perfect"]
+                                 for a in ("--set", o)]
     assert main(args) == 0
     out, err = capfd.readouterr()
     assert err == "" and "NaN" not in out and "CasADi" not in out

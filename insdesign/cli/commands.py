@@ -145,7 +145,8 @@ def optimize(design, args) -> CommandResult:
     return CommandResult(
         popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed,
                            ob.settings(), *phases),
-        popt.optimize_text(res, res.paper_amplitude, current, relaxed),
+        popt.optimize_text(res, res.paper_amplitude, current, relaxed, ob.settings(),
+                           phases[1]),
         0 if res.success else 1)
 
 

@@ -241,10 +241,15 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
 
 
 def optimize_text(opt: Any, paper_amplitude: float, current: float | None,
-                  relaxed: list | None = None) -> str:
+                  relaxed: list | None = None, objective_settings: dict | None = None,
+                  phase_values=None) -> str:
     """The text of ``insdesign optimize``: the optimum, the paper's amplitude (for the
-    sinusoid) and the design's own law on the same objective."""
+    sinusoid) and the design's own law on the same objective (with the objective's
+    alignment and the chosen law's spread across its phases, when given)."""
     lines = optimum_text(opt, relaxed)
+    if objective_settings is not None:
+        lines.append("  " + alignment_text(objective_settings))
+        lines.append("  " + phase_text(objective_settings, phase_values))
     if "amplitude" in opt.x:
         lines.append(f"  paper amplitude (J0 zero, eq. 13): {fmt(paper_amplitude, 'deg', 5)}; "
                      f"optimum differs by "
