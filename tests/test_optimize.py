@@ -264,8 +264,10 @@ def test_a_sixteen_position_design_gets_an_optimum_of_its_own_family():
 def test_the_heavy_block_example_binds_the_torque_and_its_multiplier_holds():
     """The built-in heavy-block design (by name): a torque-limited rotate time. The
     first-order gain of the torque multiplier agrees with re-solves at relaxed limits:
-    to 5% at 1% more torque, to 10% at 5% more."""
-    d = load_design("heavy-block")
+    to 5% at 1% more torque, to 10% at 5% more. From a perfect alignment (the paper's
+    case): from its held gyrocompass the objective's optimum does not turn fast enough
+    to bind the torque (rotating undoes the alignment's cancellation of the biases)."""
+    d = load_design("heavy-block", ["alignment.mode=perfect"])
     assert d.source == "<built-in heavy-block>"
     prob = RotationProblem(d)
     res = prob.solve()

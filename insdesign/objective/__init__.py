@@ -32,7 +32,7 @@ The weighted ones are ``sqrt(sum_j w_j sigma_h^2(t_j))`` over end times ``t_j`` 
 weights ``w_j`` (:class:`EndTimes`; trapezoid weights on a grid of about 120 s).
 
 A robust objective (``analysis.objective_phases``, :mod:`insdesign.objective.phases`)
------------------------------------------------------------------------------------
+------------------------------------------------------------------------------------
 A law must not win by phase-locking its turns to those of one flight plan: with
 ``P = analysis.objective_phases`` (default 4; 1 is off) the law is evaluated started at
 ``P`` offsets ``p T / P`` over its period, and the P values are combined by

@@ -23,7 +23,11 @@ one law after another:
   about the vertical, the turntable angle sensor) are dropped: their cross covariance
   with the navigation error stays exactly zero (prior and propagation alike).
 
-Agreement with :func:`insdesign.alignment.align` is tested (``tests/test_objective.py``).
+Agreement with :func:`insdesign.alignment.align` is tested (``tests/test_objective.py``:
+6e-14 in ``P_nn``, 3e-11 in ``P_nz``, relative to the largest entry). Cost on the
+default design (a 10-min alignment at 1 s, 27 of 34 sensor states live for a sinusoid
+about the vertical): about 14 ms CPU per law (the filter about half of it, the step
+quadrature a third), against about 130 ms for ``align``.
 """
 
 from __future__ import annotations

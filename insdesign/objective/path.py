@@ -171,7 +171,9 @@ def end_times(kind: str, steps: int, dt: float, window: float = DEFAULT_WINDOW
     h = np.diff(t)
     w[:-1] += h / 2
     w[1:] += h / 2
-    keep = index > 0                   # sigma_h(0) = 0: it adds nothing but a weight
+    # the mission start is left out with its half weight (sigma_h(0) is the alignment's
+    # position sigma: zero for a perfect alignment and a surveyed gyrocompass)
+    keep = index > 0
     return EndTimes(kind, index[keep], t[keep], w[keep] / w.sum(), float(window))
 
 
