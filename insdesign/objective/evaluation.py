@@ -429,9 +429,9 @@ class NavigationObjective:
                     out[k][part] = fn(self, sums, tri)
         return out
 
-    def _statistic(self, cov: dict[str, NDArray]) -> tuple[NDArray, dict[str, NDArray]]:
+    def _statistic(self, cov: dict[str, NDArray], N: int
+                   ) -> tuple[NDArray, dict[str, NDArray]]:
         """The statistic's variance (N,) [m^2] and each term's part (N,) of it."""
-        N = next(iter(cov.values())).shape[0] if cov else 0
         if not cov:
             return np.zeros(N), {}
         tr = {k: np.trace(v, axis1=-2, axis2=-1) for k, v in cov.items()}   # (N, M)
@@ -463,7 +463,7 @@ class NavigationObjective:
                 flat.append(shifted(lw, float(o[p])))
                 init.append(st)
                 where.append((n, p))
-        var_f, parts_f = self._statistic(self.covariances(flat, init))
+        var_f, parts_f = self._statistic(self.covariances(flat, init), len(flat))
         var = np.zeros((len(laws), P))
         parts = {k: np.zeros((len(laws), P)) for k in parts_f}
         for f, (n, p) in enumerate(where):
