@@ -62,9 +62,10 @@ def phase_text(settings: dict, values=None) -> str:
                f"turns to this flight plan.")
     if values is not None and len(values) > 1:
         v = [float(x) for x in values]
+        spread = (f" ({number(100 * (max(v) / min(v) - 1), '.3g')}% spread)"
+                  if min(v) > 0 else "")
         out += (f" Across its {len(v)} phases the chosen law gives {number(min(v), '.5g')} "
-                f"to {number(max(v), '.5g')} m ({number(100 * (max(v) / min(v) - 1), '.3g')}% "
-                f"spread).")
+                f"to {number(max(v), '.5g')} m{spread}.")
     return out
 
 
