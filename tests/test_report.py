@@ -533,7 +533,9 @@ def test_the_heavy_block_law_figure_shows_the_torque_limit_binding():
     from insdesign.reporting.document import FigureBlock
     from insdesign.reporting.sections.optimization import optimization_section
     from insdesign.turntable import Turntable, turntable_load
-    d = load_design("heavy-block")
+    # from a perfect alignment: from its held gyrocompass the objective's optimum does not
+    # turn fast enough to bind the torque (rotating undoes the alignment's cancellation)
+    d = load_design("heavy-block", ["alignment.mode=perfect"])
     ctx = ReportContext(d)
     analyses.register_all(ctx)
     for name in ("pareto", "comparison", "covariance"):

@@ -8,9 +8,15 @@ at ``P`` equally spaced offsets over its period, ``law(t + p T / P)``, p = 0 .. 
 and combines the P values (``analysis.objective_phase_statistic``): ``"mean"`` (the
 default) ``sqrt(mean_p v_p^2)``, i.e. the statistic with the phase as one more uniform
 random variable of the mission; ``"worst"`` ``max_p v_p``. The alignment is the same
-for every offset: the block turns by the law from its phase 0 during the alignment, and
-the mission begins at an unknown phase of it (offset 0 is the mission of
-:func:`insdesign.covariance_analysis.covariance_analysis`).
+for every offset: the block turns by the law from its phase 0 during the alignment (or
+is held, ``alignment.rotation = "none"``), and the mission begins at an unknown phase of
+the law (offset 0 is the mission of
+:func:`insdesign.covariance_analysis.covariance_analysis`, which restarts the law at
+the mission start). An offset therefore also changes the block's angle at the mission
+start relative to its angle during the alignment, which matters where the alignment's
+errors cancel the sensor errors (a held gyrocompass): on a 20-min stationary mission
+with a 45-s sinusoid the four phases of the optimum spread by 10%, on the 3-h default
+flight by 0.4%.
 """
 
 from __future__ import annotations
