@@ -101,6 +101,19 @@ def test_objective_is_the_covariance_of_the_design_alignment(mode, law):
         assert ob.sigma(lw) == pytest.approx(_statistic(ob, cov), rel=tol), kind
 
 
+@pytest.mark.parametrize("vertical", ["none", "free"])
+def test_the_other_vertical_channels_agree_with_the_covariance(vertical):
+    """A 7-state navigation model (vertical channel held) and a free vertical channel,
+    from the law's own gyrocompass: measured 3.1e-5 and 2.8e-5; tolerance 1e-4."""
+    d = load_design(overrides=SHORT_FLIGHT + GYRO_LAW
+                    + [f'analysis.vertical_channel={vertical}'])
+    lw = Sinusoidal(2.4, 300.0)
+    cov = covariance_analysis(d, law=lw)
+    for kind in ("final", "final-cep"):
+        ob = NavigationObjective(d, kind=kind, phases=1)
+        assert ob.sigma(lw) == pytest.approx(_statistic(ob, cov), rel=1e-4), kind
+
+
 @pytest.mark.parametrize("profile", ["stationary", "flight"])
 def test_default_mission_agrees_with_the_covariance(profile):
     """The 3-h default mission from its gyrocompass: measured 6e-7 stationary, 3.5e-6
