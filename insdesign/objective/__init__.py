@@ -31,9 +31,10 @@ Which statistic (design key ``analysis.objective``, :data:`OBJECTIVES`)
 The weighted ones are ``sqrt(sum_j w_j sigma_h^2(t_j))`` over end times ``t_j`` with
 weights ``w_j`` (:class:`EndTimes`; trapezoid weights on a grid of about 120 s).
 
-A robust objective (``analysis.objective_phases``, :mod:`insdesign.objective.phases`)
-------------------------------------------------------------------------------------
-A law must not win by phase-locking its turns to those of one flight plan: with
+A robust objective (``analysis.objective_phases``)
+--------------------------------------------------
+A law must not win by phase-locking its turns to those of one flight plan
+(:mod:`insdesign.objective.phases`): with
 ``P = analysis.objective_phases`` (default 4; 1 is off) the law is evaluated started at
 ``P`` offsets ``p T / P`` over its period, and the P values are combined by
 ``analysis.objective_phase_statistic``: ``"mean"`` (default, ``sqrt(mean_p v_p^2)``:
