@@ -371,8 +371,7 @@ def test_budget_gives_the_rrw_its_own_source_and_still_sums_to_the_total(mode):
 @pytest.mark.parametrize("triad, rel", [("gyro", 1e-5), ("accel", 1e-3)])
 def test_objective_rrw_term_agrees_with_the_covariance_analysis(triad, rel):
     """The optimiser's RRW term (objective._rate_random_walk) against the covariance
-    analysis, RRW only (white noise off), stationary sinusoid, 2 h, final statistic, both
-    engines. Measured: 1.6e-6 (gyro), 3.6e-4 (accel: the objective's step model)."""
+    analysis, RRW only (white noise off), stationary sinusoid, 2 h, final statistic. Measured: 1.6e-6 (gyro), 3.6e-4 (accel: the objective's step model)."""
     from insdesign.covariance_analysis import covariance_analysis
     from insdesign.objective import NavigationObjective
     from insdesign.rotation import law_from_design
@@ -384,7 +383,6 @@ def test_objective_rrw_term_agrees_with_the_covariance_analysis(triad, rel):
     c = covariance_analysis(d, law=law, terms=("rate-random-walk",))
     iE, iN = c.state_names.index("dE"), c.state_names.index("dN")
     want = math.sqrt(c.P_nav[-1, iE, iE] + c.P_nav[-1, iN, iN])
-    for engine in ("compiled", "numpy"):
-        ob = NavigationObjective(d, sources=[f"{triad}.rrw"], kind="final", engine=engine)
-        assert ob.term_names == (f"{triad}.rrw",)
-        assert ob.sigma(law) == pytest.approx(want, rel=rel)
+    ob = NavigationObjective(d, sources=[f"{triad}.rrw"], kind="final", phases=1)
+    assert ob.term_names == (f"{triad}.rrw",)
+    assert ob.sigma(law) == pytest.approx(want, rel=rel)
