@@ -293,6 +293,14 @@ def test_allan_plot_and_report_figure():
     k = int(np.argmin(np.abs(np.log(tz / 3600.0))))
     assert yz[k] == pytest.approx(models["gyro"].adev(tz[k])[2, 0] / DEG_PER_H)
     plt.close(fig)
+    # a triad without noise: a panel that says so (and no log-scale warning)
+    import warnings
+    z3 = np.zeros(3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = plot_allan({"accel": TriadAllan("accel", z3, z3, np.full(3, 60.0), z3)})
+    assert "no noise terms specified" in [t.get_text() for t in fig.axes[0].texts]
+    plt.close(fig)
 
     class Ctx:
         def try_get(self, name):

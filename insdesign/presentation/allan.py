@@ -64,15 +64,19 @@ def draw_allan(ax, model, tau: ArrayLike | None = None) -> None:
             ax.plot([tf[i]], [to_unit(floor[i], unit)], "o", color=color, ms=4,
                     label="bias instability (GM peak)" if c == 0 else None)
     ax.set_xscale("log")
-    ax.set_yscale("log")
-    ymax = float(np.max(total))
-    ymin = float(np.min(total))
-    ax.set_ylim(ymin / 3.0, ymax * 3.0)
+    pos = total[total > 0]
+    if pos.size:
+        ax.set_yscale("log")
+        ax.set_ylim(float(pos.min()) / 3.0, float(pos.max()) * 3.0)
+    else:       # no noise term specified: say so on the axes
+        ax.text(0.5, 0.5, "no noise terms specified", ha="center", va="center",
+                transform=ax.transAxes, fontsize=8)
     ax.set_xlabel("averaging time tau [s]")
     ax.set_ylabel(f"Allan deviation [{unit}]")
     ax.set_title(f"{_TITLES.get(model.sensor, model.sensor)}", fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    ax.legend(loc="best", fontsize=6.5)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize=6.5)
 
 
 def plot_allan(models: dict, axes: Sequence[Any] | None = None,
