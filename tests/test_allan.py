@@ -396,3 +396,38 @@ def test_objective_rrw_term_agrees_with_the_covariance_analysis(triad, rel):
         ob = NavigationObjective(d, sources=[f"{triad}.rrw"], kind="final", engine=engine)
         assert ob.term_names == (f"{triad}.rrw",)
         assert ob.sigma(law) == pytest.approx(want, rel=rel)
+
+
+def test_nonlinear_simulation_matches_the_covariance_of_rrw():
+    """Linear against nonlinear: 200 seeded runs of the nonlinear SINS (the product's RRW
+    injection, 10 Hz, stationary, sinusoidal law, perfect alignment, 30 min; gyro RRW
+    1 deg/h/sqrt(h), accel RRW 300 ug/sqrt(h), nothing else) against the covariance of the
+    rate-random-walk states. Tolerance: the two-sided 99.9 % chi-squared interval of a
+    zero-mean sample variance of 200 runs (0.70 .. 1.36). Measured ratios: dE 0.95, dN 0.96,
+    phiE 1.11, phiN 1.19, phiU 1.00 (horizontal sigma about 430 m)."""
+    from insdesign.covariance_analysis import covariance_analysis
+    from insdesign.simulation import simulate
+    d = load_design(None, ["mission.profile=stationary", "mission.duration=30 min",
+                           "alignment.mode=perfect", "imu.rate=10 Hz",
+                           "imu.gyro.rrw=1 deg/h/sqrt(h)", "imu.accel.rrw=300 ug/sqrt(h)",
+                           "imu.gyro.arw=0 deg/sqrt(h)", "imu.accel.vrw=0 m/s/sqrt(h)"])
+    spec = ImuSpec.from_design(d)
+    cov = covariance_analysis(d, terms=("rate-random-walk",))
+    runs = 200
+    pos, att = [], []
+    for s in range(runs):
+        r = simulate(d, errors=ImuErrors(gyro_rrw=spec.gyro.rate_random_walk,
+                                         accel_rrw=spec.accel.rate_random_walk, seed=s),
+                     seed=s, output_step=60.0)
+        assert r.t[-1] == pytest.approx(1800.0)
+        pos.append(r.position_error_n[-1])
+        att.append(r.attitude_error_n[-1])
+    pos, att = np.array(pos), np.array(att)
+    p = 1e-3
+    lo, hi = (stats.chi2.ppf(q, runs) / runs for q in (p / 2, 1 - p / 2))
+    for k, name in enumerate(("dE", "dN")):
+        i = cov.state_names.index(name)
+        assert lo <= np.mean(pos[:, k] ** 2) / cov.P_nav[-1, i, i] <= hi, name
+    for k, name in enumerate(("phiE", "phiN", "phiU")):
+        i = cov.state_names.index(name)
+        assert lo <= np.mean(att[:, k] ** 2) / cov.P_nav[-1, i, i] <= hi, name
