@@ -195,7 +195,11 @@ def test_cli_check_prints_default_and_rejects_bad(tmp_path):
     d = load_design()
     head = (f"# design 'paper-default' from <built-in default>, valid\n"
             f"# normalised design (sha256 {d.digest()[:16]}); it loads back as is\n")
-    assert r.stdout == head + d.to_toml() + "\n"
+    # the sensor noise as comment lines (the Allan floor of the 0.005 deg/h, 1 h
+    # Gauss-Markov gyro bias: 0.6174 x 0.005 deg/h at 1.8926 x 3600 s)
+    noise = [ln for ln in r.stdout.splitlines() if ln.startswith("# sensor noise, ")]
+    assert len(noise) == 2 and "bias instability 0.003087 deg/h at 6813 s" in noise[0]
+    assert r.stdout == head + "".join(ln + "\n" for ln in noise) + d.to_toml() + "\n"
     assert 'amplitude = "137.79 deg"' in r.stdout.splitlines()
     bad = write(tmp_path, '[turntable]\ninertia = "-1 kg*m^2"\n')
     r = run_cli("check", str(bad))
