@@ -378,8 +378,9 @@ def test_budget_gives_the_rrw_its_own_source_and_still_sums_to_the_total(mode):
 
 @pytest.mark.parametrize("triad, rel", [("gyro", 1e-5), ("accel", 1e-3)])
 def test_objective_rrw_term_agrees_with_the_covariance_analysis(triad, rel):
-    """The optimiser's RRW term (objective._rate_random_walk) against the covariance
-    analysis, RRW only (white noise off), stationary sinusoid, 2 h, final statistic. Measured: 1.6e-6 (gyro), 3.6e-4 (accel: the objective's step model)."""
+    """The optimiser's RRW term (insdesign.objective.bias_walk) against the covariance
+    analysis, RRW only (white noise off), stationary sinusoid, 2 h, final statistic.
+    Measured: 1.6e-6 (gyro), 3.6e-4 (accel: the objective's step model)."""
     from insdesign.covariance_analysis import covariance_analysis
     from insdesign.objective import NavigationObjective
     from insdesign.rotation import law_from_design
