@@ -77,8 +77,8 @@ from .schema import NONNEGATIVE, POSITIVE, Field, quantity
 
 __all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "PRIOR_TERMS", "WHITE_TERMS",
            "AlignmentResult", "AlignmentSources", "align", "alignment_sources",
-           "check_design", "split_prior", "gyrocompass_heading_sigma", "resolve_auto", "resolve_rotation",
-           "sensor_states"]
+           "check_design", "split_prior", "gyrocompass_heading_sigma", "resolve_auto",
+           "resolve_rotation", "sensor_states"]
 
 _DEG = math.pi / 180.0
 
@@ -213,8 +213,8 @@ class AlignmentResult(Tabular):
         or ``"law"``, resolved), ``rotation_setting`` (``"auto"`` when the design leaves
         it to :func:`resolve_rotation`, else ``"set"``), ``law`` (its description),
         ``velocity_noise``, ``prior_tilt``, ``prior_heading``, ``position_sigma`` (SI),
-        ``feedback`` ``"navigation-reset"`` (the navigation state is reset, the sensor estimates are not fed back),
-        ``measurement`` ``"zero-velocity"``.
+        ``feedback`` ``"navigation-reset"`` (the navigation state is reset, the sensor
+        estimates are not fed back), ``measurement`` ``"zero-velocity"``.
     """
 
     mode: str

@@ -489,7 +489,6 @@ def test_the_ranked_chart_shows_each_source_in_one_colour_with_its_phases():
 def test_the_readme_budget_figures_are_the_products():
     """The README's budget paragraph: the output block is the CLI's text of the default
     design (its totals and its "what dominates" line)."""
-    import re
     from pathlib import Path
     text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
     out = io.StringIO()
