@@ -78,7 +78,8 @@ from .errors import ArgumentError
 from .output import Progress
 from .results import Tabular
 
-__all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget"]
+__all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget",
+           "source_colors"]
 
 #: Source codes of the budget, in display order.
 SOURCES = ("bias", "gauss-markov", "angle-random-walk", "velocity-random-walk",
@@ -364,10 +365,12 @@ class BudgetResult(Tabular):
         """The budget as a figure.
 
         ``kind="ranked"`` (default): the ranked contribution bar chart at the mission end,
-        by source and by sensor axis, each bar split into its phases (through the
-        alignment, in the mission), each source in one colour in both panels
-        (:func:`insdesign.presentation.budget.ranked_figure`; ``by`` and ``labels`` are
-        not used). ``kind="time"``: the stacked horizontal position variance [nmi^2] and
+        by source and by sensor axis, largest at the top, each bar split into its phases
+        (hatched: through the alignment; solid: in the mission) and, by axis, into its
+        sources, each source in one colour (:func:`source_colors`) in both panels, each
+        bar labelled with its share and its own sigma [nmi] (``by`` is not used;
+        ``labels`` maps the source and axis codes, and ``"source:<code>"`` for the legend,
+        to words: :func:`insdesign.presentation.budget.ranked_figure` gives them). ``kind="time"``: the stacked horizontal position variance [nmi^2] and
         heading variance [arcmin^2] by group against time; the parts add up to the total.
 
         Parameters
@@ -379,15 +382,15 @@ class BudgetResult(Tabular):
             Group code -> legend text (e.g. :func:`insdesign.presentation.budget.group_label`).
         kind : {'ranked', 'time'}
         legend_ax : matplotlib Axes, optional
-            With ``kind="ranked"``: where the legend goes.
+            With ``kind="ranked"``: where the legend goes (turned off as an axis); default:
+            below the panels of a new figure, or in the second panel of ``axes``.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
         if kind == "ranked":
-            from .presentation.budget import ranked_figure
-            return ranked_figure(self, axes=axes, legend_ax=legend_ax)
+            return _ranked_chart(self, axes, labels or {}, legend_ax)
         if kind != "time":
             raise ArgumentError(f"kind must be 'ranked' or 'time', got {kind!r}")
         from .presentation.plotting import Panel, Series, plot_panels
@@ -637,6 +640,90 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
                         tuple(c[1] for c in cls), tuple(c[2] for c in cls),
                         tuple(k[1] for k in keys), tuple(layout.names[:nn]), var, cov_EN,
                         heading, P_total, heading_total, settings, Pc)
+
+
+#: Phase -> bar hatch in the ranked chart (the colour is the source's).
+PHASE_HATCH = {"alignment": "////", "mission": ""}
+
+
+def source_colors(codes) -> dict:
+    """Source code -> its colour in the ranked chart, the same in every panel and every
+    report: :data:`SOURCES` in order on ``tab10``, any other source on ``tab20``."""
+    import matplotlib
+    base = matplotlib.colormaps["tab10"].colors
+    extra = matplotlib.colormaps["tab20"].colors[1::2]
+    out = {s: base[i % len(base)] for i, s in enumerate(SOURCES)}
+    others = [c for c in dict.fromkeys(codes) if c not in out]
+    out.update({c: extra[i % len(extra)] for i, c in enumerate(others)})
+    return out
+
+
+def _ranked_chart(b: BudgetResult, axes, labels: dict, legend_ax, top: int = 10):
+    """The ranked chart of :meth:`BudgetResult.plot` (``kind="ranked"``)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+    below = axes is None and legend_ax is None
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(12.0, 5.6), layout="constrained")
+    axes = list(np.ravel(axes))
+    fig = axes[0].figure
+    c, tot = b.quantity("horizontal")
+    total = float(tot[-1])
+    colors = source_colors(b.source)
+    frac = c[:, -1] / total if total > 0 else np.zeros(len(b.names))
+    used = set()
+    for ax, by, title, ylabel in ((axes[0], "source", "by source", "error source"),
+                                  (axes[1], "axis", "by sensor axis", "sensor axis")):
+        groups = b.groups(by)
+        share = {g: float(frac[idx].sum()) for g, idx in groups.items()}
+        order = sorted((g for g in groups if share[g] != 0.0), key=lambda g: share[g],
+                       reverse=True)
+        rows = [(g, groups[g]) for g in order[:top]]
+        if order[top:]:
+            rows.append(("others", [i for g in order[top:] for i in groups[g]]))
+        y = np.arange(len(rows))[::-1]
+        for yi, (g, idx) in zip(y, rows):
+            pos, neg = 0.0, 0.0
+            for src in dict.fromkeys(b.source[i] for i in idx):
+                for ph in PHASES:
+                    part = float(sum(frac[i] for i in idx
+                                     if b.source[i] == src and b.phase[i] == ph))
+                    if part == 0.0:
+                        continue
+                    ax.barh(yi, 100 * part, left=100 * (pos if part > 0 else neg),
+                            color=colors[src], hatch=PHASE_HATCH[ph], edgecolor="white",
+                            linewidth=0.6, height=0.7)
+                    used.add(src)
+                    pos, neg = (pos + part, neg) if part > 0 else (pos, neg + part)
+            sig = math.sqrt(max(float(c[idx, -1].sum()), 0.0)) / 1852.0
+            ax.text(100 * pos + 0.8, yi, f"{100 * sum(frac[i] for i in idx):.3g} %  "
+                    f"({sig:.3g} nmi)", va="center", fontsize=7.5)
+        ax.set_yticks(y)
+        ax.set_yticklabels([labels.get(g, g) for g, _ in rows], fontsize=8)
+        ax.axvline(0.0, color="0.3", linewidth=0.6)
+        ax.set_xlabel("share of the horizontal position variance\nat the mission end [%]",
+                      fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8.5)
+        ax.set_title(f"{title} (sigma alone in brackets)", fontsize=9.5)
+        ax.set_xlim(min(0.0, 100 * float(frac.min(initial=0.0))) - 2.0,
+                    100 * max(share.values(), default=0.0) * 1.6 + 8.0)
+        ax.tick_params(axis="x", labelsize=8)
+        ax.grid(axis="x", color="0.9", linewidth=0.5)
+        ax.set_axisbelow(True)
+    handles = [Patch(facecolor=colors[s], label=labels.get(f"source:{s}", s))
+               for s in dict.fromkeys(b.source) if s in used]
+    handles += [Patch(facecolor="0.75", hatch=PHASE_HATCH["alignment"], edgecolor="white",
+                      label="through the alignment"),
+                Patch(facecolor="0.75", label="in the mission")]
+    if below:
+        fig.legend(handles=handles, fontsize=7.5, loc="outside lower center", ncol=6,
+                   frameon=False)
+    elif legend_ax is not None:
+        legend_ax.axis("off")
+        legend_ax.legend(handles=handles, fontsize=7, loc="center", ncol=4, frameon=False)
+    else:
+        axes[1].legend(handles=handles, fontsize=7, loc="lower right", framealpha=0.9)
+    return fig
 
 
 def _transition(disc, layout, k: int):

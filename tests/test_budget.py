@@ -435,16 +435,20 @@ def test_a_source_share_equals_the_one_at_a_time_run_gyrocompass_included(source
 
 
 def test_the_ranked_chart_shows_each_source_in_one_colour_with_its_phases():
-    """``BudgetResult.plot()``: two panels (by source, by sensor axis), ranked, labelled
-    with units; a bar's segments add to its share; each source has one colour in both
-    panels; the alignment phase is hatched; the tick labels do not overlap."""
+    """``BudgetResult.plot()`` with the words of the presentation (``ranked_figure``):
+    two panels (by source, by sensor axis), ranked, labelled with units; a bar's segments
+    add to its share; each source has one colour in both panels; the alignment phase is
+    hatched; the tick labels do not overlap. Without words, the codes."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    from insdesign.presentation.budget import source_colors
+    from insdesign.error_budget import source_colors
+    from insdesign.presentation.budget import ranked_figure
     b = error_budget(load_design(None, ["mission.profile=stationary",
                                         "mission.duration=20 min"]))
-    fig = b.plot()
+    codes = [t.get_text() for t in b.plot().axes[0].get_yticklabels()]
+    assert set(codes) <= set(b.source)
+    fig = ranked_figure(b)
     ax_s, ax_a = fig.axes[:2]
     assert ax_s.get_title().startswith("by source") and \
         ax_a.get_title().startswith("by sensor axis")

@@ -7,13 +7,10 @@ The result holds codes (``"bias"``, ``"gyro x"``, ``"bg_x"``); the words are mad
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-import numpy as np
-
 from .covariance import alignment_text, covariance_settings
-from .format import fmt, fmt_pct, in_unit, number
+from .format import fmt, fmt_pct, number
 
 #: Source code -> what a person reads.
 SOURCE_LABELS = {"bias": "turn-on bias", "gauss-markov": "Gauss-Markov bias",
@@ -189,24 +186,6 @@ def budget_json(budget: Any) -> dict:
 
 # ====================================================================== the ranked chart
 
-#: Phase -> bar hatch in the ranked chart (the colour is the source's).
-PHASE_HATCH = {"alignment": "////", "mission": ""}
-
-
-def source_colors(codes) -> dict[str, Any]:
-    """Source code -> its colour, the same in every panel and every report: the
-    :data:`~insdesign.error_budget.SOURCES` in order on ``tab10``, any other source on the
-    rest of ``tab20``."""
-    import matplotlib
-    from ..error_budget import SOURCES
-    base = matplotlib.colormaps["tab10"].colors
-    extra = matplotlib.colormaps["tab20"].colors[1::2]
-    out = {s: base[i % len(base)] for i, s in enumerate(SOURCES)}
-    others = [c for c in codes if c not in out]
-    out.update({c: extra[i % len(extra)] for i, c in enumerate(others)})
-    return out
-
-
 #: Shorter words for the chart's bar labels (the tables keep the long ones).
 _SHORT = {"zero-velocity measurement noise": "ZUPT noise",
           "scale-factor asymmetry": "SF asymmetry",
@@ -214,103 +193,20 @@ _SHORT = {"zero-velocity measurement noise": "ZUPT noise",
           "angle sensor, outer axis": "angle sensor, outer"}
 
 
-def ranked_figure(budget: Any, axes=None, what: str = "horizontal", top: int = 10,
-                  legend_ax=None):
-    """The ranked contribution bar chart of a budget: the shares of ``what`` (default
-    the horizontal position variance) at the mission end, by source (left) and by sensor
-    axis (right), largest at the top, each bar split into its phases (hatched: through
-    the alignment; solid: in the mission) and, by axis, into its sources; each source
-    keeps one colour in both panels. A bar is labelled with its share and its own sigma.
-
-    Parameters
-    ----------
-    budget : BudgetResult
-    axes : sequence of 2 matplotlib Axes, optional
-    what : {'horizontal', 'velocity', 'heading'}
-    top : int
-        Most bars per panel (the rest are summed in "others").
-    legend_ax : matplotlib Axes, optional
-        Where the legend goes (turned off as an axis); default: below the panels of a new
-        figure (a figure legend), or in the second panel of ``axes``.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
-    below = axes is None and legend_ax is None
-    if axes is None:
-        fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.6), layout="constrained")
-    axes = list(np.ravel(axes)) if not isinstance(axes, list) else axes
-    fig = axes[0].figure
-    _, tot = budget.quantity(what)
-    total = float(tot[-1])
-    colors = source_colors(dict.fromkeys(budget.source))
-    unit = {"horizontal": "nmi", "velocity": "m/s", "heading": "arcmin"}[what]
-    c, _ = budget.quantity(what)
-    frac = c[:, -1] / total if total > 0 else np.zeros(len(budget.names))
-    used = set()
-    for ax, by, title, ylabel in ((axes[0], "source", "by source", "error source"),
-                                  (axes[1], "axis", "by sensor axis", "sensor axis")):
-        groups = budget.groups(by)
-        share = {g: float(frac[idx].sum()) for g, idx in groups.items()}
-        order = sorted((g for g in groups if share[g] != 0.0), key=lambda g: share[g],
-                       reverse=True)
-        shown, rest = order[:top], order[top:]
-        rows = [(g, groups[g]) for g in shown]
-        if rest:
-            rows.append(("others", [i for g in rest for i in groups[g]]))
-        y = np.arange(len(rows))[::-1]
-        for yi, (g, idx) in zip(y, rows):
-            pos, neg = 0.0, 0.0
-            for src in dict.fromkeys(budget.source[i] for i in idx):
-                for ph in ("alignment", "mission"):
-                    part = float(sum(frac[i] for i in idx if budget.source[i] == src
-                                     and budget.phase[i] == ph))
-                    if part == 0.0:
-                        continue
-                    left = pos if part > 0 else neg
-                    ax.barh(yi, 100 * part, left=100 * left, color=colors[src],
-                            hatch=PHASE_HATCH[ph], edgecolor="white", linewidth=0.6,
-                            height=0.7)
-                    used.add(src)
-                    if part > 0:
-                        pos += part
-                    else:
-                        neg += part
-            var = float(c[idx, -1].sum())
-            sig = in_unit(math.sqrt(max(var, 0.0)), unit)
-            ax.text(100 * max(pos, 0.0) + 0.8, yi, f"{fmt_pct(sum(frac[i] for i in idx))}"
-                    f"  ({sig:.3g} {unit})", va="center", fontsize=7.5)
-        ax.set_yticks(y)
-        words = [group_label(g, by) if g != "others" else "others" for g, _ in rows]
-        ax.set_yticklabels([_SHORT.get(w, w) for w in words], fontsize=8)
-        ax.axvline(0.0, color="0.3", linewidth=0.6)
-        ax.set_xlabel(f"share of the {_WHAT[what]}\nat the mission end [%]", fontsize=8)
-        ax.set_title(f"{title} (sigma alone in brackets)", fontsize=9.5)
-        ax.set_ylabel(ylabel, fontsize=8.5)
-        lo = min(0.0, 100 * float(min(0.0, frac.min())))
-        ax.set_xlim(lo - 2.0, 100 * max(share.values(), default=0.0) * 1.6 + 8.0)
-        ax.tick_params(axis="x", labelsize=8)
-        ax.grid(axis="x", color="0.9", linewidth=0.5)
-        ax.set_axisbelow(True)
-    handles = [Patch(facecolor=colors[s], label=SOURCE_LABELS.get(s, s))
-               for s in dict.fromkeys(budget.source) if s in used]
-    handles += [Patch(facecolor="0.75", hatch=PHASE_HATCH["alignment"], edgecolor="white",
-                      label="through the alignment"),
-                Patch(facecolor="0.75", label="in the mission")]
-    if below:
-        fig.legend(handles=handles, fontsize=7.5, loc="outside lower center", ncol=6,
-                   frameon=False)
-    elif legend_ax is not None:
-        legend_ax.axis("off")
-        legend_ax.legend(handles=handles, fontsize=7, loc="center", ncol=4,
-                         frameon=False)
-    else:
-        axes[1].legend(handles=handles, fontsize=7, loc="lower right", framealpha=0.9)
-    return fig
+def chart_labels(budget: Any) -> dict[str, str]:
+    """Group code -> the words of :meth:`BudgetResult.plot` (``kind="ranked"``): the
+    sources' and sensor axes' labels (short forms for the long ones), ``"others"``."""
+    out = {}
+    for by in ("source", "axis"):
+        for g in budget.groups(by):
+            w = group_label(g, by)
+            out[g] = _SHORT.get(w, w)
+    legend = {f"source:{g}": SOURCE_LABELS.get(g, g) for g in budget.groups("source")}
+    return {**out, **legend, "others": "others"}
 
 
-_WHAT = {"horizontal": "horizontal position variance", "velocity": "horizontal velocity "
-         "variance", "heading": "heading variance"}
+def ranked_figure(budget: Any, axes=None, legend_ax=None):
+    """The ranked contribution bar chart of a budget with its words
+    (:meth:`BudgetResult.plot` with ``kind="ranked"`` and :func:`chart_labels`)."""
+    return budget.plot(axes=axes, kind="ranked", labels=chart_labels(budget),
+                       legend_ax=legend_ax)

@@ -3,7 +3,7 @@ navigation error at the mission end and over time."""
 
 from __future__ import annotations
 
-from ...presentation.budget import dominant_text, group_label
+from ...presentation.budget import dominant_text, group_label, ranked_figure
 from ...presentation.format import fmt, fmt_pct
 from ..document import FigureBlock, Paragraph, Table, subaxes
 from .common import Section
@@ -85,7 +85,7 @@ def budget_section(design, ctx) -> Section:
         axs = [fig.add_axes([x0 + lab, y0 + 0.33 * h, pw, 0.62 * h]),
                fig.add_axes([x0 + 2 * lab + pw + 0.02 * w, y0 + 0.33 * h, pw, 0.62 * h])]
         leg = fig.add_axes([x0, y0, w, 0.16 * h])
-        b.plot(axes=axs, kind="ranked", legend_ax=leg)
+        ranked_figure(b, axes=axs, legend_ax=leg)
     s.blocks.append(FigureBlock(ranked, height=4.6, caption=(
         "The error budget at the mission end, ranked: each source's and each sensor "
         "axis' share of the horizontal position variance, split into its phases "
