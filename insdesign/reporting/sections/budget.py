@@ -81,9 +81,9 @@ def budget_section(design, ctx) -> Section:
 
     def ranked(fig, rect):
         x0, y0, w, h = rect
-        lab, pw = 0.17 * w, 0.31 * w          # room for the bar labels, panel width
+        lab, pw = 0.17 * w, 0.29 * w          # room for the bar labels, panel width
         axs = [fig.add_axes([x0 + lab, y0 + 0.33 * h, pw, 0.62 * h]),
-               fig.add_axes([x0 + 2 * lab + pw + 0.02 * w, y0 + 0.33 * h, pw, 0.62 * h])]
+               fig.add_axes([x0 + 2 * lab + pw + 0.07 * w, y0 + 0.33 * h, pw, 0.62 * h])]
         leg = fig.add_axes([x0, y0, w, 0.16 * h])
         ranked_figure(b, axes=axs, legend_ax=leg)
     s.blocks.append(FigureBlock(ranked, height=4.6, caption=(
