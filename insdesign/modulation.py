@@ -9,6 +9,32 @@ multiply the turntable rate ``omega_bs_s`` seen by the gyros, giving the navigat
 drift ``mean(C_ns[:, i] omega_j) E_ij`` with ``E`` the gyro error matrix (scale factors
 on the diagonal, misalignments off it); a scale-factor asymmetry multiplies ``|omega_j|``.
 
+What persists through the dwells
+--------------------------------
+A zero mean drift is not the whole story. Each turn of an indexing law leaves an attitude
+error *step*: a scale-factor error ``k_j`` of the gyro about which the block turns
+through ``Delta`` adds ``k_j Delta C_ns[:, j]`` to the attitude error ``phi`` (eq. 7,
+``phi' = ... + C_ns dw_s``; during a turn about sensor axis j the column ``C_ns[:, j]``
+is fixed), and the step persists through the dwell until the next turn. The steps of a
+cycle may sum to zero (zero mean drift) while the staircase they build does not average
+to zero: with ``f(t) = C_ns[n, i](t) omega_j(t)`` (the drift per unit ``E_ij``) and
+``T = mean f`` its mean drift, the attitude error per unit error is ``phi(t) = T t + p(t)``
+with ``p`` periodic, and the **cycle-mean attitude error** is::
+
+    A[n, i, j] = mean_t p(t) = (1/P) int_0^P int_0^t (f - T) dtau dt
+               = int_0^P (1 - tau / P) (f(tau) - T) dtau                        [rad]
+
+(exchanging the order of integration). For instant turns ``A = sum_k s_k (1 - t_k / P)``
+over the steps ``s_k`` at times ``t_k`` (for a cosine-rate turn symmetric about its
+centre, ``t_k`` is the centre, exactly). ``A E_ij`` is an attitude error held for the
+whole mission: a horizontal part is a tilt (a Schuler oscillation of amplitude about
+``R |A_h| E_ij`` and, through the Earth rate, a slow heading drift) and a vertical part
+a heading error, whose position error grows at about ``R Omega cos(L) |A_U| E_ij`` per
+second. The asymmetry's offset takes ``|omega_j|`` for ``omega_j``. These are
+:attr:`ModulationResult.rate_offset` and its summaries; the cycle-mean offset of a
+constant bias (the same integral with ``f = C_ns``) is
+:attr:`ModulationMetrics.offset`.
+
 Averages are exact: a smooth periodic law is averaged by the periodic trapezoid rule
 (spectrally accurate); a piecewise law by Gauss-Legendre quadrature on each smooth piece
 between its :meth:`~insdesign.rotation.RotationLaw.breakpoints`.
@@ -219,6 +245,19 @@ class ModulationResult(Tabular):
     misalignment_horizontal, misalignment_vertical : float [rad/s]
         Largest horizontal norm / largest ``|Up|`` entry of ``T[:, i, j]`` over ``i != j``:
         worst drift per unit (radian) misalignment.
+    rate_offset : ndarray (3, 3, 3) [rad]
+        ``A[n, i, j] = int_0^P (1 - tau/P) (C_ns[n, i] omega_j - T[n, i, j]) dtau``: the
+        cycle-mean attitude error per unit gyro error-matrix entry ``E_ij`` that the
+        rectified turn steps leave through the dwells (module docstring, "What persists
+        through the dwells"). ``scale_factor_offset`` (3, 3) is ``A[n, j, j]`` and
+        ``asymmetry_offset`` (3, 3) the same with ``|omega_j|``.
+    scale_factor_offset_horizontal, scale_factor_offset_vertical : float [rad]
+        Largest horizontal column norm / largest ``|Up|`` entry of ``scale_factor_offset``:
+        the worst persistent tilt / heading error per unit scale-factor error of one gyro.
+    asymmetry_offset_horizontal, asymmetry_offset_vertical : float [rad]
+        The same for ``asymmetry_offset``.
+    misalignment_offset_horizontal, misalignment_offset_vertical : float [rad]
+        The same over the misalignments ``A[:, i, j]``, ``i != j`` (per radian).
     mean_rate, peak_rate, peak_acceleration : ndarray (n_axes,)
         Mean ``|rate|`` [rad/s], peak ``|rate|`` [rad/s] and peak ``|acceleration|``
         [rad/s^2] per
@@ -265,6 +304,15 @@ class ModulationResult(Tabular):
     asymmetry_vertical: float
     misalignment_horizontal: float
     misalignment_vertical: float
+    rate_offset: NDArray
+    scale_factor_offset: NDArray
+    asymmetry_offset: NDArray
+    scale_factor_offset_horizontal: float
+    scale_factor_offset_vertical: float
+    asymmetry_offset_horizontal: float
+    asymmetry_offset_vertical: float
+    misalignment_offset_horizontal: float
+    misalignment_offset_vertical: float
     mean_rate: NDArray
     peak_rate: NDArray
     peak_acceleration: NDArray
@@ -361,6 +409,15 @@ class ModulationResult(Tabular):
             "asymmetry_vertical": self.asymmetry_vertical,
             "misalignment_horizontal": self.misalignment_horizontal,
             "misalignment_vertical": self.misalignment_vertical,
+            "rate_offset": self.rate_offset,
+            "scale_factor_offset": self.scale_factor_offset,
+            "asymmetry_offset": self.asymmetry_offset,
+            "scale_factor_offset_horizontal": self.scale_factor_offset_horizontal,
+            "scale_factor_offset_vertical": self.scale_factor_offset_vertical,
+            "asymmetry_offset_horizontal": self.asymmetry_offset_horizontal,
+            "asymmetry_offset_vertical": self.asymmetry_offset_vertical,
+            "misalignment_offset_horizontal": self.misalignment_offset_horizontal,
+            "misalignment_offset_vertical": self.misalignment_offset_vertical,
             "quadrature": self.quadrature,
             "abserr": dict(self.abserr),
             "units": dict(self.units),
@@ -377,7 +434,11 @@ UNITS = {
     "rate_rectification": "rad/s", "scale_factor_horizontal": "rad/s",
     "scale_factor_vertical": "rad/s", "asymmetry_horizontal": "rad/s",
     "asymmetry_vertical": "rad/s", "misalignment_horizontal": "rad/s",
-    "misalignment_vertical": "rad/s", "abserr": "the SI unit of each quantity",
+    "misalignment_vertical": "rad/s", "rate_offset": "rad", "scale_factor_offset": "rad",
+    "asymmetry_offset": "rad", "scale_factor_offset_horizontal": "rad",
+    "scale_factor_offset_vertical": "rad", "asymmetry_offset_horizontal": "rad",
+    "asymmetry_offset_vertical": "rad", "misalignment_offset_horizontal": "rad",
+    "misalignment_offset_vertical": "rad", "abserr": "the SI unit of each quantity",
 }
 
 
@@ -463,6 +524,27 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
     mis_h = max(float(np.linalg.norm(T[:2, i, j])) for i, j in off)
     mis_v = max(float(abs(T[2, i, j])) for i, j in off)
 
+    # cycle-mean attitude error of the rectified turn steps (module docstring):
+    # A = int_0^P (1 - tau/P) (f - mean f) dtau, with the weights of the same quadrature
+    # (the periodic trapezoid gives its first node full weight; the weight (1 - tau/P)
+    # is not periodic, so that node takes half, the trapezoid's end correction)
+    lin = w * (1.0 - t / window)
+    if how.startswith("periodic trapezoid"):
+        lin[0] -= 0.5 * w[0]
+    lin *= window
+    half = float(lin.sum())                                  # = P/2
+    A = _wsum(lin, C_ns[:, :, :, None] * om[:, None, None, :]) - half * T
+    A_asym = _wsum(lin, C_ns * np.abs(om)[:, None, :]) - half * asym
+    A_sf = np.stack([A[:, j, j] for j in range(3)], axis=1)
+
+    def hv_cols(M):
+        return (float(np.max(np.linalg.norm(M[:2], axis=0))), float(np.max(np.abs(M[2]))))
+
+    osf_h, osf_v = hv_cols(A_sf)
+    oas_h, oas_v = hv_cols(A_asym)
+    omis_h = max(float(np.linalg.norm(A[:2, i, j])) for i, j in off)
+    omis_v = max(float(abs(A[2, i, j])) for i, j in off)
+
     # rates: exact mean by quadrature; peaks over the nodes and a dense grid
     mean_rate = _wsum(w, np.abs(rate).T)
     if math.isfinite(law.period):
@@ -492,6 +574,12 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
               "scale_factor_vertical": r3 * er, "asymmetry_horizontal": r6 * er,
               "asymmetry_vertical": r3 * er, "misalignment_horizontal": r2 * er,
               "misalignment_vertical": er}
+    eo = er * window               # the offsets: the same bound times the cycle length
+    for k in ("rate_offset", "scale_factor_offset", "asymmetry_offset",
+              "scale_factor_offset_horizontal", "scale_factor_offset_vertical",
+              "asymmetry_offset_horizontal", "asymmetry_offset_vertical",
+              "misalignment_offset_horizontal", "misalignment_offset_vertical"):
+        abserr[k] = (r2 if k.endswith("horizontal") else 1.0) * eo
     return ModulationResult(
         law=law.describe(), axes=tuple(law.axes), period=float(window), mean_C_ns=mean_C,
         horizontal_residual_fraction=h_frac, vertical_residual_fraction=v_frac,
@@ -500,6 +588,10 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
         asymmetry_rectification=asym, scale_factor_horizontal=sf_h,
         scale_factor_vertical=sf_v, asymmetry_horizontal=as_h, asymmetry_vertical=as_v,
         misalignment_horizontal=mis_h, misalignment_vertical=mis_v,
+        rate_offset=A, scale_factor_offset=A_sf, asymmetry_offset=A_asym,
+        scale_factor_offset_horizontal=osf_h, scale_factor_offset_vertical=osf_v,
+        asymmetry_offset_horizontal=oas_h, asymmetry_offset_vertical=oas_v,
+        misalignment_offset_horizontal=omis_h, misalignment_offset_vertical=omis_v,
         mean_rate=mean_rate, peak_rate=peak_rate, peak_acceleration=peak_acc,
         swing=swing, swing_span=span, needs_slip_rings=needs_slip,
         angle_range=rng, cable_ok=ok, quadrature=how, abserr=abserr)

@@ -53,6 +53,16 @@ def modulation_table(res: Any) -> list[str]:
                  f"{number(getattr(res, h) * _PPM, '11.4g', 'deg/h', _err(res, h, _PPM))} / "
                  f"{number(getattr(res, v) * _PPM, '11.4g', 'deg/h', _err(res, v, _PPM))}"
                  + note)
+    L += ["", "persistent attitude error per unit gyro error (cycle-mean of the turn steps "
+              "held through the dwells),", "horizontal / vertical [arcsec per ppm]:"]
+    for label, key, note in (("scale factor ", "scale_factor", ""),
+                             ("asymmetry    ", "asymmetry", ""),
+                             ("misalignment ", "misalignment", "   (per urad)")):
+        h, v = f"{key}_offset_horizontal", f"{key}_offset_vertical"
+        L.append(f"  {label} "
+                 f"{number(getattr(res, h) * _PPM, '11.4g', 'arcsec', _err(res, h, _PPM))} / "
+                 f"{number(getattr(res, v) * _PPM, '11.4g', 'arcsec', _err(res, v, _PPM))}"
+                 + note)
     L += ["", "axis  mean rate   peak rate   peak acc.    swing min   swing max",
           "      [deg/s]     [deg/s]     [deg/s^2]    [deg]       [deg]"]
     for i, a in enumerate(res.axes):

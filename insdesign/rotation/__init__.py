@@ -54,7 +54,8 @@ from .geometry import C_bs_from_angles, angle_jacobian_s, table_rate_s
 from .continuous import Continuous, NoRotation
 from .reversing import LaggedReversing, Reversing, TrapezoidalReversing
 from .sinusoidal import Sinusoidal
-from .indexing import SCHEME_SOURCES, SCHEMES, Indexing, scheme_axes, scheme_positions
+from .indexing import (SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES, Indexing, scheme_axes,
+                       scheme_law, scheme_positions)
 from .tabulated import Tabulated
 from .isolation import HeadingHistory, HeadingIsolated
 from .from_design import isolate_heading, law_from_design
@@ -63,5 +64,6 @@ __all__ = ["C_bs_from_angles", "angle_jacobian_s", "table_rate_s", "RotationLaw"
            "LAWS", "DEFAULT_LAW", "register_law", "design_fields", "optimizable_laws",
            "law_from_design", "NoRotation", "Continuous", "Reversing", "LaggedReversing",
            "TrapezoidalReversing", "Sinusoidal", "Indexing", "Tabulated", "SCHEMES",
-           "scheme_positions", "scheme_axes", "SCHEME_SOURCES", "isolate_heading",
+           "scheme_positions", "scheme_axes", "SCHEME_SOURCES", "SCHEME_TIMINGS", "scheme_law",
+           "isolate_heading",
            "HeadingHistory", "HeadingIsolated"]

@@ -19,7 +19,8 @@ from .base import _AXES, RotationLaw, _axis, _D, _DEG, _finite, _positive, regis
 if TYPE_CHECKING:  # pragma: no cover
     from ..design import Design
 
-__all__ = ["Indexing", "SCHEMES", "SCHEME_SOURCES", "scheme_positions", "scheme_axes"]
+__all__ = ["Indexing", "SCHEMES", "SCHEME_SOURCES", "SCHEME_TIMINGS", "PROFILES",
+           "scheme_positions", "scheme_axes", "scheme_law"]
 
 
 @jit
@@ -54,6 +55,56 @@ def _k_indexing(t, P, t0, trot, turn, axk, start, net, ang, rate, acc):  # pragm
             ang[a, i] += turn[k]
 
 
+@jit
+def _k_indexing_ramp(t, P, t0, trot, turn, axk, start, net, dur, tau, ang, rate,
+                     acc):  # pragma: no cover
+    """The indexing law with constant-rate turns smoothed by a zero-phase first-order
+    filter of time constant ``tau`` (see Indexing)."""
+    n = t0.size
+    nax = start.shape[1]
+    for i in range(t.size):
+        cyc = math.floor(t[i] / P)
+        tt = t[i] - cyc * P
+        lo, hi = 0, n
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if t0[mid] <= tt:
+                lo = mid
+            else:
+                hi = mid
+        k = lo
+        s = tt - t0[k]
+        for a in range(nax):
+            ang[a, i] = start[k, a] + cyc * net[a]
+            rate[a, i] = 0.0
+            acc[a, i] = 0.0
+        # this row's turn: W [R(s) - R(s - T)], R the ramp filtered by the kernel
+        # exp(-|u|/tau)/(2 tau): R(x) = x + tau/2 e^(-x/tau) (x >= 0), tau/2 e^(x/tau)
+        a = axk[k]
+        w = turn[k] / trot[k]
+        for j in range(2):
+            x = s - j * trot[k]
+            sg = 1.0 - 2.0 * j
+            if x >= 0.0:
+                e = math.exp(-x / tau)
+                ang[a, i] += sg * w * (x + 0.5 * tau * e)
+                rate[a, i] += sg * w * (1.0 - 0.5 * e)
+            else:
+                e = math.exp(x / tau)
+                ang[a, i] += sg * w * 0.5 * tau * e
+                rate[a, i] += sg * w * 0.5 * e
+            acc[a, i] += sg * w * e / (2.0 * tau)
+        # the next row's turn begins before its start (the filter is zero-phase)
+        kn = (k + 1) % n
+        x = s - dur[k]
+        e = math.exp(x / tau)
+        wn = turn[kn] / trot[kn]
+        b = axk[kn]
+        ang[b, i] += wn * 0.5 * tau * e
+        rate[b, i] += wn * 0.5 * e
+        acc[b, i] += wn * e / (2.0 * tau)
+
+
 def _row(axis, deg, rotate_time, dwell):
     return {"axis": axis, "angle": deg * _DEG, "rotate_time": rotate_time, "dwell": dwell}
 
@@ -81,19 +132,18 @@ def _row(axis, deg, rotate_time, dwell):
 #:   of the 16-position scheme below, a dual-axis sequence that cancels the constant
 #:   biases of all three axes (the vertical one by the outer turns) over eight
 #:   positions, but not every rectification term of the turns.
-#: - ``16-position``: the dual-axis sixteen-sequence scheme after Yuan, Liao & Han,
-#:   "Error compensation of an optical gyro INS by multi-axis rotation", Meas. Sci.
-#:   Technol. 23 (2012) 025102: 180 deg turns alternating inner (z) and outer (x) axes,
-#:   in the orders Z+ X+ Z- X-, then X- Z- X+ Z+ (reversed order, opposite directions),
-#:   then those eight with every direction reversed. The published table itself could
-#:   not be retrieved for this version (searches of the stored literature found the
-#:   citation and later papers that compare against "the 16-position scheme", e.g.
-#:   Chen et al., Sensors 26 (2026) 1796, doi:10.3390/s26061796, and the rules of axis
-#:   switching and reciprocating rotation in Micromachines 14 (2023) 351,
-#:   doi:10.3390/mi14020351, but not the table): the sequence follows the published
-#:   construction rule, and the tests check by analysis that it cancels the constant
-#:   biases on all three axes and the scale-factor, asymmetry and misalignment
-#:   rectification terms.
+#: - ``16-position``: the package's own dual-axis sixteen-turn sequence, built by the
+#:   rule of Yuan, Liao & Han, "Error compensation of an optical gyro INS by multi-axis
+#:   rotation", Meas. Sci. Technol. 23 (2012) 025102: 180 deg turns alternating inner
+#:   (z) and outer (x) axes, in the orders Z+ X+ Z- X-, then X- Z- X+ Z+ (reversed
+#:   order, opposite directions), then those eight with every direction reversed (it
+#:   reverses within the cycle; the published sequence users compare against is
+#:   ``psins-16``). It cancels the mean of the constant biases on all three axes and the
+#:   mean *drift* of the scale-factor, asymmetry and misalignment rectification, but not
+#:   what the turn steps leave through the dwells: a z-gyro scale factor ``k`` leaves a
+#:   persistent heading error of ``2 pi k`` (1.3 arcsec per ppm, 60 s dwells), and the
+#:   misalignments persistent tilts (see
+#:   :attr:`insdesign.modulation.ModulationResult.rate_offset`).
 SCHEMES: dict[str, tuple[tuple[str, float], ...]] = {
     "2-position": (("z", 180.0), ("z", -180.0)),
     "4-position": (("z", 180.0), ("z", 90.0), ("z", -180.0), ("z", -90.0)),
@@ -107,6 +157,66 @@ SCHEMES: dict[str, tuple[tuple[str, float], ...]] = {
                     ("x", 180.0), ("z", 180.0), ("x", -180.0), ("z", -180.0)),
 }
 
+
+#: The 16 rows of ``demos/test_RSINS_2_axis.m`` of PSINS (Gongmin Yan, github
+#: WangShanpeng/PSINS, release 2024.11.09), as (axis, turn [deg]) about the axes of the
+#: sensor block itself, before its "improved-16" reordering: ``z`` rows are its
+#: ``0,0,1`` rows; ``y`` rows its ``1,0,0`` rows, which the demo turns about y
+#: (``paras(:,2:3) = paras(:,[3,2])``, "change to Y-Z").
+_PSINS_16_ROWS = (("z", 180.0), ("y", -180.0), ("z", 180.0), ("y", -180.0),
+                  ("y", -180.0), ("z", 180.0), ("y", -180.0), ("z", 180.0),
+                  ("z", -180.0), ("y", 180.0), ("z", -180.0), ("y", 180.0),
+                  ("y", 180.0), ("z", -180.0), ("y", 180.0), ("z", -180.0))
+#: The demo's "improved-16" reordering of rows 9-16: ``paras(9:16,:) =
+#: paras([10,9,12,11,14,13,16,15],:)`` (1-based).
+_PSINS_IMPROVED = (0, 1, 2, 3, 4, 5, 6, 7, 9, 8, 11, 10, 13, 12, 15, 14)
+
+
+def _gimbal_rows(block_rows):
+    """PSINS rows (turns about the block's own z and y axes) as turns of this package's
+    table (inner z, outer x fixed in the body).
+
+    The block frames are matched by a quarter turn about z (this package's block x is
+    the PSINS block y, its y the PSINS -x), so a PSINS y turn is a turn about the block's
+    own x. The inner axis carries the block, so a turn about the block's z is an inner
+    turn; a turn through ``theta`` about the block's own x, made with the inner axis at
+    ``alpha`` (a multiple of 180 deg here), is the outer turn ``theta cos(alpha)``.
+    """
+    alpha, out = 0.0, []
+    for ax, deg in block_rows:
+        if ax == "z":
+            out.append(("z", deg))
+            alpha += deg
+        else:
+            c = round(math.cos(math.radians(alpha)))
+            if abs(c) != 1:   # pragma: no cover - a table of the source never does this
+                raise DesignError("a block-axis turn needs the inner axis at a multiple "
+                                  "of 180 deg", "rotation.scheme")
+            out.append(("x", c * deg))
+    return tuple(out)
+
+
+SCHEMES.update({
+    "psins-16": _gimbal_rows(tuple(_PSINS_16_ROWS[i] for i in _PSINS_IMPROVED)),
+    "psins-16-original": _gimbal_rows(_PSINS_16_ROWS),
+    "psins-1axis-4": (("z", 180.0), ("z", -180.0), ("z", -180.0), ("z", 180.0)),
+})
+
+#: The published timing of the sourced schemes: ``rotate_time`` and ``dwell`` (the rest
+#: between two turns) [s], ``lead`` (the rest before the first turn) [s], the turn
+#: ``profile`` and its ``smoothing`` [s] (see :class:`Indexing`). PSINS' rows rest
+#: ``T0`` before and ``T1`` after each turn (``attrottt``), so the dwell between turns is
+#: ``T1 + T0`` and the cycle begins with a rest of ``T0``; its turns run at a constant
+#: rate (the angle a linear ramp) smoothed by ``filtfilt`` with a first-order filter of
+#: time constant ``10 ts`` = 1 s (``ar1coefs(ts, 10*ts)``, ``ts`` = 0.1 s).
+SCHEME_TIMINGS: dict[str, dict[str, float | str]] = {
+    "psins-16": {"rotate_time": 315.6, "dwell": 315.6, "lead": 157.8,
+                 "profile": "constant-rate", "smoothing": 1.0},
+    "psins-16-original": {"rotate_time": 315.6, "dwell": 315.6, "lead": 157.8,
+                          "profile": "constant-rate", "smoothing": 1.0},
+    "psins-1axis-4": {"rotate_time": 30.0, "dwell": 60.0, "lead": 30.0,
+                      "profile": "constant-rate", "smoothing": 1.0},
+}
 
 #: Where each built-in scheme comes from: ``"published"`` with its citation, or
 #: ``"rule"`` with the rule it is derived from.
@@ -124,7 +234,28 @@ SCHEME_SOURCES: dict[str, dict[str, str]] = {
     "16-position": {"kind": "rule", "source": "construction rule of Yuan, Liao & Han, "
                                               "Meas. Sci. Technol. 23 (2012) 025102 "
                                               "(the published table was not retrieved)"},
+    "psins-16": {"kind": "published",
+                 "source": "PSINS (Gongmin Yan), github WangShanpeng/PSINS, "
+                           "demos/test_RSINS_2_axis.m with base/imu/attrottt.m",
+                 "taken": "the 16 rows of paras (axis, +-180 deg) with the 'improved-16' "
+                          "reordering of rows 9-16 and the y-z axis swap; RT = 20 s, "
+                          "ST = 10 s with s = 6*1.315*2 s: 315.6 s turns at a constant "
+                          "rate, 157.8 s rests before and after each; the 1-s zero-phase "
+                          "smoothing of attrottt"},
+    "psins-16-original": {"kind": "published",
+                          "source": "PSINS, demos/test_RSINS_2_axis.m (as psins-16)",
+                          "taken": "the same 16 rows in the demo's table order, before its "
+                                   "'improved-16' reordering; the same timing"},
+    "psins-1axis-4": {"kind": "published",
+                      "source": "PSINS, demos/test_RSINS_1_axis.m with "
+                                "base/imu/attrottt.m",
+                      "taken": "+180, -180, -180, +180 deg about z; RT = 30 s turns at a "
+                               "constant rate, ST = 30 s rests before and after each; the "
+                               "1-s zero-phase smoothing of attrottt"},
 }
+
+#: The turn profiles of :class:`Indexing`.
+PROFILES = ("cycloidal", "constant-rate")
 
 #: The keys of each row of ``rotation.positions``.
 POSITION_FIELDS: dict[str, Field] = {
@@ -141,7 +272,8 @@ def scheme_positions(scheme: str, dwell: float = 60.0, rotate_time: float = 5.0
 
     Parameters
     ----------
-    scheme : {'2-position', '4-position', '8-position', '16-position'}
+    scheme : str
+        A name of :data:`SCHEMES`.
     dwell : float
         Dwell at each position [s].
     rotate_time : float
@@ -151,6 +283,33 @@ def scheme_positions(scheme: str, dwell: float = 60.0, rotate_time: float = 5.0
         raise DesignError(f"unknown indexing scheme {scheme!r}; choose one of "
                           f"{', '.join(SCHEMES)}", "rotation.scheme")
     return [_row(ax, deg, rotate_time, dwell) for ax, deg in SCHEMES[scheme]]
+
+
+def scheme_law(scheme: str, dwell: float | None = None, rotate_time: float | None = None
+               ) -> "Indexing":
+    """The law of a built-in scheme: a sourced scheme (:data:`SCHEME_TIMINGS`) with its
+    published timing and turn profile, unless ``dwell`` or ``rotate_time`` is given
+    (then those, with the published profile and a lead of half the dwell); any other
+    scheme with cycloidal turns (default dwell 60 s, rotate time 20 s, the schema's).
+
+    Parameters
+    ----------
+    scheme : str
+        A name of :data:`SCHEMES`.
+    dwell, rotate_time : float, optional
+        [s]
+    """
+    timing = SCHEME_TIMINGS.get(scheme)
+    if timing is None:
+        return Indexing(scheme_positions(scheme, 60.0 if dwell is None else dwell,
+                                         20.0 if rotate_time is None else rotate_time),
+                        scheme=scheme)
+    dw = float(timing["dwell"] if dwell is None else dwell)
+    rt = float(timing["rotate_time"] if rotate_time is None else rotate_time)
+    lead = float(timing["lead"]) if dwell is None else 0.5 * dw
+    return Indexing(scheme_positions(scheme, dw, rt), scheme=scheme,
+                    profile=str(timing["profile"]), smoothing=float(timing["smoothing"]),
+                    lead=lead)
 
 
 def scheme_axes(scheme: str) -> tuple[str, ...]:
@@ -172,6 +331,18 @@ class Indexing(RotationLaw):
     rotate_time``, whose rate and acceleration start and end at zero (finite
     acceleration ``2 pi angle / rotate_time^2`` at most), then holds for ``dwell``.
 
+    With ``profile="constant-rate"`` (the published PSINS schemes) a turn runs at the
+    constant rate ``angle / rotate_time``, its angle ramp smoothed by a zero-phase
+    first-order filter of time constant ``smoothing`` ``tau`` (the continuous form of
+    PSINS' ``filtfilt`` of an ``ar1coefs`` filter: a convolution with
+    ``exp(-|u|/tau) / (2 tau)``). The smoothed ramp is ``W [R(s) - R(s - T)]``, ``W =
+    angle / T``, with ``R(x) = x + tau/2 exp(-x/tau)`` for ``x >= 0`` and ``tau/2
+    exp(x/tau)`` for ``x < 0``: twice continuously differentiable, peak acceleration
+    ``W / (2 tau)``. The filter is two-sided: a turn begins ``tau``-scale before its
+    row starts (the end of the previous row's dwell carries it); what a turn leaves
+    beyond the next row's start, ``W tau/2 exp(-dwell/tau)``, is left out (below 1e-13
+    rad for the 30 s and longer dwells of the sources).
+
     Parameters
     ----------
     positions : sequence of dict
@@ -180,6 +351,15 @@ class Indexing(RotationLaw):
         multiple of 360 deg, so that the law is periodic.
     scheme : str, optional
         A name shown by :meth:`describe`.
+    profile : {'cycloidal', 'constant-rate'}
+        The turn profile.
+    smoothing : float
+        ``tau`` of the constant-rate profile [s] (> 0; at most a fifth of every dwell
+        and rotate time).
+    lead : float
+        Rest before the first turn [s] (0 <= lead <= the last row's dwell): the law is
+        the table delayed by ``lead``, the block resting meanwhile at the cycle's end
+        position (which is its start).
     """
 
     name = "indexing"
@@ -198,7 +378,8 @@ class Indexing(RotationLaw):
     required = ("dwell", "rotate_time")
     optimizable = True
 
-    def __init__(self, positions: Sequence[dict], scheme: str | None = None):
+    def __init__(self, positions: Sequence[dict], scheme: str | None = None,
+                 profile: str = "cycloidal", smoothing: float = 1.0, lead: float = 0.0):
         if len(positions) == 0:
             raise DesignError("the indexing table is empty; give rows of axis, angle, "
                               "rotate_time, dwell or a built-in rotation.scheme",
@@ -214,6 +395,23 @@ class Indexing(RotationLaw):
             except KeyError as exc:
                 raise DesignError(f"row needs {exc.args[0]!r}", key) from None
             rows.append((ax, ang, rt, dw))
+        if profile not in PROFILES:
+            raise DesignError(f"unknown turn profile {profile!r}; choose one of "
+                              f"{', '.join(PROFILES)}", "rotation.scheme")
+        self.profile = profile
+        self.smoothing = _positive("rotation.smoothing", smoothing, "s")
+        if profile == "constant-rate":
+            short = min(min(r[2] for r in rows), min(r[3] for r in rows))
+            if self.smoothing > short / 5:
+                raise DesignError(f"a constant-rate turn smoothed over "
+                                  f"{self.smoothing:g} s needs every rotate time and dwell "
+                                  f"of at least 5 times that ({5 * self.smoothing:g} s); "
+                                  f"the shortest is {short:g} s", "rotation.dwell")
+        self.lead = _finite("rotation.lead", lead, "s", nonnegative=True)
+        if self.lead > rows[-1][3] * (1 + 1e-12):
+            raise DesignError(f"the rest before the first turn ({self.lead:g} s) must not "
+                              f"exceed the last row's dwell ({rows[-1][3]:g} s)",
+                              "rotation.dwell")
         self.scheme = scheme
         self.positions = [dict(axis=a, angle=g, rotate_time=r, dwell=d)
                           for a, g, r, d in rows]
@@ -223,6 +421,7 @@ class Indexing(RotationLaw):
         self._turn = np.array([r[1] for r in rows])
         self._trot = np.array([r[2] for r in rows])
         dur = np.array([r[2] + r[3] for r in rows])
+        self._dur = dur
         self._t0 = np.concatenate([[0.0], np.cumsum(dur)[:-1]])
         self.period = float(dur.sum())
         steps = np.zeros((len(rows), nax))
@@ -248,18 +447,33 @@ class Indexing(RotationLaw):
                 if p["angle"] is None:
                     raise DesignError("row needs 'angle'", f"rotation.positions[{i}]")
             return cls(rows)
-        dwell = _finite("rotation.dwell", r.dwell, "s", nonnegative=True)
-        rt = _positive("rotation.rotate_time", r.rotate_time, "s")
-        law = cls(scheme_positions(r.scheme, dwell, rt), scheme=r.scheme)
+        explicit = getattr(design, "explicit", set())
+        timing = SCHEME_TIMINGS.get(r.scheme)
+        if timing is not None and not ({"rotation.dwell", "rotation.rotate_time"}
+                                       & set(explicit)):
+            law = scheme_law(r.scheme)
+        else:
+            dwell = _finite("rotation.dwell", r.dwell, "s", nonnegative=True)
+            rt = _positive("rotation.rotate_time", r.rotate_time, "s")
+            law = scheme_law(r.scheme, dwell, rt)
         law.key = "rotation.scheme"
         return law
 
     def _evaluate(self, t):
+        if self.lead:
+            t = t - self.lead
+        if self.profile == "constant-rate":
+            return run_kernel(_k_indexing_ramp, t, len(self.axes), self.period, self._t0,
+                              self._trot, self._turn, self._ax, self._start, self.net,
+                              self._dur, self.smoothing)
         return run_kernel(_k_indexing, t, len(self.axes), self.period, self._t0,
                           self._trot, self._turn, self._ax, self._start, self.net)
 
     def breakpoints(self):
-        return np.unique(np.concatenate([self._t0, self._t0 + self._trot, [self.period]]))
+        bp = np.concatenate([self._t0, self._t0 + self._trot])
+        if self.lead:
+            bp = np.mod(bp + self.lead, self.period)
+        return np.unique(np.concatenate([bp, [0.0, self.period]]))
 
     def swing(self):
         ends = np.vstack([self._start, self._start[-1] + np.bincount(
@@ -273,5 +487,8 @@ class Indexing(RotationLaw):
     def describe(self) -> str:
         head = f"{self.scheme} indexing" if self.scheme else "indexing"
         steps = " ".join(f"{p['axis']}{_D(p['angle']):+.4g}" for p in self.positions)
+        how = (f", constant-rate turns (smoothed over {self.smoothing:.3g} s)"
+               if self.profile == "constant-rate" else "")
+        lead = f", first turn at {self.lead:.4g} s" if self.lead else ""
         return (f"{head}, {len(self.positions)} turns ({steps} deg), period "
-                f"{self.period:.4g} s")
+                f"{self.period:.5g} s{how}{lead}")

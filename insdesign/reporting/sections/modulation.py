@@ -68,9 +68,27 @@ def modulation_section(design, ctx) -> Section:
                          fmt(drift, "deg/h", 3, atol=err[f"{name}_horizontal"] * spec),
                          f"{fmt(spec, 'arcsec' if name == 'misalignment' else 'ppm', 3)} "
                          f"of this IMU"])
+        # what persists through the dwells: the cycle-mean of the rectified turn steps
+        for name, (_, spec) in rect.items():
+            for plane, what in (("horizontal", "tilt"), ("vertical", "heading")):
+                key = f"{name}_offset_{plane}"
+                if key not in mod:
+                    continue
+                per_unit = float(mod[key])
+                s.put(f"{key}_per_unit", per_unit, "rad")
+                s.put(f"{name}_persistent_{what}", per_unit * spec, "rad")
+                rows.append([f"persistent {what} from gyro {name.replace('_', ' ')} (cycle "
+                             f"mean of the turn steps)",
+                             fmt(per_unit * spec, "arcsec", 3,
+                                 atol=err.get(key, 0.0) * spec),
+                             "held through the dwells; zero mean drift does not remove "
+                             "it"])
         s.blocks.append(Table(["quantity", "value", "note"], rows, widths=[4.4, 1.6, 2.2],
                               caption="Modulation of the design's law over one period "
-                                      f"({mod['quadrature']}).",
+                                      f"({mod['quadrature']}). A persistent tilt gives a "
+                                      "Schuler oscillation of about R times it; a "
+                                      "persistent heading error a position error that "
+                                      "grows at about R Omega cos(L) times it.",
                               align=["l", "r", "l"]))
     amp = np.linspace(0.0, 360.0, 721)
     zero = math.degrees(s.put("j0_first_zero", J0_ZERO, "rad"))
