@@ -293,9 +293,12 @@ def test_eight_position_cancels_the_turn_residual():
 
 
 def test_sixteen_position_cancels_biases_and_rectified_terms():
-    """Dual-axis 16-position: constant biases on all three axes and the scale-factor,
-    asymmetry and misalignment rectification terms cancel; its first 4 or 8 turns alone
-    do not (so the check can fail)."""
+    """Dual-axis 16-position: constant biases on all three axes and the mean drift of the
+    scale-factor, asymmetry and misalignment rectification cancel; its first 4 or 8 turns
+    alone do not (so the check can fail). What the turn steps leave through the dwells
+    does not cancel: a z-gyro scale factor k leaves a persistent heading error of 2 pi k
+    (the staircase of +-pi k steps, by hand), held against the covariance in
+    test_modulation_claims_hold_against_the_covariance."""
     rows = scheme_positions("16-position", 10.0, 2.0)
     full = analyze(Indexing(rows))
     rate_scale = full.peak_rate.max()
@@ -311,6 +314,8 @@ def test_sixteen_position_cancels_biases_and_rectified_terms():
     assert eight.horizontal_residual_fraction < 1e-13        # 8 cancel the biases ...
     assert eight.misalignment_horizontal < 1e-13
     assert eight.scale_factor_vertical > 1e-2 * rate_scale   # ... but not the scale factor
+    assert full.scale_factor_offset[2, 2] == pytest.approx(2 * math.pi, rel=1e-3)
+    np.testing.assert_allclose(full.scale_factor_offset[:, :2], 0.0, atol=1e-12)
 
 
 # ------------------------------------------------------------------ other laws
@@ -456,3 +461,126 @@ def test_paper_numbers_study_fast(tmp_path):
     assert data["provenance"]["fast"] is True
     for f in ("paper_numbers_j0.png", "paper_numbers_lagged.png"):
         assert (tmp_path / "studies" / f).stat().st_size > 1000
+
+
+# ------------------------------------------------------------------ the claim against the covariance
+
+def _staircase_prediction(law, lat, terms, sigma, t_out):
+    """The navigation error that the modulation metrics predict for each gyro error term,
+    by a path apart from the covariance engine: the law sampled densely, the drift per
+    unit term ``f(t)`` integrated into the attitude staircase ``p(t)`` (cumulative
+    trapezoid), its cycle mean ``A`` and mean drift ``T`` (plus the mean drift of the
+    Earth rate that the gyros also sense, ``k Omega``-small but present), fed as an
+    initial attitude error and a constant drift into the constant-coefficient Pinson
+    model at rest (matrix exponential)."""
+    from scipy.integrate import cumulative_trapezoid
+    from scipy.linalg import expm
+    from insdesign import earth
+    from insdesign.error_model.pinson import nav_matrix, nav_state_names
+    P = law.period
+    ts = np.union1d(np.linspace(0.0, P, 400001), law.breakpoints())
+    C = law.C_bs(ts)                                     # heading 0, level
+    w_t = law.omega_bs_s(ts)
+    w_e = np.einsum("kji,j->ki", C, earth.rate_n(lat))   # C_sn omega_ie_n
+    F = nav_matrix(lat, 0.0, np.zeros(3), np.array([0.0, 0.0, float(earth.gravity(lat))]),
+                   "none")
+    names = nav_state_names("none")
+    ip = [names.index(n) for n in ("phiE", "phiN", "phiU")]
+    n = F.shape[0]
+    out = {}
+    for name in terms:
+        kind, ax = name.split("_")
+        i, j = ("xyz".index(ax[0]), "xyz".index(ax[-1]))
+        if kind == "asg":
+            f = C[:, :, j] * np.abs(w_t[:, j])[:, None]
+            fe = C[:, :, j] * (np.abs(w_t[:, j] + w_e[:, j]) - np.abs(w_t[:, j]))[:, None]
+        else:
+            f = C[:, :, i] * w_t[:, j][:, None]
+            fe = C[:, :, i] * w_e[:, j][:, None]
+        T = np.trapezoid(f, ts, axis=0) / P
+        p = cumulative_trapezoid(f - T, ts, axis=0, initial=0.0)
+        A = np.trapezoid(p, ts, axis=0) / P
+        Te = np.trapezoid(fe, ts, axis=0) / P
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n] = F
+        M[ip, n] = T + Te
+        x0 = np.zeros(n + 1)
+        x0[ip], x0[n] = A, 1.0
+        x = np.array([expm(M * tt) @ x0 for tt in t_out])
+        ripple = float(np.max(np.linalg.norm((p - A)[:, :2], axis=1)))
+        out[name] = dict(A=A, T=T, sigma=np.hypot(x[:, 0], x[:, 1]) * sigma[name],
+                         ripple=ripple)
+    return out
+
+
+_GYRO_TERMS = ("sfg_x", "sfg_y", "sfg_z", "asg_x", "asg_y", "asg_z", "mg_xy", "mg_xz",
+               "mg_yx", "mg_yz", "mg_zx", "mg_zy")
+
+
+@pytest.mark.parametrize("scheme", sorted(__import__("insdesign.rotation",
+                                                     fromlist=["SCHEMES"]).SCHEMES))
+def test_modulation_claims_hold_against_the_covariance(scheme):
+    """Every built-in scheme (60 s dwells, 10 s turns, at rest at 34 deg for 6 h, perfect
+    alignment, vertical channel held): for each gyro scale factor, asymmetry and
+    misalignment alone, the budget's covariance sigma follows what the modulation metrics
+    predict (the cycle-mean attitude error ``A`` of the rectified steps, and the mean drift
+    ``T``): where both vanish, the sigma stays within the band below, bounded; where they
+    do not, it grows as the prediction does.
+
+    The band: what the prediction leaves out is the zero-mean ripple ``p - A`` of the
+    staircase, a tilt at the cycle's harmonics that drives the Schuler loop off
+    resonance: forced, ``g |p - A| (P / 2 pi)^2`` of position, and the Schuler
+    oscillation its onset at t = 0 starts, larger by ``T_s / P``: ``g |p - A|_max P T_s /
+    (2 pi)^2 / |1 - (P / T_s)^2|`` (the cycle well below the Schuler period here); and
+    the Earth rate the gyros sense, a
+    modulated bias of ``Omega`` per unit term whose cycle-mean offset (at most ``P/2``)
+    is a tilt of ``R Omega P / 2``; times the term's sigma, allowed 1.5 times that plus
+    2 % of the predicted peak and 0.5 m (the asymmetry's rectification of the Earth rate
+    within the turns, 0.21 m measured). Measured: at most 0.54 of the
+    tolerance (psins-16, mg_zx: 273 m of 510 m, where the 1120-s cycle's ripple is
+    largest); the 16-position's z scale factor: 785.7 m against 785.2 m predicted."""
+    from insdesign import earth
+    from insdesign.design import load_design
+    from insdesign.error_budget import error_budget
+    from insdesign.error_model.layout import ErrorStateLayout
+    from insdesign.rotation import law_from_design
+    from insdesign.sensors import ImuSpec
+    lat = 34 * D
+    d = load_design(None, [
+        "mission.profile=stationary", "mission.latitude=34 deg", "mission.duration=6 h",
+        "mission.segments=[]", "mission.heading=0 deg", "rotation.law=indexing",
+        f"rotation.scheme={scheme}", "rotation.dwell=60 s", "rotation.rotate_time=10 s",
+        "alignment.mode=perfect", "analysis.vertical_channel=none",
+        "turntable.angle_range=unlimited", "turntable.max_rate=100 deg/s",
+        "turntable.max_torque=100 N*m", "analysis.output_step=120 s"])
+    terms = ("scale-factor", "asymmetry", "misalignment")
+    b = error_budget(d, terms=terms)
+    law = law_from_design(d)
+    res = analyze(law)
+    lay = ErrorStateLayout(terms, "none")
+    sigma = dict(zip(lay.names[lay.n_nav:], lay.initial_sigma(ImuSpec.from_design(d))))
+    pred = _staircase_prediction(law, lat, _GYRO_TERMS, sigma, b.t)
+    var, _ = b.quantity("horizontal")
+    P, Ts = law.period, float(earth.schuler_period(lat))
+    g = float(earth.gravity(lat))
+    R = float(np.sqrt(np.prod(earth.principal_radii(lat))))
+    worst, strong = 0.0, []
+    for name in _GYRO_TERMS:
+        kind, ax = name.split("_")
+        i, j = "xyz".index(ax[0]), "xyz".index(ax[-1])
+        # the metric itself against the independent staircase integral
+        A_metric = res.asymmetry_offset[:, j] if kind == "asg" else res.rate_offset[:, i, j]
+        np.testing.assert_allclose(A_metric, pred[name]["A"],
+                                   atol=1e-6 * max(1.0, np.abs(A_metric).max()))
+        cov = np.sqrt(var[b.names.index(name)])
+        band = (g * pred[name]["ripple"] * P * Ts / (2 * math.pi) ** 2
+                / abs(1 - (P / Ts) ** 2) + R * earth.RATE * P / 2) * sigma[name]
+        err = np.max(np.abs(cov - pred[name]["sigma"]))
+        tol = 1.5 * band + 0.02 * pred[name]["sigma"].max() + 0.5
+        assert err <= tol, name
+        worst = max(worst, err / tol)
+        strong.append(pred[name]["sigma"].max() > 3 * tol)
+        print(f"{scheme} {name}: cov end {cov[-1]:.4g} m, predicted {pred[name]['sigma'][-1]:.4g}"
+              f" m, max error {err:.3g} m, tolerance {tol:.3g} m")
+    # the check can fail: some term of every scheme persists far beyond its tolerance
+    assert any(strong)
