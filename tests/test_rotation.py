@@ -349,9 +349,9 @@ def test_design_parameters_are_forwarded():
     law = law_from_design(d)
     assert (law.rate, law.tau, law.sweep) == pytest.approx((5 * D, 4.0, 200 * D))
     d = load_design(None, ["rotation.law=indexing", "rotation.dwell=20 s",
-                           "rotation.rotate_time=3 s", "rotation.scheme=8-position",
+                           "rotation.rotate_time=4 s", "rotation.scheme=8-position",
                            UNLIMITED])
-    assert law_from_design(d).period == pytest.approx(8 * 23.0)
+    assert law_from_design(d).period == pytest.approx(8 * 24.0)
 
 
 @pytest.mark.parametrize("overrides, key, words", [

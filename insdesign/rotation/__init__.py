@@ -58,12 +58,13 @@ from .indexing import (SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES, Indexing, scheme
                        scheme_law, scheme_positions)
 from .tabulated import Tabulated
 from .isolation import HeadingHistory, HeadingIsolated
-from .from_design import isolate_heading, law_from_design
+from .from_design import MIN_SAMPLES, MIN_STEPS, check_resolution, isolate_heading, \
+    law_from_design
 
 __all__ = ["C_bs_from_angles", "angle_jacobian_s", "table_rate_s", "RotationLaw",
            "LAWS", "DEFAULT_LAW", "register_law", "design_fields", "optimizable_laws",
            "law_from_design", "NoRotation", "Continuous", "Reversing", "LaggedReversing",
            "TrapezoidalReversing", "Sinusoidal", "Indexing", "Tabulated", "SCHEMES",
            "scheme_positions", "scheme_axes", "SCHEME_SOURCES", "SCHEME_TIMINGS", "scheme_law",
-           "isolate_heading",
+           "isolate_heading", "check_resolution", "MIN_STEPS", "MIN_SAMPLES",
            "HeadingHistory", "HeadingIsolated"]

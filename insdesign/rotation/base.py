@@ -298,6 +298,16 @@ class RotationLaw:
         a = self.angles(t)
         return np.stack([a.min(axis=1), a.max(axis=1)], axis=1)
 
+    def time_scales(self) -> list[tuple[str, float, str]]:
+        """The intervals the law must be resolved over: ``(design key, duration [s],
+        kind)``, kind ``"cycle"`` (a period, a turn, a sweep between reversals, a lag:
+        the law changes through it) or ``"dwell"`` (a rest, which may be zero). See
+        :func:`insdesign.rotation.check_resolution`. The base implementation gives the
+        period, when finite, under :attr:`key`.
+        """
+        return [(self.key, float(self.period), "cycle")] if math.isfinite(self.period) \
+            else []
+
     def describe(self) -> str:
         """One line naming the law and its parameters, with units."""
         return self.name

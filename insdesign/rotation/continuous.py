@@ -72,6 +72,9 @@ class Continuous(RotationLaw):
         self.axes = (_axis(axis),)
         self.period = 2 * math.pi / abs(rate)
 
+    def time_scales(self):
+        return [("rotation.rate", self.period, "cycle")]     # one turn of 360 deg
+
     @classmethod
     def from_design(cls, design: "Design") -> "Continuous":
         r = design.rotation

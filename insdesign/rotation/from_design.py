@@ -21,7 +21,19 @@ from .isolation import HeadingHistory, HeadingIsolated
 if TYPE_CHECKING:  # pragma: no cover
     from ..design import Design
 
-__all__ = ["law_from_design", "isolate_heading"]
+__all__ = ["law_from_design", "isolate_heading", "check_resolution", "MIN_STEPS",
+           "MIN_SAMPLES"]
+
+#: Covariance steps (``analysis.covariance_step``) that every interval of kind
+#: ``"cycle"`` of a law (a period, a turn, a sweep between reversals, a rate lag) must
+#: span. The engine integrates the rotating couplings over each step by 4-node
+#: Gauss-Legendre quadrature: measured on the default design at rest for 1 h (final
+#: horizontal sigma against a 0.05 s step), a sinusoid of 16 steps per period errs by
+#: 8e-9, of 8 by 1.4e-7, of 4 by 3.1e-5, of 2 by 5.3 %, and of 1 step by a factor 650.
+MIN_STEPS = 4
+#: IMU samples (``imu.rate``) that every such interval must span: the strapdown
+#: simulation integrates the sampled rates, and a turn of fewer samples is not a turn.
+MIN_SAMPLES = 8
 
 
 def _check_swing(law: RotationLaw, angle_range: ArrayLike) -> None:
@@ -67,7 +79,51 @@ def law_from_design(design: "Design") -> RotationLaw:
     if getattr(design.rotation, "heading_isolation", "off") == "on":
         law = isolate_heading(law, design)
     _check_swing(law, design.turntable.angle_range)
+    check_resolution(law, float(design.analysis.covariance_step), float(design.imu.rate))
     return law
+
+
+def check_resolution(law: RotationLaw, step: float, imu_rate: float) -> None:
+    """Raise DesignError if the law changes faster than the analyses can represent.
+
+    The criterion: every interval of kind ``"cycle"`` of
+    :meth:`~insdesign.rotation.RotationLaw.time_scales` spans at least :data:`MIN_STEPS`
+    covariance steps and :data:`MIN_SAMPLES` IMU samples; every non-zero ``"dwell"`` at
+    least one of each (a rest shorter than a step or a sample merges the turns around
+    it). A zero dwell is allowed.
+
+    Parameters
+    ----------
+    law : RotationLaw
+    step : float
+        ``analysis.covariance_step`` [s].
+    imu_rate : float
+        ``imu.rate`` [Hz].
+
+    Raises
+    ------
+    DesignError
+        Naming the law's key, its value, the limit, and what would pass.
+    """
+    dt = 1.0 / imu_rate
+    for key, value, kind in law.time_scales():
+        if kind == "dwell" and value == 0:
+            continue
+        n_step, n_imu = (MIN_STEPS, MIN_SAMPLES) if kind == "cycle" else (1, 1)
+        need = max(n_step * step, n_imu * dt)
+        if value < need * (1 - 1e-9):
+            what = {"cycle": "the law turns through a period, turn, sweep or lag of",
+                    "dwell": "the law rests for"}[kind]
+            limit = (f"at least {n_step} covariance step{'s' if n_step > 1 else ''} "
+                     f"(analysis.covariance_step = {step:g} s) and {n_imu} IMU "
+                     f"sample{'s' if n_imu > 1 else ''} (imu.rate = {imu_rate:g} Hz)")
+            fix = (f"make it at least {need:g} s" if kind == "cycle" else
+                   f"make it 0 or at least {need:g} s")
+            raise DesignError(
+                f"{what} {value:.6g} s here, faster than the analyses can represent: "
+                f"each such interval needs {limit}, i.e. {need:g} s; {fix}, or set "
+                f"analysis.covariance_step <= {value / n_step:.3g} s and imu.rate >= "
+                f"{n_imu / value:.3g} Hz", key)
 
 
 def isolate_heading(law: RotationLaw, design: "Design") -> RotationLaw:

@@ -446,17 +446,26 @@ class Indexing(RotationLaw):
             for i, p in enumerate(rows):
                 if p["angle"] is None:
                     raise DesignError("row needs 'angle'", f"rotation.positions[{i}]")
-            return cls(rows)
+            law = cls(rows)
+            law.row_keys = [(f"rotation.positions[{i}].rotate_time" if "rotate_time" in p
+                             else "rotation.rotate_time",
+                             f"rotation.positions[{i}].dwell" if "dwell" in p
+                             else "rotation.dwell") for i, p in enumerate(r.positions)]
+            return law
         explicit = getattr(design, "explicit", set())
         timing = SCHEME_TIMINGS.get(r.scheme)
-        if timing is not None and not ({"rotation.dwell", "rotation.rotate_time"}
-                                       & set(explicit)):
+        published = timing is not None and not ({"rotation.dwell", "rotation.rotate_time"}
+                                                & set(explicit))
+        if published:
             law = scheme_law(r.scheme)
+            keys = ("rotation.scheme", "rotation.scheme")     # the source's own timing
         else:
             dwell = _finite("rotation.dwell", r.dwell, "s", nonnegative=True)
             rt = _positive("rotation.rotate_time", r.rotate_time, "s")
             law = scheme_law(r.scheme, dwell, rt)
+            keys = ("rotation.rotate_time", "rotation.dwell")
         law.key = "rotation.scheme"
+        law.row_keys = [keys] * len(law.positions)
         return law
 
     def _evaluate(self, t):
@@ -474,6 +483,16 @@ class Indexing(RotationLaw):
         if self.lead:
             bp = np.mod(bp + self.lead, self.period)
         return np.unique(np.concatenate([bp, [0.0, self.period]]))
+
+    def time_scales(self):
+        keys = getattr(self, "row_keys", None)
+        out = []
+        for i, p in enumerate(self.positions):
+            kt, kd = keys[i] if keys else (f"rotation.positions[{i}].rotate_time",
+                                           f"rotation.positions[{i}].dwell")
+            out.append((kt, p["rotate_time"], "cycle"))
+            out.append((kd, p["dwell"], "dwell"))
+        return out
 
     def swing(self):
         ends = np.vstack([self._start, self._start[-1] + np.bincount(

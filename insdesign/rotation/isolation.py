@@ -155,5 +155,8 @@ class HeadingIsolated(RotationLaw):
         a = self.angles(t)
         return np.stack([a.min(axis=1), a.max(axis=1)], axis=1)
 
+    def time_scales(self):
+        return self.base.time_scales()
+
     def describe(self) -> str:
         return f"{self.base.describe()}, heading-isolated (inner axis in the navigation frame)"

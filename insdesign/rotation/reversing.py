@@ -115,6 +115,9 @@ class Reversing(RotationLaw):
     def breakpoints(self):
         return np.array([0.0, self.half, self.period])
 
+    def time_scales(self):
+        return [("rotation.rate", self.half, "cycle")]       # one sweep between reversals
+
     def swing(self):
         return np.array([[0.0, self.sweep]])
 
@@ -226,6 +229,10 @@ class LaggedReversing(RotationLaw):
         over = tau * (rho - w * math.log1p(rho / w))
         return np.array([[self.low - over, self.low + self.delta + over]])
 
+    def time_scales(self):
+        key = "rotation.reversal_interval" if self.reversal == "timer" else "rotation.rate"
+        return [(key, self.half, "cycle"), ("rotation.tau", self.tau, "cycle")]
+
     def describe(self) -> str:
         trig = ("reversal on reaching the angle limits 0 / "
                 f"{_D(self.sweep):.4g} deg" if self.reversal == "angle" else
@@ -293,6 +300,9 @@ class TrapezoidalReversing(RotationLaw):
 
     def swing(self):
         return np.array([[0.0, self.sweep]])
+
+    def time_scales(self):
+        return [("rotation.rate", self.half, "cycle")]       # one sweep between reversals
 
     def describe(self) -> str:
         return (f"trapezoidal reversing, {_D(self.peak):.4g} deg/s peak, "

@@ -124,6 +124,12 @@ class Sinusoidal(RotationLaw):
             sw.append([-self.outer_amplitude, self.outer_amplitude])
         return np.array(sw)
 
+    def time_scales(self):
+        out = [("rotation.period", self.inner_period, "cycle")]
+        if self.outer_amplitude > 0:
+            out.append(("rotation.outer_period", self.outer_period, "cycle"))
+        return out
+
     def describe(self) -> str:
         one = (f"sinusoidal, amplitude {_D(self.amplitude):.4g} deg, "
                f"period {self.inner_period:.4g} s")

@@ -176,6 +176,11 @@ class Tabulated(RotationLaw):
         v = np.stack(vals)                         # (4, n-1, k)
         return np.stack([v.min(axis=(0, 1)), v.max(axis=(0, 1))], axis=1)
 
+    def time_scales(self):
+        # the period, and each spline piece between samples (at least a step and a sample)
+        return [("rotation.period", self.period, "cycle"),
+                ("rotation.sample_times", float(np.min(np.diff(self.times))), "dwell")]
+
     def describe(self) -> str:
         sw = self.swing()
         return (f"tabulated, {len(self.times)} samples (periodic cubic spline), period "
