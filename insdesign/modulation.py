@@ -638,6 +638,120 @@ class Resonance:
     detuning: float
 
 
+#: Half-height of the resonant envelope (see :func:`schuler_cycle_resonances`): a
+#: harmonic within ``|Delta| D <= 4`` of a Schuler-Foucault frequency restores at least
+#: half of what exact resonance would over the mission.
+SCHULER_ENVELOPE = 4.0
+#: Mission length [s] assumed by :func:`modulation_metrics` when neither ``duration``
+#: nor a design is given.
+DEFAULT_DURATION = 86400.0
+
+
+@dataclass
+class SchulerCycle:
+    """A harmonic of a law's cycle that the Schuler loop integrates over the mission.
+
+    Attributes
+    ----------
+    harmonic : int
+        ``k``: the harmonic's angular frequency is ``w_k = 2 pi k / P``.
+    period_over_schuler : float
+        ``P / T_s``: the cycle length in Schuler periods.
+    amplitude : float
+        Frobenius norm of the harmonic's (complex, two-sided) coefficient of the
+        horizontal rows of ``C_ns``: the rms over bias directions of the modulated
+        drift per unit bias, summed over the three sensor axes.
+    detuning : float [rad/s]
+        ``Delta``: the distance of ``w_k`` from the nearer of the Schuler-Foucault pair
+        ``w_s +- w_f``.
+    growth : float [s]
+        ``S = 2 sin(min(|Delta| D, pi) / 2) / |Delta|`` (``D`` at ``Delta = 0``): the
+        largest resonant growth over the mission ``D``.
+    fraction : float
+        ``amplitude S / (2 D)``: the fraction of the growth ``R b D`` of an unmodulated
+        bias that the harmonic restores.
+    duration : float [s]
+        ``D``.
+    detuning_band : float
+        The relative band of cycle lengths ``|P / (k T_s) - 1|`` within which the
+        harmonic warns: ``(w_f + SCHULER_ENVELOPE / D) / w_s``.
+    """
+
+    harmonic: int
+    period_over_schuler: float
+    amplitude: float
+    detuning: float
+    growth: float
+    fraction: float
+    duration: float
+    detuning_band: float = math.nan
+
+
+def schuler_cycle_resonances(law: RotationLaw, latitude: float, duration: float,
+                             altitude: float = 0.0, samples: int = 8192
+                             ) -> list[SchulerCycle]:
+    """The harmonics of a law's cycle that resonate with the Schuler loop over a mission.
+
+    The criterion
+    -------------
+    A constant bias ``b`` reaches the horizontal navigation axes as ``C_h(t) b``; its
+    harmonic ``k``, ``c_k b exp(i w_k t)`` with ``w_k = 2 pi k / P``, drives the Schuler
+    loop ``v'' + w_s^2 v = -g eps``, whose natural frequency the Earth rate splits into
+    ``w_s +- w_f`` (``w_f = Omega sin L``, the Foucault frequency). Started from rest, the
+    response at a detuning ``Delta = w_k - (w_s +- w_f)`` is a beat: the velocity envelope
+    ``g |c_k| b |2 sin(Delta t / 2) / Delta| / (2 w_s)``, a position error of about ``R |c_k|
+    b S / 2`` with ``S = max_{t <= D} |2 sin(Delta t / 2) / Delta|`` (``= D`` at exact
+    resonance: ``|c_k| / 2`` of the ``R b D`` an unmodulated bias gives). The modulation
+    cancels the bias on average, but a harmonic this close to the Schuler pair is
+    integrated for the whole mission; the warning fires for a harmonic of amplitude at
+    least :data:`HARMONIC_THRESHOLD` within the envelope's half height, ``|Delta| D <=``
+    :data:`SCHULER_ENVELOPE` (4): in cycle length, ``|P / (k T_s) - 1| <= w_f / w_s + 4 /
+    (w_s D)``, 7.0 % for a 24-h mission at 34 deg. The study ``studies/psins_schemes.py``
+    and ``tests/test_metrics.py`` hold it against a sweep of the cycle length.
+
+    Parameters
+    ----------
+    law : RotationLaw
+        A periodic law.
+    latitude, altitude : float
+        [rad, m]
+    duration : float
+        The mission length ``D`` [s].
+    samples : int
+        Samples per period of the Fourier coefficients.
+
+    Returns
+    -------
+    list of SchulerCycle
+        The harmonics that warn, strongest first.
+    """
+    from . import earth
+    P = float(law.period)
+    if not math.isfinite(P):
+        return []
+    Ts = float(earth.schuler_period(latitude, altitude))
+    ws = 2 * math.pi / Ts
+    wf = earth.RATE * abs(math.sin(latitude))
+    n = int(samples)
+    t = np.arange(n) * (P / n)
+    Fc = np.fft.rfft(law.C_bs(t)[:, :2, :], axis=0) / n
+    D = float(duration)
+    out = []
+    k_hi = int(math.ceil((ws + wf + SCHULER_ENVELOPE / D) * P / (2 * math.pi)))
+    for k in range(1, min(k_hi, Fc.shape[0] - 1) + 1):
+        wk = 2 * math.pi * k / P
+        delta = min(abs(wk - ws - wf), abs(wk - ws + wf))
+        if delta * D > SCHULER_ENVELOPE:
+            continue
+        amp = 2 * float(np.linalg.norm(Fc[k]))
+        if amp < HARMONIC_THRESHOLD:
+            continue
+        S = D if delta == 0 else 2 * math.sin(min(delta * D, math.pi) / 2) / delta
+        out.append(SchulerCycle(k, P / Ts, amp, delta, S, amp * S / (2 * D), D,
+                                (wf + SCHULER_ENVELOPE / D) / ws))
+    return sorted(out, key=lambda r: -r.fraction)
+
+
 @dataclass
 class ModulationMetrics:
     """What a law's mean residual does not show: its spectrum near the INS' natural
@@ -671,6 +785,11 @@ class ModulationMetrics:
         without a trajectory; ``cycle_residual_time`` the start of that cycle [s].
     level_residual : float
         The same for a level, straight vehicle (the mean residual).
+    schuler_cycles : list of SchulerCycle
+        Harmonics of the cycle that the Schuler loop integrates over the mission
+        (:func:`schuler_cycle_resonances`): each is a warning.
+    duration : float
+        The mission length they are judged over [s].
     """
 
     law: str
@@ -686,6 +805,8 @@ class ModulationMetrics:
     cycle_residual: float = math.nan
     cycle_residual_time: float = math.nan
     level_residual: float = math.nan
+    schuler_cycles: list = field(default_factory=list)
+    duration: float = math.nan
 
     def to_dict(self) -> dict:
         """SI values (JSON-ready) with ``units``."""
@@ -699,12 +820,21 @@ class ModulationMetrics:
                 "cycle_residual": self.cycle_residual,
                 "cycle_residual_time": self.cycle_residual_time,
                 "level_residual": self.level_residual,
+                "schuler_cycles": [r.__dict__ for r in self.schuler_cycles],
+                "duration": self.duration,
                 "units": {"period": "s", "harmonics": "1", "offset": "s",
                           "offset_horizontal": "s", "attitude_offset": "rad",
                           "velocity_offset": "m/s", "attitude_offset_position": "m",
                           "velocity_offset_position": "m", "cycle_residual": "1",
                           "cycle_residual_time": "s", "level_residual": "1",
-                          "resonances": "s (periods), 1 (amplitude, detuning)"}}
+                          "resonances": {"harmonic": "1", "period": "s",
+                                         "band_period": "s", "amplitude": "1",
+                                         "detuning": "1"},
+                          "schuler_cycles": {"harmonic": "1", "period_over_schuler": "1",
+                                             "amplitude": "1", "detuning": "rad/s",
+                                             "growth": "s", "fraction": "1",
+                                             "duration": "s", "detuning_band": "1"},
+                          "duration": "s"}}
 
 
 def _natural_periods(lat: float, alt: float) -> dict[str, float]:
@@ -716,8 +846,8 @@ def _natural_periods(lat: float, alt: float) -> dict[str, float]:
 
 
 def modulation_metrics(law: RotationLaw, latitude: float, altitude: float = 0.0,
-                       design=None, trajectory=None, samples: int = 8192
-                       ) -> ModulationMetrics:
+                       design=None, trajectory=None, samples: int = 8192,
+                       duration: float | None = None) -> ModulationMetrics:
     """Spectrum, resonances, cycle-mean offset and manoeuvre coupling of a periodic law.
 
     Parameters
@@ -736,6 +866,9 @@ def modulation_metrics(law: RotationLaw, latitude: float, altitude: float = 0.0,
         spectrally accurate for a smooth law and second order at a piecewise law's
         breakpoints; 8192 samples per period keep a 5 s turn in a 1000 s cycle at 40
         samples).
+    duration : float, optional
+        The mission length [s] the Schuler-cycle resonances are judged over; the
+        design's ``mission.duration`` by default, else :data:`DEFAULT_DURATION` (24 h).
 
     Raises
     ------
@@ -770,6 +903,11 @@ def modulation_metrics(law: RotationLaw, latitude: float, altitude: float = 0.0,
     O = run.mean(axis=0)
     oh = float(np.linalg.svd(O[:2], compute_uv=False)[0])
     out = ModulationMetrics(law.describe(), P, amp, res, O, oh)
+    if duration is None:
+        duration = float(design.mission.duration) if design is not None else DEFAULT_DURATION
+    out.duration = float(duration)
+    out.schuler_cycles = schuler_cycle_resonances(law, latitude, out.duration, altitude,
+                                                  samples)
     if design is not None:
         from . import earth
         from .sensors import ImuSpec
@@ -785,6 +923,11 @@ def modulation_metrics(law: RotationLaw, latitude: float, altitude: float = 0.0,
     if trajectory is not None:
         out.cycle_residual, out.cycle_residual_time = _cycle_residual(law, trajectory)
     return out
+
+
+def schuler_cycle_warnings(m: ModulationMetrics) -> list[SchulerCycle]:
+    """The Schuler-cycle resonances of a metrics result (each is a warning)."""
+    return list(m.schuler_cycles)
 
 
 def _cycle_residual(law: RotationLaw, trajectory, per_cycle: int = 2048
@@ -811,4 +954,5 @@ def _cycle_residual(law: RotationLaw, trajectory, per_cycle: int = 2048
 
 __all__ = ["analyze", "ModulationResult", "sinusoidal_residual", "compensating_amplitudes",
            "J0_ZERO", "mean_rate_ratio", "modulation_metrics", "ModulationMetrics",
-           "Resonance", "BAND_WIDTH", "HARMONIC_THRESHOLD"]
+           "Resonance", "BAND_WIDTH", "HARMONIC_THRESHOLD", "SchulerCycle",
+           "schuler_cycle_resonances", "schuler_cycle_warnings", "SCHULER_ENVELOPE"]

@@ -261,3 +261,104 @@ def test_budget_and_montecarlo_bodies(outputs):
     del broken["statistics"]["final"]["cep95"]["high"]
     with pytest.raises(jsonschema.ValidationError, match="'high' is a required"):
         jsonschema.validate(broken, json_schema("montecarlo"))
+
+
+# ------------------------------------------------------------------ every unit of every JSON
+
+#: Keys whose numbers are dimensionless by their name: counts, probabilities, ratios,
+#: status codes, seeds, indices.
+_DIMENSIONLESS = {"runs", "n", "count", "coverage", "p", "probability", "confidence",
+                  "share", "fraction", "ratio", "status", "steps", "seed", "run_seeds",
+                  "harmonic", "index", "workers", "iterations", "term_share",
+                  "schema_version"}
+_DIMENSIONLESS_SUFFIXES = ("_share", "_fraction", "_ratio", "_count", "_runs", "_steps",
+                           "_seed", "_seeds", "_probability", "_coverage", "_index")
+
+
+def _numeric_leaves(value, path=()):
+    """(key path, value) of every number in a JSON value (lists are not keys)."""
+    if isinstance(value, bool) or value is None:
+        return
+    if isinstance(value, (int, float)) or value in ("inf", "-inf", "nan"):
+        yield path, value
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            yield from _numeric_leaves(v, path + (k,))
+    elif isinstance(value, list):
+        for v in value:
+            yield from _numeric_leaves(v, path)
+
+
+def _unit_of(units, path):
+    """The unit the map gives a key path: a string on the way applies to the whole
+    subtree; None when the map names none."""
+    u = units
+    for key in path:
+        if isinstance(u, str):
+            return u
+        if not isinstance(u, dict) or key not in u:
+            return None
+        u = u[key]
+    return u if isinstance(u, str) else None
+
+
+def _unit_problems(data):
+    """What is wrong with the units of one command's JSON: numbers without a unit, and
+    dimensionless quantities (by their key's name) with a unit other than '1'."""
+    body = {k: v for k, v in data.items() if k not in ENVELOPE_KEYS}
+    missing, wrong = [], []
+    for path, _ in _numeric_leaves(body):
+        unit = _unit_of(data["units"], path)
+        name = ".".join(map(str, path))
+        if unit is None:
+            missing.append(name)
+            continue
+        leaf = next((p for p in reversed(path) if isinstance(p, str)), "")
+        if (leaf in _DIMENSIONLESS or leaf.endswith(_DIMENSIONLESS_SUFFIXES)) and \
+                unit.split(" (")[0] != "1":
+            wrong.append(f"{name}: {unit!r}")
+    return sorted(set(missing)), sorted(set(wrong))
+
+
+@pytest.mark.parametrize("name", list(cli.COMMANDS))
+def test_every_numeric_key_of_every_json_has_its_unit(outputs, name):
+    """Walks the whole body of each command's --json on the default design: every number,
+    at any depth, has a unit in the envelope's units map ('1' for none), and the counts,
+    probabilities, ratios and codes have '1' (issue 18: montecarlo gave 'm' to coverage,
+    p, n and confidence)."""
+    missing, wrong = _unit_problems(outputs[name])
+    assert not missing, f"{name}: numbers without a unit: {missing[:40]}"
+    assert not wrong, f"{name}: dimensionless with a unit: {wrong[:40]}"
+
+
+SHIP_SHORT = ["--set", "mission.duration=1 h", "--set", "mission.segments=[]",
+              "--set", "analysis.monte_carlo_runs=4", "--set", "imu.rate=20 Hz"]
+
+
+@pytest.fixture(scope="module")
+def ship_outputs(tmp_path_factory):
+    """The quick commands' --json on the ship example (shortened)."""
+    out = {}
+    for name in ("check", "modulation", "covariance", "simulate", "budget", "montecarlo"):
+        code, text, err = run(name, "ship", "--json", "-q", *SHIP_SHORT)
+        assert code in (0, 1), (name, err)
+        out[name] = json.loads(text)
+    return out
+
+
+@pytest.mark.parametrize("name", ["check", "modulation", "covariance", "simulate", "budget",
+                                  "montecarlo"])
+def test_every_numeric_key_of_the_ship_json_has_its_unit(ship_outputs, name):
+    missing, wrong = _unit_problems(ship_outputs[name])
+    assert not missing, f"{name}: numbers without a unit: {missing[:40]}"
+    assert not wrong, f"{name}: dimensionless with a unit: {wrong[:40]}"
+
+
+def test_the_unit_walker_finds_what_it_must():
+    """The walker is not vacuous: a number without a unit and a probability in metres are
+    found, a unit on the way covers its subtree."""
+    data = {"units": {"a": "m", "b": {"c": "s"}, "stats": "m"}, "a": [1.0, 2.0],
+            "b": {"c": 3.0, "d": 4.0}, "stats": {"coverage": 0.95, "value": 1.0}, "e": 1}
+    missing, wrong = _unit_problems(data)
+    assert missing == ["b.d", "e"]
+    assert wrong == ["stats.coverage: 'm'"]

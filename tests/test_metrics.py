@@ -123,3 +123,81 @@ def test_heading_isolation_needs_the_inner_axis():
                                'turntable.angle_range=unlimited'])
     with pytest.raises(DesignError, match="rotation.heading_isolation"):
         load_design(overrides=['rotation.heading_isolation=yes'])
+
+
+# ------------------------------------------------------------------ the Schuler-cycle warning
+
+def _psins_sweep(ratios):
+    """24-h peak horizontal sigma [m] of the psins-16 sequence stretched to cycle lengths
+    ``ratios`` (in Schuler periods) in the PSINS set-up (0.01 deg/h, 100 ug on every axis,
+    34 deg, at rest, vertical channel held, perfect alignment), and the warning at each."""
+    from insdesign.covariance_analysis import covariance_analysis
+    from insdesign.modulation import schuler_cycle_resonances
+    from insdesign.rotation import scheme_law
+    lat = 34 * DEG
+    d = load_design(None, [
+        "mission.profile=stationary", "mission.latitude=34 deg", "mission.duration=24 h",
+        "mission.segments=[]", "mission.heading=270 deg", "imu.gyro.bias=0.01 deg/h",
+        "imu.accel.bias=100 ug", "imu.gyro.bias_instability=0 deg/h",
+        "imu.gyro.arw=0 deg/sqrt(h)", "imu.gyro.scale_factor=0 ppm",
+        "imu.gyro.scale_factor_asymmetry=0 ppm", "imu.gyro.misalignment=0 arcsec",
+        "imu.accel.bias_instability=0 ug", "imu.accel.vrw=0 m/s/sqrt(h)",
+        "imu.accel.scale_factor=0 ppm", "imu.accel.misalignment=0 arcsec",
+        "imu.angle_sensor.bias=0 arcsec", "imu.angle_sensor.noise=0 arcsec",
+        "rotation.law=indexing", "rotation.scheme=psins-16",
+        "turntable.angle_range=unlimited", "alignment.mode=perfect",
+        "analysis.vertical_channel=none", "analysis.output_step=60 s"])
+    Ts = float(earth.schuler_period(lat))
+    base = scheme_law("psins-16")
+    peak, warn = [], []
+    for r in ratios:
+        f = r * Ts / base.period
+        law = scheme_law("psins-16", f * base.positions[0]["dwell"],
+                         f * base.positions[0]["rotate_time"])
+        cov = covariance_analysis(d, law=law)
+        peak.append(float(np.max(np.hypot(cov.sigma_of("dE"), cov.sigma_of("dN")))))
+        warn.append(bool(schuler_cycle_resonances(law, lat, 86400.0)))
+    return np.array(peak), np.array(warn)
+
+
+def _check_half_height(m, ratios, peak, warn, edge):
+    """The warned cycle lengths are those whose error is at least half the largest of the
+    sweep around m Schuler periods, but for points within ``edge`` of the warning band's
+    ends."""
+    large = peak >= 0.5 * peak.max()
+    warned = np.asarray(ratios)[warn]
+    assert warned.size, "the warning must fire near a resonance"
+    lo, hi = warned.min(), warned.max()
+    for r, big, w in zip(ratios, large, warn):
+        near_edge = min(abs(r - lo), abs(r - hi)) <= edge + 1e-9 and not w
+        assert big == w or near_edge, (m, round(r, 3), big, w)
+    return large
+
+
+def test_the_schuler_cycle_warning_fires_where_the_swept_error_is_large():
+    """The psins-16 sequence stretched around 2 Schuler periods, 0.05 T_s apart: the
+    warning (harmonic within |Delta| D <= 4 of the Schuler-Foucault pair) fires exactly at
+    the cycle lengths whose 24-h peak error is at least half the resonance's peak
+    (measured: 1.90-2.15 both, error 3845-6247 m; 1.85 and 2.20 neither, 2950 and 2757 m;
+    far off at 1.5 T_s 1099 m); and the published timing (P = 1.993 T_s) sits in it."""
+    from insdesign.rotation import scheme_law
+    ratios = [2 + 0.05 * j for j in range(-3, 4)]
+    peak, warn = _psins_sweep(ratios)
+    _check_half_height(2, ratios, peak, warn, edge=0.0)
+    assert warn.sum() >= 3 and not warn[0] and peak.max() > 2 * peak.min()
+    from insdesign.modulation import schuler_cycle_resonances
+    published = schuler_cycle_resonances(scheme_law("psins-16"), 34 * DEG, 86400.0)
+    assert [r.harmonic for r in published] == [2]
+    assert published[0].period_over_schuler == pytest.approx(1.9933, abs=1e-3)
+
+
+@pytest.mark.slow
+def test_the_schuler_cycle_warning_against_a_sweep_of_one_to_four_schuler_periods():
+    """Around 1, 2, 3 and 4 Schuler periods (0.05 T_s apart): exact at 1 and 2; at 3 and
+    4 the half-height band of the swept error is up to one step (0.05 T_s) wider at each
+    end than the warning's (measured: 2.80 and 3.25 at 3 T_s, 3.70 at 4 T_s, where the
+    stronger 3rd and 4th harmonics' 1/Delta tails still reach half the peak)."""
+    for m in (1, 2, 3, 4):
+        ratios = [m + 0.05 * j for j in range(-5, 6)]
+        peak, warn = _psins_sweep(ratios)
+        _check_half_height(m, ratios, peak, warn, edge=0.0 if m < 3 else 0.05)

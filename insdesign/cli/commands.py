@@ -83,6 +83,7 @@ def modulation(design, args) -> CommandResult:
         metrics = modulation_metrics(law, m.latitude, m.altitude, design,
                                      build_trajectory(design))
     notes = ([warning("resonance", w) for w in pmod.resonance_warnings(metrics)]
+             + [warning("schuler_cycle", w) for w in pmod.schuler_cycle_lines(metrics)]
              if metrics else [])
     return CommandResult(pmod.modulation_json(res, design, heading, metrics),
                          pmod.modulation_text(res, design, heading, metrics),

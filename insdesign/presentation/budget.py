@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .covariance import alignment_text, covariance_settings
+from .covariance import alignment_text, covariance_settings, settings_units
 from .format import fmt, fmt_pct, number
 
 #: Source code -> what a person reads.
@@ -146,8 +146,14 @@ def budget_json(budget: Any) -> dict:
         "settings": {k: v for k, v in budget_settings(budget.settings).items()
                      if k != "design_digest"},     # the envelope's design.digest
         "units": {"duration": "s", "final_horizontal_sigma": "m", "final_cep": "m",
-                  "horizontal_variance": "m^2", "horizontal_sigma": "m",
-                  "cep_alone": "m", "cep_without": "m", "velocity_sigma": "m/s",
-                  "heading_sigma": "rad", "share": "1", "velocity_share": "1",
-                  "heading_share": "1"},
+                  "dominant": {"share": "1", "term_share": "1"},
+                  **{by: dict(_ROW_UNITS) for by in ("by_source", "by_axis", "by_term")},
+                  "settings": settings_units(budget.state_names),
+                  **_ROW_UNITS},
     }
+
+
+#: The units of a row of the budget's tables (:meth:`BudgetResult.table`).
+_ROW_UNITS = {"horizontal_variance": "m^2", "horizontal_sigma": "m", "cep_alone": "m",
+              "cep_without": "m", "velocity_sigma": "m/s", "heading_sigma": "rad",
+              "share": "1", "velocity_share": "1", "heading_share": "1"}

@@ -117,6 +117,22 @@ def covariance_text(res: Any, periods: dict, latitude: float) -> str:
     return "\n".join(lines)
 
 
+def settings_units(state_names, state_units=None) -> dict:
+    """The units of the ``settings`` of a covariance or budget ``--json`` (counts "1");
+    the navigation states' units by their names (``d*`` m, ``dV*`` m/s, ``phi*`` rad)
+    unless given."""
+    if state_units is None:
+        state_units = ["m/s" if n.startswith("dV") else "rad" if n.startswith("phi")
+                       else "m" for n in state_names]
+    return {"step_s": "s", "output_step_s": "s", "duration_s": "s",
+            "initial_attitude_sigma": "rad", "n_states": "1",
+            "alignment": {"duration_s": "s", "step_s": "s", "velocity_noise": "m/s",
+                          "prior_tilt": "rad", "prior_heading": "rad",
+                          "position_sigma": "m"},
+            "initial_sigma": dict(zip(state_names, state_units)),
+            "linear_model": {"max_attitude_sigma": "rad", "limit": "rad"}}
+
+
 def covariance_json(res: Any, periods: dict) -> dict:
     """The body of ``insdesign covariance --json`` (SI, with ``units``; the design's
     identity is the envelope's, :mod:`.envelope`)."""
@@ -125,8 +141,7 @@ def covariance_json(res: Any, periods: dict) -> dict:
              "duration": "s", "modal_periods": "s", "final_sigma": {
                  n: u for n, u in zip(res.state_names, res.state_units)},
              "final_body_attitude_sigma": "rad",
-             "settings": {"step_s": "s", "output_step_s": "s", "duration_s": "s",
-                          "initial_attitude_sigma": "rad"}}
+             "settings": settings_units(res.state_names, res.state_units)}
     return {
         "final_horizontal_sigma": res.final_horizontal_sigma,
         "cep": res.final_cep,

@@ -15,7 +15,7 @@ def si_units(schema: Mapping[str, Any], keys) -> dict:
         f = schema[key]
         if f.kind in ("quantity", "quantity_list"):
             out[key] = si_unit(f.unit)
-        elif f.kind == "ratio":
+        elif f.kind in ("ratio", "int"):
             out[key] = "1"
         elif f.kind == "table_list" and f.item_schema:
             out[key] = {k: si_unit(g.unit) for k, g in f.item_schema.items()
@@ -28,8 +28,16 @@ def check_json(design: Any, schema: Mapping[str, Any]) -> dict:
     (``normalized``, strings with units) and its SI values (``si``, dotted keys), with the
     SI unit of each in ``units["si"]`` (from the design ``schema``)."""
     si = design.si()
+    units = si_units(schema, si)
+    # the person-facing values carry their unit in the text; their bare numbers are
+    # the counts and ratios, dimensionless
+    plain = {}
+    for key in units:
+        if units[key] == "1":
+            section, _, name = key.partition(".")
+            plain.setdefault(section, {})[name] = "1"
     return {"normalized": design.normalized(), "si": si,
-            "units": {"si": si_units(schema, si)}}
+            "units": {"si": units, "normalized": plain}}
 
 
 def check_text(design: Any) -> str:

@@ -105,12 +105,31 @@ def resonance_warnings(m: Any) -> list[str]:
     return out
 
 
+def schuler_cycle_lines(m: Any) -> list[str]:
+    """One warning per harmonic of the law's cycle that the Schuler loop integrates over
+    the mission (:func:`insdesign.modulation.schuler_cycle_resonances`)."""
+    out = []
+    for r in getattr(m, "schuler_cycles", []):
+        which = "fundamental" if r.harmonic == 1 else f"{_ordinal(r.harmonic)} harmonic"
+        band = 100 * (r.detuning_band if hasattr(r, "detuning_band") else math.nan)
+        out.append(f"WARNING: the indexing cycle of {number(r.period_over_schuler, '.4g')} "
+                   f"Schuler periods puts its {which} ({number(r.amplitude, '.2g')} of a unit "
+                   f"bias) near the Schuler frequency: over the "
+                   f"{number(r.duration / 3600, '.3g')} h mission the Schuler loop "
+                   f"integrates it, bringing back about {number(100 * r.fraction, '.2g')}% of "
+                   f"the error growth of an unmodulated bias (R |c_k| b S / 2); make the "
+                   f"cycle length differ from {r.harmonic} Schuler periods by more than "
+                   f"{number(band, '.2g')}%")
+    return out
+
+
 def metrics_lines(m: Any) -> list[str]:
     """The metrics beyond the mean residual: resonances, cycle-mean offset, manoeuvres."""
     L = ["", "beyond the mean residual:"]
     L += ["  " + w for w in resonance_warnings(m)] or [
         "  no strong harmonic of the modulation within "
         "25% of the Schuler, Earth-rate or Foucault period"]
+    L += ["  " + w for w in schuler_cycle_lines(m)]
     L.append(f"  cycle-mean attitude offset per unit bias: {number(m.offset_horizontal, '.4g')} s"
              + (f"; with this IMU {fmt(m.attitude_offset, 'arcsec', 3)} of attitude (about "
                 f"{number(m.attitude_offset_position, '.3g')} m of Schuler oscillation) and "

@@ -68,5 +68,17 @@ def montecarlo_json(res: Any) -> dict:
             "max_horizontal_error": res.max_horizontal.tolist(),
             "run_seeds": [int(x) for x in res.run_seeds],
             "settings": {k: v for k, v in res.settings.items() if k != "design_digest"},
-            "units": {"duration": "s", "statistics": "m", "final_horizontal_error": "m",
-                      "max_horizontal_error": "m", "wall_time": "s"}}
+            "units": {"runs": "1", "seed": "1", "run_seeds": "1", "duration": "s",
+                      "statistics": {key: {**{stat: dict(_INTERVAL_UNITS)
+                                              for stat in ("cep50", "cep95", "rms")}}
+                                     for key in ("final", "max")}
+                      | {"covariance": "m"},
+                      "final_horizontal_error": "m", "max_horizontal_error": "m",
+                      "settings": {"executor": {"workers": "1"}, "imu_rate": "Hz",
+                                   "confidence": "1", "wall_time": "s"}}}
+
+
+#: The units of one statistic with its interval (the value and its ends in metres; the
+#: order statistic's coverage, quantile p, run count n and confidence have none).
+_INTERVAL_UNITS = {"value": "m", "low": "m", "high": "m", "coverage": "1", "p": "1",
+                   "n": "1", "confidence": "1"}

@@ -240,11 +240,14 @@ def optimum_units(opt: Any) -> dict:
            "peak_rate": "rad/s",
            "relaxed": {"value": "1", "relaxed": "1", "objective": "m", "gain": "m",
                        "first_order": "m"},
-           "starts": {"start_objective": "m", "objective": "m"},
+           "starts": {"start_objective": "m", "objective": "m", "status": "1",
+                      "x0": _x_units(opt.x)},
+           "status": "1",
            "options": {name: {"objective": "m", "x": _x_units(o.get("x", {}))}
                        for name, o in (opt.options or {}).items()}}
     if opt.certificate:
         out["certificate"] = {"best": "m", "gap": "1", "tolerance": "1", "time": "s",
+                              "points": "1", "feasible": "1",
                               "best_x": _x_units(opt.certificate.get("best_x", {}))}
     return out
 

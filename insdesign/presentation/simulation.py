@@ -47,7 +47,8 @@ def simulation_json(res: Any) -> dict:
                                                    + ("rad",) * 3))
     data["duration"] = float(res.t[-1])
     data["timings"] = res.info["timings"]
-    data["units"].update({"imu_rate": "Hz", "duration": "s", "timings": "s"})
+    data["units"].update({"imu_rate": "Hz", "duration": "s", "timings": "s", "steps": "1",
+                          "seed": "1"})
     return data
 
 
