@@ -15,7 +15,8 @@ PSINS' block axes are ``(e, -e, e)`` on this package's.
 
 For each scheme (``psins-16``, the demo's "improved-16" ordering; ``psins-16-original``,
 its table before the reordering; ``psins-1axis-4``; the package's own ``16-position`` at
-the PSINS timing; no rotation) the study gives the peak and 24-h horizontal error, as the
+the PSINS timing; no rotation; and ``psins-16`` stretched to 4 and compressed to 0.25
+Schuler periods) the study gives the peak and 24-h horizontal error, as the
 covariance sigma of random biases of that size and as the error of the deterministic
 biases (the ``nominal`` scenario of the nonlinear simulation, the PSINS experiment).
 
@@ -87,11 +88,13 @@ SETUP = [
     "analysis.output_step=60 s",
 ]
 
-SCHEMES = ("psins-16", "psins-16-original", "psins-1axis-4", "16-position", "none")
+SCHEMES = ("psins-16", "psins-16-original", "psins-1axis-4", "16-position", "none",
+           "psins-16 x 4 T_s", "psins-16 x 0.25 T_s")
 
 
 def design_for(scheme: str, extra=()):
     """The PSINS set-up with ``scheme`` (``none``: no rotation)."""
+    scheme = scheme.split(" x ")[0]
     if scheme == "none":
         return load_design(None, SETUP + ["rotation.law=none"] + list(extra))
     return load_design(None, SETUP + [f"rotation.scheme={scheme}"] + list(extra))
@@ -102,6 +105,10 @@ def law_for(scheme: str):
     psins-16 rotate time and dwell, with its cycloidal turns)."""
     if scheme == "none":
         return NoRotation()
+    if " x " in scheme:                 # psins-16 stretched to a number of Schuler periods
+        m = float(scheme.split(" x ")[1].split()[0])
+        return stretched(m * float(earth.schuler_period(LAT))
+                         / float(scheme_law("psins-16").period))
     if scheme == "16-position":
         return scheme_law("16-position", 315.6, 315.6)
     return scheme_law(scheme)
@@ -123,7 +130,9 @@ def scheme_table(rate: float) -> list[dict]:
         sim = simulate(d, law=law, rate=rate)
         he = np.asarray(sim.horizontal_error, float)
         P = float(law.period)
-        rows.append({"scheme": name, "period": P,
+        warned = (math.isfinite(P) and
+                  bool(schuler_cycle_warnings(modulation_metrics(law, LAT, design=d))))
+        rows.append({"scheme": name, "period": P, "schuler_warning": warned,
                      "period_over_schuler": P / float(earth.schuler_period(LAT)),
                      "covariance_peak": float(hs.max()), "covariance_24h": float(hs[-1]),
                      "nominal_peak": float(he.max()), "nominal_24h": float(he[-1]),
@@ -206,11 +215,12 @@ def main(argv=None) -> int:
         ratios = np.round(np.arange(0.25, 4.5001, 0.05), 10)
     sweep = schuler_sweep(ratios)
     sweep["half_height_bands"] = half_height_bands(sweep)
-    print("scheme               P/T_s   cov peak [m]  cov 24 h [m]  nominal peak [m]  "
-          "nominal 24 h [m]")
+    print("scheme                P/T_s   cov peak [m]  cov 24 h [m]  nominal peak [m]  "
+          "nominal 24 h [m]  Schuler-cycle warning")
     for r in rows:
         print(f"{r['scheme']:20s} {r['period_over_schuler']:6.3f} {r['covariance_peak']:13.1f} "
-              f"{r['covariance_24h']:13.1f} {r['nominal_peak']:17.1f} {r['nominal_24h']:17.1f}")
+              f"{r['covariance_24h']:13.1f} {r['nominal_peak']:17.1f} {r['nominal_24h']:17.1f}"
+              f"  {'yes' if r['schuler_warning'] else 'no'}")
     print("\npsins-16 stretched: P/T_s, peak sigma [m], warning")
     for x, p, w in zip(sweep["period_over_schuler"], sweep["peak"], sweep["warning"]):
         print(f"  {x:6.3f} {p:12.1f}  {'WARNING' if w else ''}")
@@ -222,6 +232,7 @@ def main(argv=None) -> int:
            "wall_time": time.perf_counter() - t0,
            "units": {"period": "s", "period_over_schuler": "1", "covariance_peak": "m",
                      "covariance_24h": "m", "nominal_peak": "m", "nominal_24h": "m",
+                     "schuler_warning": "1",
                      "imu_rate": "Hz", "wall_time": "s",
                      "sweep": {"period_over_schuler": "1", "peak": "m", "final": "m",
                                "warning": "1", "schuler_period": "s",

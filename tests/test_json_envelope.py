@@ -275,23 +275,35 @@ _DIMENSIONLESS_SUFFIXES = ("_share", "_fraction", "_ratio", "_count", "_runs", "
                            "_seed", "_seeds", "_probability", "_coverage", "_index")
 
 
-def _numeric_leaves(value, path=()):
-    """(key path, value) of every number in a JSON value (lists are not keys)."""
+def _numeric_leaves(value, path=(), row=None):
+    """(key path, the 'key' of the row it is in or None, value) of every number in a
+    JSON value (lists are not keys)."""
     if isinstance(value, bool) or value is None:
         return
     if isinstance(value, (int, float)) or value in ("inf", "-inf", "nan"):
-        yield path, value
+        yield path, row, value
     elif isinstance(value, dict):
+        key = next((value[k] for k in ("key", "name") if isinstance(value.get(k), str)),
+                   row)
         for k, v in value.items():
-            yield from _numeric_leaves(v, path + (k,))
+            yield from _numeric_leaves(v, path + (k,), key)
     elif isinstance(value, list):
         for v in value:
-            yield from _numeric_leaves(v, path)
+            yield from _numeric_leaves(v, path, row)
 
 
-def _unit_of(units, path):
+def _unit_of(units, path, row=None):
     """The unit the map gives a key path: a string on the way applies to the whole
-    subtree; None when the map names none."""
+    subtree; in a table whose rows carry a ``key`` or ``name`` (the report's requirements,
+    the optimiser's constraints), a field the map does not name takes the unit of the
+    row's key; None when the map names none."""
+    u = _unit_at(units, path)
+    if u is None and row is not None and path:
+        u = _unit_at(units, path[:-1] + (row,))
+    return u
+
+
+def _unit_at(units, path):
     u = units
     for key in path:
         if isinstance(u, str):
@@ -307,8 +319,8 @@ def _unit_problems(data):
     dimensionless quantities (by their key's name) with a unit other than '1'."""
     body = {k: v for k, v in data.items() if k not in ENVELOPE_KEYS}
     missing, wrong = [], []
-    for path, _ in _numeric_leaves(body):
-        unit = _unit_of(data["units"], path)
+    for path, row, _ in _numeric_leaves(body):
+        unit = _unit_of(data["units"], path, row)
         name = ".".join(map(str, path))
         if unit is None:
             missing.append(name)

@@ -463,7 +463,7 @@ def test_paper_numbers_study_fast(tmp_path):
         assert (tmp_path / "studies" / f).stat().st_size > 1000
 
 
-# ------------------------------------------------------------------ the claim against the covariance
+# -------------------------------------------------------------- the claims against the covariance
 
 def _staircase_prediction(law, lat, terms, sigma, t_out):
     """The navigation error that the modulation metrics predict for each gyro error term,

@@ -147,13 +147,13 @@ def budget_json(budget: Any) -> dict:
                      if k != "design_digest"},     # the envelope's design.digest
         "units": {"duration": "s", "final_horizontal_sigma": "m", "final_cep": "m",
                   "dominant": {"share": "1", "term_share": "1"},
-                  **{by: dict(_ROW_UNITS) for by in ("by_source", "by_axis", "by_term")},
+                  **{by: dict(BUDGET_ROW_UNITS) for by in ("by_source", "by_axis", "by_term")},
                   "settings": settings_units(budget.state_names),
-                  **_ROW_UNITS},
+                  **BUDGET_ROW_UNITS},
     }
 
 
 #: The units of a row of the budget's tables (:meth:`BudgetResult.table`).
-_ROW_UNITS = {"horizontal_variance": "m^2", "horizontal_sigma": "m", "cep_alone": "m",
+BUDGET_ROW_UNITS = {"horizontal_variance": "m^2", "horizontal_sigma": "m", "cep_alone": "m",
               "cep_without": "m", "velocity_sigma": "m/s", "heading_sigma": "rad",
               "share": "1", "velocity_share": "1", "heading_share": "1"}

@@ -9,7 +9,8 @@ from .display import si_unit
 
 def si_units(schema: Mapping[str, Any], keys) -> dict:
     """The SI unit of each design key's value in :meth:`Design.si` (a map of item keys
-    for a table such as ``mission.segments``; no entry for words, choices and counts)."""
+    for a table such as ``mission.segments``; "1" for ratios and counts, no entry for
+    words and choices)."""
     out: dict = {}
     for key in keys:
         f = schema[key]
@@ -29,13 +30,16 @@ def check_json(design: Any, schema: Mapping[str, Any]) -> dict:
     SI unit of each in ``units["si"]`` (from the design ``schema``)."""
     si = design.si()
     units = si_units(schema, si)
-    # the person-facing values carry their unit in the text; their bare numbers are
-    # the counts and ratios, dimensionless
-    plain = {}
-    for key in units:
-        if units[key] == "1":
-            section, _, name = key.partition(".")
-            plain.setdefault(section, {})[name] = "1"
+    # the person-facing values carry their unit in their text; the bare numbers among
+    # them are the counts and ratios (dimensionless), nested as ``normalized`` nests them
+    plain: dict = {}
+    for key in si:
+        if schema[key].kind in ("ratio", "int"):
+            *parents, name = key.split(".")
+            node = plain
+            for p in parents:
+                node = node.setdefault(p, {})
+            node[name] = "1"
     return {"normalized": design.normalized(), "si": si,
             "units": {"si": units, "normalized": plain}}
 

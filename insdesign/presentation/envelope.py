@@ -19,8 +19,11 @@ Every ``insdesign COMMAND --json`` prints one object::
   title page shows it) and the ``--set`` ``overrides`` applied.
 * ``units`` maps a key of the body to the SI unit of its values (a unit expression that
   :func:`insdesign.units.parse_unit` reads, with an optional note in parentheses such as
-  ``"m (ENU)"``), or to a map of the same kind for a nested object. Keys that hold
-  counts, codes or words have no unit.
+  ``"m (ENU)"``), or to a map of the same kind for a nested object (a table's rows
+  share one map; the report's requirement rows take the unit of their ``key``). Every
+  number has a unit: ``"1"`` for the dimensionless ones (counts, probabilities, ratios,
+  status codes, seeds); keys that hold words have none. ``tests/test_json_envelope.py``
+  walks every command's JSON to hold this.
 * ``warnings`` lists what the reader must know about the results, each with a stable
   ``code`` and the ``message`` printed on stderr (``infeasible_law``: the turntable cannot
   carry the design's law, and the results assume that it does).

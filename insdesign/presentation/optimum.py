@@ -225,6 +225,12 @@ def _limit_units(names, per: str = "") -> dict:
             for n in names}
 
 
+def constraint_units(names) -> dict:
+    """The unit of the sensitivity ``d objective / d limit`` of each named constraint
+    (rows of :func:`constraint_rows` take the unit of their ``name``)."""
+    return _limit_units(names, per="m")
+
+
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
             "mean_rate": "rad/s", "margin": "1"}
 
@@ -243,7 +249,8 @@ def optimum_units(opt: Any) -> dict:
            "starts": {"start_objective": "m", "objective": "m", "status": "1",
                       "x0": _x_units(opt.x)},
            "status": "1",
-           "options": {name: {"objective": "m", "x": _x_units(o.get("x", {}))}
+           "options": {name: {"objective": "m", "status": "1",
+                              "x": _x_units(o.get("x", {}))}
                        for name, o in (opt.options or {}).items()}}
     if opt.certificate:
         out["certificate"] = {"best": "m", "gap": "1", "tolerance": "1", "time": "s",

@@ -97,17 +97,39 @@ def report_text(res: Any, design_name: str, not_met: Sequence[Any] = (),
     return "\n".join(lines)
 
 
+def _nested(units: dict) -> dict:
+    """A section's units (flat, dotted keys: ``"laws.cep"`` for the ``cep`` of the rows of
+    ``laws``) nested as the section's ``numbers`` are."""
+    out: dict = {}
+    for key, unit in units.items():
+        *parents, name = key.split(".")
+        node = out
+        for p in parents:
+            nxt = node.setdefault(p, {})
+            if not isinstance(nxt, dict):        # a unit for the whole subtree already
+                break
+            node = nxt
+        else:
+            node.setdefault(name, unit)
+    return out
+
+
 def report_json(res: Any) -> dict:
     """The body of ``insdesign report --json``: the report's JSON and its files.
 
     Its ``units`` are the SI unit of each requirement's limit and value (keyed by the
-    requirement) and each section's own ``units`` (keyed by the section)."""
+    requirement; its ``margin``, a fraction of the limit, is "1"), each section's own
+    ``units`` (keyed by the section, and again under ``numbers`` as the body nests them),
+    and the counts of the ``report`` block ("1")."""
     from .display import si_unit
     data = dict(res.data)
     data["files"] = [str(res.pdf), str(res.json)]
     data["units"] = {
-        "requirements": {r["key"]: si_unit(r["unit"])
-                         for r in data.get("requirements", ())},
-        "sections": {k: dict(sec.get("units", {}))
-                     for k, sec in data.get("sections", {}).items()}}
+        "requirements": {**{r["key"]: si_unit(r["unit"])
+                            for r in data.get("requirements", ())}, "margin": "1"},
+        "sections": {k: {**dict(sec.get("units", {})),
+                         "numbers": _nested(sec.get("units", {}))}
+                     for k, sec in data.get("sections", {}).items()},
+        "report": {"version": "1", "pages": "1", "figures": "1", "tables": "1",
+                   "outline": {"page": "1"}}}
     return data

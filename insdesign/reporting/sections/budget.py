@@ -3,7 +3,7 @@ navigation error at the mission end and over time."""
 
 from __future__ import annotations
 
-from ...presentation.budget import dominant_text, group_label
+from ...presentation.budget import BUDGET_ROW_UNITS, dominant_text, group_label
 from ...presentation.format import fmt, fmt_pct
 from ..document import FigureBlock, Paragraph, Table, subaxes
 from .common import Section
@@ -57,6 +57,7 @@ def budget_section(design, ctx) -> Section:
     for by, caption in (("source", "by source"), ("axis", "by sensor axis")):
         rows, data = _table(b, by)
         s.numbers[f"by_{by}"] = data
+        s.units.update({f"by_{by}.{k}": u for k, u in BUDGET_ROW_UNITS.items()})
         s.blocks.append(Table(header, rows, widths=widths, size=7.5,
                               caption=f"Contributions at the mission end, {caption} "
                                       f"(sigma_h: the root of the horizontal position "

@@ -77,7 +77,8 @@ def comparison_section(design, ctx) -> Section:
                     "laws.final_horizontal_sigma_perfect_alignment": "m",
                     "laws.peak_torque": "N*m",
                     "laws.mean_rate": "rad/s", "laws.swing": "rad",
-                    "laws.horizontal_residual_fraction": "1"})
+                    "laws.horizontal_residual_fraction": "1",
+                    "laws.objective_statistic": "m"})
     s.blocks.append(Table(["law", "parameters", "horizontal sigma at end",
                            "horizontal residual", "peak torque", "mean rate", "swing",
                            "feasible"], rows,

@@ -25,6 +25,9 @@ def design_section(design, ctx) -> Section:
     norm = design.normalized()
     s.numbers["normalized"] = norm
     s.numbers["si"] = design.si()
+    from ...design import SCHEMA
+    from ...presentation.design import check_json
+    s.units.update(check_json(design, SCHEMA)["units"])     # as `insdesign check --json`
     s.blocks.append(Paragraph(
         f"Design '{design.name}' from {design.source}"
         + (f", with overrides {', '.join(design.overrides)}" if design.overrides else "")

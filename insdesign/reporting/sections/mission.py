@@ -19,6 +19,7 @@ def mission_section(design, ctx) -> Section:
     notes = []
     if eff is not None:
         s.numbers["effort"] = eff.to_dict()
+        s.units["effort"] = dict(s.numbers["effort"]["units"])
         notes = effort_sentences(eff, "mission")
     s.blocks.append(Paragraph(" ".join([
         f"Mission of {fmt(design.mission.duration, 'h')} ({design.mission.profile}), "

@@ -10,7 +10,8 @@ from ...modulation import J0_ZERO
 from ...optimization import OPTIMAL
 from ...presentation.display import VARIABLE_UNITS
 from ...presentation.format import fmt, fmt_pct
-from ...presentation.optimum import (certificate_text, constraint_rows, objective_text,
+from ...presentation.optimum import (certificate_text, constraint_rows, constraint_units,
+                                     objective_text,
                                      pareto_status_texts)
 from ...presentation.report import effort_sentences
 from .. import figures
@@ -151,6 +152,7 @@ def optimization_section(design, ctx) -> Section:
                                       + "; ".join(parts) + "."))
         act = constraint_rows(res, opt["relaxed"])
         s.numbers["constraints"] = act
+        s.units["constraints"] = constraint_units([r["name"] for r in act])
         s.numbers["relaxed"] = [dict(r) for r in opt["relaxed"]]
         s.blocks.append(Paragraph("Active constraints: "
                                   + (", ".join(opt["active_constraints"]) or

@@ -26,6 +26,7 @@ def reproducibility_section(design, ctx, prov: dict) -> Section:
     seeds = dict(ctx.seeds)
     seeds.setdefault("analysis.seed", int(design.analysis.seed))
     s.numbers["seeds"] = seeds
+    s.units["seeds"] = "1"
     s.blocks.append(Table(["random draw", "seed"], [[k, str(v)] for k, v in seeds.items()],
                           widths=[4, 2], caption="Seeds of every random draw."))
     s.blocks.append(Table(["package", "version"],

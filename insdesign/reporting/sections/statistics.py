@@ -25,7 +25,7 @@ def statistics_section(design, ctx) -> Section:
     st = r.statistics()
     ex = r.settings["executor"]
     s.put("runs", r.runs, "1")
-    s.put("seed", r.seed, "")
+    s.put("seed", r.seed, "1")
     s.blocks.append(Paragraph(
         f"{r.runs} runs of the nonlinear SINS (1)-(4) over the mission, each with its own "
         f"draw of the sensor errors ({r.settings['error_scenario']} scenario) and of the "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...presentation.covariance import alignment_text, validity_warnings
+from ...presentation.display import si_unit
 from ...presentation.format import fmt, fmt_pct
 from ...presentation.limits import load_verdict
 from ..context import reason_phrase
@@ -81,6 +82,7 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
         else:
             colors[i] = NOTE_COLOR
     s.numbers["requirements"] = [v.as_dict() for v in verdicts]
+    s.units["requirements"] = {**{v.key: si_unit(v.unit) for v in verdicts}, "margin": "1"}
     if rows:
         s.blocks.append(Table(["requirement", "quantity", "limit", "value", "margin", "verdict"],
                               rows, widths=[2.4, 3.1, 1.2, 1.2, 1.0, 1.6],
