@@ -115,22 +115,8 @@ def schuler_cycle_resonances(law: RotationLaw, latitude: float, duration: float,
                              ) -> list[SchulerCycle]:
     """The harmonics of a law's cycle that resonate with the Schuler loop over a mission.
 
-    The criterion
-    -------------
-    A constant bias ``b`` reaches the horizontal navigation axes as ``C_h(t) b``; its
-    harmonic ``k``, ``c_k b exp(i w_k t)`` with ``w_k = 2 pi k / P``, drives the Schuler
-    loop ``v'' + w_s^2 v = -g eps``, whose natural frequency the Earth rate splits into
-    ``w_s +- w_f`` (``w_f = Omega sin L``, the Foucault frequency). Started from rest, the
-    response at a detuning ``Delta = w_k - (w_s +- w_f)`` is a beat: the velocity envelope
-    ``g |c_k| b |2 sin(Delta t / 2) / Delta| / (2 w_s)``, a position error of about ``R |c_k|
-    b S / 2`` with ``S = max_{t <= D} |2 sin(Delta t / 2) / Delta|`` (``= D`` at exact
-    resonance: ``|c_k| / 2`` of the ``R b D`` an unmodulated bias gives). The modulation
-    cancels the bias on average, but a harmonic this close to the Schuler pair is
-    integrated for the whole mission; the warning fires for a harmonic of amplitude at
-    least :data:`HARMONIC_THRESHOLD` within the envelope's half height, ``|Delta| D <=``
-    :data:`SCHULER_ENVELOPE` (4): in cycle length, ``|P / (k T_s) - 1| <= w_f / w_s + 4 /
-    (w_s D)``, 7.0 % for a 24-h mission at 34 deg. The study ``studies/psins_schemes.py``
-    and ``tests/test_metrics.py`` hold it against a sweep of the cycle length.
+    A harmonic that warns is one the Schuler loop integrates for the whole mission (the
+    criterion is in the Notes).
 
     Parameters
     ----------
@@ -147,6 +133,23 @@ def schuler_cycle_resonances(law: RotationLaw, latitude: float, duration: float,
     -------
     list of SchulerCycle
         The harmonics that warn, strongest first.
+
+    Notes
+    -----
+    A constant bias ``b`` reaches the horizontal navigation axes as ``C_h(t) b``; its
+    harmonic ``k``, ``c_k b exp(i w_k t)`` with ``w_k = 2 pi k / P``, drives the Schuler
+    loop ``v'' + w_s^2 v = -g eps``, whose natural frequency the Earth rate splits into
+    ``w_s +- w_f`` (``w_f = Omega sin L``, the Foucault frequency). Started from rest, the
+    response at a detuning ``Delta = w_k - (w_s +- w_f)`` is a beat: the velocity envelope
+    ``g |c_k| b |2 sin(Delta t / 2) / Delta| / (2 w_s)``, a position error of about ``R |c_k|
+    b S / 2`` with ``S = max_{t <= D} |2 sin(Delta t / 2) / Delta|`` (``= D`` at exact
+    resonance: ``|c_k| / 2`` of the ``R b D`` an unmodulated bias gives). The modulation
+    cancels the bias on average, but a harmonic this close to the Schuler pair is
+    integrated for the whole mission; the warning fires for a harmonic of amplitude at
+    least :data:`HARMONIC_THRESHOLD` within the envelope's half height, ``|Delta| D <=``
+    :data:`SCHULER_ENVELOPE` (4): in cycle length, ``|P / (k T_s) - 1| <= w_f / w_s + 4 /
+    (w_s D)``, 7.0 % for a 24-h mission at 34 deg. The study ``studies/psins_schemes.py``
+    and ``tests/test_metrics.py`` hold it against a sweep of the cycle length.
     """
     from . import earth
     P = float(law.period)
