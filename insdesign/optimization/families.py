@@ -44,8 +44,9 @@ import numpy as np
 
 from ..errors import AnalysisUnavailableError, DesignError
 from ..modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
-from ..rotation import (SCHEMES, Continuous, Indexing, Sinusoidal, TrapezoidalReversing,
-                        optimizable_laws, scheme_axes, scheme_positions)
+from ..rotation import (SCHEME_TIMINGS, SCHEMES, Continuous, Indexing, Sinusoidal,
+                        TrapezoidalReversing, optimizable_laws, scheme_axes,
+                        scheme_positions)
 from ..rotation.isolation import HeadingHistory, HeadingIsolated
 from ..turntable import Turntable, VehicleMotion, vehicle_torque_bounds
 from .result import Infeasibility
@@ -60,10 +61,14 @@ VARIANTS = {"sinusoidal": ("sinusoidal", "sinusoidal-dual"), "continuous": ("con
 FAMILIES = tuple(f for law in optimizable_laws() for f in VARIANTS.get(law, (law,)))
 #: Accepted other names of families.
 ALIASES = {"reversing": "trapezoidal-reversing"}
-#: Indexing schemes of each indexing family.
-INDEXING_SCHEMES = {"indexing": tuple(s for s in SCHEMES if scheme_axes(s) == ("z",)),
-                    "indexing-dual": tuple(s for s in SCHEMES
-                                           if scheme_axes(s) == ("z", "x"))}
+#: Axes of each indexing family.
+_FAMILY_AXES = {"indexing": ("z",), "indexing-dual": ("z", "x")}
+#: Indexing schemes each indexing family chooses among: the package's own sequences (a
+#: published scheme with its own timing, :data:`insdesign.rotation.SCHEME_TIMINGS`, is
+#: tuned only when a design names it).
+INDEXING_SCHEMES = {name: tuple(s for s in SCHEMES if scheme_axes(s) == axes
+                                and s not in SCHEME_TIMINGS)
+                    for name, axes in _FAMILY_AXES.items()}
 
 
 def num_max(v) -> float:
@@ -643,7 +648,7 @@ class IndexingFamily(Family):
     def __init__(self, design, tt, motion=None, bounds=None, heading=None, option=None,
                  step=None):
         self.scheme = option or INDEXING_SCHEMES[self.name][0]
-        if self.scheme not in INDEXING_SCHEMES[self.name]:
+        if self.scheme not in SCHEMES or scheme_axes(self.scheme) != _FAMILY_AXES[self.name]:
             raise AnalysisUnavailableError(
                 f"the {self.name} family chooses among the schemes "
                 f"{', '.join(INDEXING_SCHEMES[self.name])}; {self.scheme!r} turns "
