@@ -20,8 +20,9 @@ from insdesign.modulation import (J0_ZERO, ModulationResult, analyze,
                                   compensating_amplitudes, mean_rate_ratio)
 from insdesign.output import dumps
 from insdesign.presentation.modulation import modulation_table
-from insdesign.rotation import (Continuous, Indexing, LaggedReversing, NoRotation, Reversing,
-                                Sinusoidal, Tabulated, TrapezoidalReversing, scheme_positions)
+from insdesign.rotation import (SCHEMES, Continuous, Indexing, LaggedReversing, NoRotation,
+                                Reversing, Sinusoidal, Tabulated, TrapezoidalReversing,
+                                scheme_positions)
 
 D = math.pi / 180.0
 
@@ -517,8 +518,7 @@ _GYRO_TERMS = ("sfg_x", "sfg_y", "sfg_z", "asg_x", "asg_y", "asg_z", "mg_xy", "m
                "mg_yx", "mg_yz", "mg_zx", "mg_zy")
 
 
-@pytest.mark.parametrize("scheme", sorted(__import__("insdesign.rotation",
-                                                     fromlist=["SCHEMES"]).SCHEMES))
+@pytest.mark.parametrize("scheme", sorted(SCHEMES))
 def test_modulation_claims_hold_against_the_covariance(scheme):
     """Every built-in scheme (60 s dwells, 10 s turns, at rest at 34 deg for 6 h, perfect
     alignment, vertical channel held): for each gyro scale factor, asymmetry and

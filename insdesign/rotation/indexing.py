@@ -144,6 +144,8 @@ def _row(axis, deg, rotate_time, dwell):
 #:   persistent heading error of ``2 pi k`` (1.3 arcsec per ppm, 60 s dwells), and the
 #:   misalignments persistent tilts (see
 #:   :attr:`insdesign.modulation.ModulationResult.rate_offset`).
+#: - ``psins-16``, ``psins-16-original``, ``psins-1axis-4``: the published PSINS
+#:   sequences, added below with their source's timing (:data:`SCHEME_TIMINGS`).
 SCHEMES: dict[str, tuple[tuple[str, float], ...]] = {
     "2-position": (("z", 180.0), ("z", -180.0)),
     "4-position": (("z", 180.0), ("z", 90.0), ("z", -180.0), ("z", -90.0)),
