@@ -227,8 +227,17 @@ def _limit_units(names, per: str = "") -> dict:
 
 def constraint_units(names) -> dict:
     """The unit of the sensitivity ``d objective / d limit`` of each named constraint
-    (rows of :func:`constraint_rows` take the unit of their ``name``)."""
-    return _limit_units(names, per="m")
+    (rows of :func:`constraint_rows` take the unit of their ``name``): a turntable limit
+    per its unit, a variable's bound (``amplitude_min``) per the variable's."""
+    out = {}
+    for n in names:
+        base = n.partition(":")[0]
+        var = base.rsplit("_", 1)[0]
+        if base in LIMITS:
+            out.update(_limit_units([n], per="m"))
+        elif var in VARIABLE_UNITS:
+            out[n] = f"m/({si_unit(VARIABLE_UNITS[var])})"
+    return out
 
 
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
