@@ -9,6 +9,32 @@ multiply the turntable rate ``omega_bs_s`` seen by the gyros, giving the navigat
 drift ``mean(C_ns[:, i] omega_j) E_ij`` with ``E`` the gyro error matrix (scale factors
 on the diagonal, misalignments off it); a scale-factor asymmetry multiplies ``|omega_j|``.
 
+What persists through the dwells
+--------------------------------
+A zero mean drift is not the whole story. Each turn of an indexing law leaves an attitude
+error *step*: a scale-factor error ``k_j`` of the gyro about which the block turns
+through ``Delta`` adds ``k_j Delta C_ns[:, j]`` to the attitude error ``phi`` (eq. 7,
+``phi' = ... + C_ns dw_s``; during a turn about sensor axis j the column ``C_ns[:, j]``
+is fixed), and the step persists through the dwell until the next turn. The steps of a
+cycle may sum to zero (zero mean drift) while the staircase they build does not average
+to zero: with ``f(t) = C_ns[n, i](t) omega_j(t)`` (the drift per unit ``E_ij``) and
+``T = mean f`` its mean drift, the attitude error per unit error is ``phi(t) = T t + p(t)``
+with ``p`` periodic, and the **cycle-mean attitude error** is::
+
+    A[n, i, j] = mean_t p(t) = (1/P) int_0^P int_0^t (f - T) dtau dt
+               = int_0^P (1 - tau / P) (f(tau) - T) dtau                        [rad]
+
+(exchanging the order of integration). For instant turns ``A = sum_k s_k (1 - t_k / P)``
+over the steps ``s_k`` at times ``t_k`` (for a cosine-rate turn symmetric about its
+centre, ``t_k`` is the centre, exactly). ``A E_ij`` is an attitude error held for the
+whole mission: a horizontal part is a tilt (a Schuler oscillation of amplitude about
+``R |A_h| E_ij`` and, through the Earth rate, a slow heading drift) and a vertical part
+a heading error, whose position error grows at about ``R Omega cos(L) |A_U| E_ij`` per
+second. The asymmetry's offset takes ``|omega_j|`` for ``omega_j``. These are
+:attr:`ModulationResult.rate_offset` and its summaries; the cycle-mean offset of a
+constant bias (the same integral with ``f = C_ns``) is
+:attr:`ModulationMetrics.offset`.
+
 Averages are exact: a smooth periodic law is averaged by the periodic trapezoid rule
 (spectrally accurate); a piecewise law by Gauss-Legendre quadrature on each smooth piece
 between its :meth:`~insdesign.rotation.RotationLaw.breakpoints`.
@@ -219,6 +245,19 @@ class ModulationResult(Tabular):
     misalignment_horizontal, misalignment_vertical : float [rad/s]
         Largest horizontal norm / largest ``|Up|`` entry of ``T[:, i, j]`` over ``i != j``:
         worst drift per unit (radian) misalignment.
+    rate_offset : ndarray (3, 3, 3) [rad]
+        ``A[n, i, j] = int_0^P (1 - tau/P) (C_ns[n, i] omega_j - T[n, i, j]) dtau``: the
+        cycle-mean attitude error per unit gyro error-matrix entry ``E_ij`` that the
+        rectified turn steps leave through the dwells (module docstring, "What persists
+        through the dwells"). ``scale_factor_offset`` (3, 3) is ``A[n, j, j]`` and
+        ``asymmetry_offset`` (3, 3) the same with ``|omega_j|``.
+    scale_factor_offset_horizontal, scale_factor_offset_vertical : float [rad]
+        Largest horizontal column norm / largest ``|Up|`` entry of ``scale_factor_offset``:
+        the worst persistent tilt / heading error per unit scale-factor error of one gyro.
+    asymmetry_offset_horizontal, asymmetry_offset_vertical : float [rad]
+        The same for ``asymmetry_offset``.
+    misalignment_offset_horizontal, misalignment_offset_vertical : float [rad]
+        The same over the misalignments ``A[:, i, j]``, ``i != j`` (per radian).
     mean_rate, peak_rate, peak_acceleration : ndarray (n_axes,)
         Mean ``|rate|`` [rad/s], peak ``|rate|`` [rad/s] and peak ``|acceleration|``
         [rad/s^2] per
@@ -265,6 +304,15 @@ class ModulationResult(Tabular):
     asymmetry_vertical: float
     misalignment_horizontal: float
     misalignment_vertical: float
+    rate_offset: NDArray
+    scale_factor_offset: NDArray
+    asymmetry_offset: NDArray
+    scale_factor_offset_horizontal: float
+    scale_factor_offset_vertical: float
+    asymmetry_offset_horizontal: float
+    asymmetry_offset_vertical: float
+    misalignment_offset_horizontal: float
+    misalignment_offset_vertical: float
     mean_rate: NDArray
     peak_rate: NDArray
     peak_acceleration: NDArray
@@ -361,6 +409,15 @@ class ModulationResult(Tabular):
             "asymmetry_vertical": self.asymmetry_vertical,
             "misalignment_horizontal": self.misalignment_horizontal,
             "misalignment_vertical": self.misalignment_vertical,
+            "rate_offset": self.rate_offset,
+            "scale_factor_offset": self.scale_factor_offset,
+            "asymmetry_offset": self.asymmetry_offset,
+            "scale_factor_offset_horizontal": self.scale_factor_offset_horizontal,
+            "scale_factor_offset_vertical": self.scale_factor_offset_vertical,
+            "asymmetry_offset_horizontal": self.asymmetry_offset_horizontal,
+            "asymmetry_offset_vertical": self.asymmetry_offset_vertical,
+            "misalignment_offset_horizontal": self.misalignment_offset_horizontal,
+            "misalignment_offset_vertical": self.misalignment_offset_vertical,
             "quadrature": self.quadrature,
             "abserr": dict(self.abserr),
             "units": dict(self.units),
@@ -377,7 +434,11 @@ UNITS = {
     "rate_rectification": "rad/s", "scale_factor_horizontal": "rad/s",
     "scale_factor_vertical": "rad/s", "asymmetry_horizontal": "rad/s",
     "asymmetry_vertical": "rad/s", "misalignment_horizontal": "rad/s",
-    "misalignment_vertical": "rad/s", "abserr": "the SI unit of each quantity",
+    "misalignment_vertical": "rad/s", "rate_offset": "rad", "scale_factor_offset": "rad",
+    "asymmetry_offset": "rad", "scale_factor_offset_horizontal": "rad",
+    "scale_factor_offset_vertical": "rad", "asymmetry_offset_horizontal": "rad",
+    "asymmetry_offset_vertical": "rad", "misalignment_offset_horizontal": "rad",
+    "misalignment_offset_vertical": "rad", "abserr": "the SI unit of each quantity",
 }
 
 
@@ -463,6 +524,27 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
     mis_h = max(float(np.linalg.norm(T[:2, i, j])) for i, j in off)
     mis_v = max(float(abs(T[2, i, j])) for i, j in off)
 
+    # cycle-mean attitude error of the rectified turn steps (module docstring):
+    # A = int_0^P (1 - tau/P) (f - mean f) dtau, with the weights of the same quadrature
+    # (the periodic trapezoid gives its first node full weight; the weight (1 - tau/P)
+    # is not periodic, so that node takes half, the trapezoid's end correction)
+    lin = w * (1.0 - t / window)
+    if how.startswith("periodic trapezoid"):
+        lin[0] -= 0.5 * w[0]
+    lin *= window
+    half = float(lin.sum())                                  # = P/2
+    A = _wsum(lin, C_ns[:, :, :, None] * om[:, None, None, :]) - half * T
+    A_asym = _wsum(lin, C_ns * np.abs(om)[:, None, :]) - half * asym
+    A_sf = np.stack([A[:, j, j] for j in range(3)], axis=1)
+
+    def hv_cols(M):
+        return (float(np.max(np.linalg.norm(M[:2], axis=0))), float(np.max(np.abs(M[2]))))
+
+    osf_h, osf_v = hv_cols(A_sf)
+    oas_h, oas_v = hv_cols(A_asym)
+    omis_h = max(float(np.linalg.norm(A[:2, i, j])) for i, j in off)
+    omis_v = max(float(abs(A[2, i, j])) for i, j in off)
+
     # rates: exact mean by quadrature; peaks over the nodes and a dense grid
     mean_rate = _wsum(w, np.abs(rate).T)
     if math.isfinite(law.period):
@@ -492,6 +574,12 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
               "scale_factor_vertical": r3 * er, "asymmetry_horizontal": r6 * er,
               "asymmetry_vertical": r3 * er, "misalignment_horizontal": r2 * er,
               "misalignment_vertical": er}
+    eo = er * window               # the offsets: the same bound times the cycle length
+    for k in ("rate_offset", "scale_factor_offset", "asymmetry_offset",
+              "scale_factor_offset_horizontal", "scale_factor_offset_vertical",
+              "asymmetry_offset_horizontal", "asymmetry_offset_vertical",
+              "misalignment_offset_horizontal", "misalignment_offset_vertical"):
+        abserr[k] = (r2 if k.endswith("horizontal") else 1.0) * eo
     return ModulationResult(
         law=law.describe(), axes=tuple(law.axes), period=float(window), mean_C_ns=mean_C,
         horizontal_residual_fraction=h_frac, vertical_residual_fraction=v_frac,
@@ -500,223 +588,25 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
         asymmetry_rectification=asym, scale_factor_horizontal=sf_h,
         scale_factor_vertical=sf_v, asymmetry_horizontal=as_h, asymmetry_vertical=as_v,
         misalignment_horizontal=mis_h, misalignment_vertical=mis_v,
+        rate_offset=A, scale_factor_offset=A_sf, asymmetry_offset=A_asym,
+        scale_factor_offset_horizontal=osf_h, scale_factor_offset_vertical=osf_v,
+        asymmetry_offset_horizontal=oas_h, asymmetry_offset_vertical=oas_v,
+        misalignment_offset_horizontal=omis_h, misalignment_offset_vertical=omis_v,
         mean_rate=mean_rate, peak_rate=peak_rate, peak_acceleration=peak_acc,
         swing=swing, swing_span=span, needs_slip_rings=needs_slip,
         angle_range=rng, cable_ok=ok, quadrature=how, abserr=abserr)
 
 
 # ------------------------------------------------------------------ metrics beyond the mean
+# (in insdesign.modulation_metrics, re-exported here)
 
-#: Relative half-width of the bands around the Schuler and Earth-rate frequencies in
-#: which a modulation harmonic is a resonance (a harmonic within 25% of the band's
-#: frequency).
-BAND_WIDTH = 0.25
-#: Amplitude (fraction of a unit bias) above which a harmonic counts.
-HARMONIC_THRESHOLD = 0.01
-#: Harmonics of the law's frequency examined.
-HARMONICS = 64
-
-
-@dataclass
-class Resonance:
-    """A harmonic of the law's modulation near a natural frequency of the INS.
-
-    Attributes
-    ----------
-    band : str
-        ``"schuler"``, ``"earth-rate"`` (sidereal day) or ``"foucault"``.
-    harmonic : int
-        ``n``: the harmonic's frequency is ``n / period``.
-    period : float
-        The harmonic's period ``period / n`` [s].
-    band_period : float
-        The natural period [s].
-    amplitude : float
-        Amplitude of the harmonic in the horizontal rows of ``C_ns`` (largest singular
-        value of twice its complex Fourier coefficient; fraction of a unit bias).
-    detuning : float
-        ``period / band_period - 1``.
-    """
-
-    band: str
-    harmonic: int
-    period: float
-    band_period: float
-    amplitude: float
-    detuning: float
-
-
-@dataclass
-class ModulationMetrics:
-    """What a law's mean residual does not show: its spectrum near the INS' natural
-    frequencies, the cycle-mean attitude offset, and the coupling with manoeuvres.
-
-    Attributes
-    ----------
-    law : str
-    period : float
-        [s]
-    harmonics : ndarray (n,)
-        Amplitudes of harmonics ``1..n`` of the horizontal rows of ``C_ns`` (a unit bias).
-    resonances : list of Resonance
-        Harmonics above :data:`HARMONIC_THRESHOLD` within :data:`BAND_WIDTH` of the
-        Schuler, Earth-rate or Foucault frequency: each is a warning.
-    offset : ndarray (3, 3) [s]
-        ``O = mean_t int_0^t (C_ns - mean C_ns) dtau`` over a cycle: a constant
-        sensor-frame gyro bias ``b`` leaves the cycle-mean attitude error ``O b`` [rad]
-        (an accelerometer bias the cycle-mean velocity error ``O b_a`` [m/s]), which the
-        mean residual does not show. ``offset_horizontal`` is the largest singular value
-        of its horizontal rows [s].
-    attitude_offset, velocity_offset : float
-        ``offset_horizontal`` times the design's largest gyro bias [rad] and
-        accelerometer bias [m/s] (when a design is given; NaN otherwise).
-    attitude_offset_position, velocity_offset_position : float
-        Their scale in position [m]: the Schuler oscillation ``R phi`` of the attitude
-        offset and ``v / omega_s`` of the velocity offset.
-    cycle_residual : float
-        The largest horizontal residual fraction of ``mean C_nb C_bs`` over the law's
-        cycles along the mission's trajectory (manoeuvres break the cancellation), NaN
-        without a trajectory; ``cycle_residual_time`` the start of that cycle [s].
-    level_residual : float
-        The same for a level, straight vehicle (the mean residual).
-    """
-
-    law: str
-    period: float
-    harmonics: NDArray
-    resonances: list
-    offset: NDArray
-    offset_horizontal: float
-    attitude_offset: float = math.nan
-    velocity_offset: float = math.nan
-    attitude_offset_position: float = math.nan
-    velocity_offset_position: float = math.nan
-    cycle_residual: float = math.nan
-    cycle_residual_time: float = math.nan
-    level_residual: float = math.nan
-
-    def to_dict(self) -> dict:
-        """SI values (JSON-ready) with ``units``."""
-        return {"law": self.law, "period": self.period, "harmonics": self.harmonics,
-                "resonances": [r.__dict__ for r in self.resonances],
-                "offset": self.offset, "offset_horizontal": self.offset_horizontal,
-                "attitude_offset": self.attitude_offset,
-                "velocity_offset": self.velocity_offset,
-                "attitude_offset_position": self.attitude_offset_position,
-                "velocity_offset_position": self.velocity_offset_position,
-                "cycle_residual": self.cycle_residual,
-                "cycle_residual_time": self.cycle_residual_time,
-                "level_residual": self.level_residual,
-                "units": {"period": "s", "harmonics": "1", "offset": "s",
-                          "offset_horizontal": "s", "attitude_offset": "rad",
-                          "velocity_offset": "m/s", "attitude_offset_position": "m",
-                          "velocity_offset_position": "m", "cycle_residual": "1",
-                          "cycle_residual_time": "s", "level_residual": "1",
-                          "resonances": "s (periods), 1 (amplitude, detuning)"}}
-
-
-def _natural_periods(lat: float, alt: float) -> dict[str, float]:
-    from . import earth
-    return {"schuler": float(earth.schuler_period(lat, alt)),
-            "earth-rate": 2 * math.pi / earth.RATE,
-            "foucault": float(earth.foucault_period(lat)) if abs(math.sin(lat)) > 1e-6
-            else math.inf}
-
-
-def modulation_metrics(law: RotationLaw, latitude: float, altitude: float = 0.0,
-                       design=None, trajectory=None, samples: int = 8192
-                       ) -> ModulationMetrics:
-    """Spectrum, resonances, cycle-mean offset and manoeuvre coupling of a periodic law.
-
-    Parameters
-    ----------
-    law : RotationLaw
-        A law with a finite period.
-    latitude, altitude : float
-        Where the natural frequencies are taken [rad, m] (Schuler and Foucault depend on
-        them).
-    design : insdesign.design.Design, optional
-        Its IMU's biases scale the offsets into attitude, velocity and position.
-    trajectory : insdesign.trajectory.Trajectory, optional
-        The mission's path, for the coupling with manoeuvres (cycle by cycle).
-    samples : int
-        Samples per period (the spectrum and the offset are periodic trapezoid sums,
-        spectrally accurate for a smooth law and second order at a piecewise law's
-        breakpoints; 8192 samples per period keep a 5 s turn in a 1000 s cycle at 40
-        samples).
-
-    Raises
-    ------
-    ArgumentError
-        For a law that never repeats.
-    """
-    P = float(law.period)
-    if not math.isfinite(P):
-        raise ArgumentError(f"the law {law.describe()} never repeats: it has no "
-                            f"modulation spectrum")
-    n = int(samples)
-    t = np.arange(n) * (P / n)
-    C = law.C_bs(t)                                   # (n, 3, 3), level, heading north
-    mean = C.mean(axis=0)
-    # spectrum of the horizontal rows
-    Fc = np.fft.rfft(C[:, :2, :], axis=0) / n         # (n/2+1, 2, 3)
-    m = min(HARMONICS, Fc.shape[0] - 1)
-    amp = np.array([2 * float(np.linalg.svd(np.abs(Fc[k]), compute_uv=False)[0])
-                    for k in range(1, m + 1)])
-    res = []
-    for band, Tn in _natural_periods(latitude, altitude).items():
-        if not math.isfinite(Tn):
-            continue
-        for k in range(1, m + 1):
-            d = (P / k) / Tn - 1
-            if amp[k - 1] >= HARMONIC_THRESHOLD and abs(d) <= BAND_WIDTH:
-                res.append(Resonance(band, k, P / k, Tn, float(amp[k - 1]), float(d)))
-    # cycle-mean offset: mean over the cycle of the running integral of C - mean
-    dev = C - mean
-    run = np.cumsum(dev, axis=0) * (P / n) - 0.5 * dev * (P / n)   # trapezoid at t_k
-    run -= 0.5 * dev[0] * (P / n)
-    O = run.mean(axis=0)
-    oh = float(np.linalg.svd(O[:2], compute_uv=False)[0])
-    out = ModulationMetrics(law.describe(), P, amp, res, O, oh)
-    if design is not None:
-        from . import earth
-        from .sensors import ImuSpec
-        spec = ImuSpec.from_design(design)
-        rm, rn = earth.principal_radii(latitude, altitude)
-        R = float(np.sqrt(rm * rn)) + altitude
-        ws = 2 * math.pi / float(earth.schuler_period(latitude, altitude))
-        out.attitude_offset = oh * float(np.max(spec.gyro.bias))
-        out.velocity_offset = oh * float(np.max(spec.accel.bias))
-        out.attitude_offset_position = out.attitude_offset * R
-        out.velocity_offset_position = out.velocity_offset / ws
-    out.level_residual = float(np.linalg.svd(mean[:2], compute_uv=False)[0])
-    if trajectory is not None:
-        out.cycle_residual, out.cycle_residual_time = _cycle_residual(law, trajectory)
-    return out
-
-
-def _cycle_residual(law: RotationLaw, trajectory, per_cycle: int = 2048
-                    ) -> tuple[float, float]:
-    """The largest horizontal residual fraction of ``mean C_nb C_bs`` over each whole
-    cycle of the law within the trajectory, and that cycle's start [s]."""
-    P = float(law.period)
-    cycles = int(math.floor(float(trajectory.duration) / P + 1e-9))
-    if cycles < 1:
-        return math.nan, math.nan
-    worst, when = -1.0, math.nan
-    step = max(1, cycles // 256)                      # at most 256 cycles... of each
-    for c0 in range(0, cycles, 1):
-        if step > 1 and c0 % step:
-            continue
-        t = c0 * P + (np.arange(per_cycle) + 0.5) * (P / per_cycle)
-        st = trajectory.sample(t)
-        mean = np.einsum("kij,kjl->il", np.asarray(st.C_nb, float), law.C_bs(t)) / t.size
-        r = float(np.linalg.svd(mean[:2], compute_uv=False)[0])
-        if r > worst:
-            worst, when = r, c0 * P
-    return worst, when
+from .modulation_metrics import (BAND_WIDTH, DEFAULT_DURATION, HARMONIC_THRESHOLD,  # noqa: E402
+                                 HARMONICS, SCHULER_ENVELOPE, ModulationMetrics, Resonance,
+                                 SchulerCycle, modulation_metrics, schuler_cycle_resonances,
+                                 schuler_cycle_warnings)
 
 
 __all__ = ["analyze", "ModulationResult", "sinusoidal_residual", "compensating_amplitudes",
            "J0_ZERO", "mean_rate_ratio", "modulation_metrics", "ModulationMetrics",
-           "Resonance", "BAND_WIDTH", "HARMONIC_THRESHOLD"]
+           "Resonance", "BAND_WIDTH", "HARMONIC_THRESHOLD", "SchulerCycle",
+           "schuler_cycle_resonances", "schuler_cycle_warnings", "SCHULER_ENVELOPE"]

@@ -10,13 +10,14 @@ from .display import si_unit
 
 def si_units(schema: Mapping[str, Any], keys) -> dict:
     """The SI unit of each design key's value in :meth:`Design.si` (a map of item keys
-    for a table such as ``mission.segments``; no entry for words, choices and counts)."""
+    for a table such as ``mission.segments``; "1" for ratios and counts, no entry for
+    words and choices)."""
     out: dict = {}
     for key in keys:
         f = schema[key]
         if f.kind in ("quantity", "quantity_list"):
             out[key] = si_unit(f.unit)
-        elif f.kind == "ratio":
+        elif f.kind in ("ratio", "int"):
             out[key] = "1"
         elif f.kind == "table_list" and f.item_schema:
             out[key] = {k: si_unit(g.unit) for k, g in f.item_schema.items()
@@ -31,8 +32,19 @@ def check_json(design: Any, schema: Mapping[str, Any], noise: dict | None = None
     :func:`insdesign.allan.imu_allan` models) also ``sensor_noise`` (SI, per axis) and
     ``units["sensor_noise"]``."""
     si = design.si()
+    units = si_units(schema, si)
+    # the person-facing values carry their unit in their text; the bare numbers among
+    # them are the counts and ratios (dimensionless), nested as ``normalized`` nests them
+    plain: dict = {}
+    for key in si:
+        if schema[key].kind in ("ratio", "int"):
+            *parents, name = key.split(".")
+            node = plain
+            for p in parents:
+                node = node.setdefault(p, {})
+            node[name] = "1"
     out = {"normalized": design.normalized(), "si": si,
-           "units": {"si": si_units(schema, si)}}
+           "units": {"si": units, "normalized": plain}}
     if noise is not None:
         out["sensor_noise"], out["units"]["sensor_noise"] = sensor_noise_json(noise)
     return out

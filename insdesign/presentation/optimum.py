@@ -272,6 +272,21 @@ def _limit_units(names, per: str = "") -> dict:
             for n in names}
 
 
+def constraint_units(names) -> dict:
+    """The unit of the sensitivity ``d objective / d limit`` of each named constraint
+    (rows of :func:`constraint_rows` take the unit of their ``name``): a turntable limit
+    per its unit, a variable's bound (``amplitude_min``) per the variable's."""
+    out = {}
+    for n in names:
+        base = n.partition(":")[0]
+        var = base.rsplit("_", 1)[0]
+        if base in LIMITS:
+            out.update(_limit_units([n], per="m"))
+        elif var in VARIABLE_UNITS:
+            out[n] = f"m/({si_unit(VARIABLE_UNITS[var])})"
+    return out
+
+
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
             "mean_rate": "rad/s", "margin": "1"}
 
@@ -287,11 +302,15 @@ def optimum_units(opt: Any) -> dict:
            "peak_rate": "rad/s",
            "relaxed": {"value": "1", "relaxed": "1", "objective": "m", "gain": "m",
                        "first_order": "m"},
-           "starts": {"start_objective": "m", "objective": "m"},
-           "options": {name: {"objective": "m", "x": _x_units(o.get("x", {}))}
+           "starts": {"start_objective": "m", "objective": "m", "status": "1",
+                      "x0": _x_units(opt.x)},
+           "status": "1",
+           "options": {name: {"objective": "m", "status": "1",
+                              "x": _x_units(o.get("x", {}))}
                        for name, o in (opt.options or {}).items()}}
     if opt.certificate:
         out["certificate"] = {"best": "m", "gap": "1", "tolerance": "1", "time": "s",
+                              "points": "1", "feasible": "1",
                               "best_x": _x_units(opt.certificate.get("best_x", {}))}
     return out
 

@@ -11,7 +11,7 @@ from ...optimization import OPTIMAL
 from ...presentation.display import VARIABLE_UNITS
 from ...presentation.format import fmt, fmt_pct
 from ...presentation.optimum import (alignment_text, certificate_text, constraint_rows,
-                                     objective_text, phase_text,
+                                     constraint_units, objective_text, phase_text,
                                      pareto_status_texts)
 from ...presentation.report import effort_sentences
 from .. import figures
@@ -164,6 +164,7 @@ def optimization_section(design, ctx) -> Section:
                                       + "; ".join(parts) + "."))
         act = constraint_rows(res, opt["relaxed"])
         s.numbers["constraints"] = act
+        s.units["constraints"] = constraint_units([r["name"] for r in act])
         s.numbers["relaxed"] = [dict(r) for r in opt["relaxed"]]
         s.blocks.append(Paragraph("Active constraints: "
                                   + (", ".join(opt["active_constraints"]) or
