@@ -128,6 +128,10 @@ _TURNTABLE: dict[str, Field] = {
                                            per_axis=2, doc="viscous friction coefficient"),
     "turntable.coulomb_friction": quantity("N*m", "0 N*m", **NONNEGATIVE, per_axis=2,
                                            doc="Coulomb (dry) friction torque"),
+    "turntable.axes": Field("int", lo=1, hi=2,
+                            doc="number of axes the turntable has: 1 (the inner, z) or 2 "
+                                "(inner z and outer x); unset: those the design's law "
+                                "turns"),
     "turntable.block_inertia": quantity("kg*m^2", **POSITIVE, hi=1e3, per_axis=3,
                                         doc="principal inertias x, y, z of the inner "
                                             "assembly (block and inner table); unset: "
@@ -445,7 +449,7 @@ def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
     return raw
 
 
-def _build(raw: dict, source: str, overrides: list[str]) -> Design:
+def _build(raw: dict, source: str, overrides: list[str], swing: bool = True) -> Design:
     if not isinstance(raw, dict):
         raise DesignError("the design must be a TOML table")
     for section in raw:
@@ -471,11 +475,11 @@ def _build(raw: dict, source: str, overrides: list[str]) -> Design:
         text = merged.get(key, f.default)
         values[key] = None if text is None else parse_field(key, text, f)
     design = Design(values, source, overrides, explicit=set(merged))
-    _cross_check(design)
+    _cross_check(design, swing)
     return design
 
 
-def _cross_check(d: Design) -> None:
+def _cross_check(d: Design, swing: bool = True) -> None:
     """Checks that involve more than one key."""
     law = d.rotation.law
     for k in LAW_KEYS[law]:
@@ -512,7 +516,18 @@ def _cross_check(d: Design) -> None:
                           "within 1 deg of a pole (the transport rate is singular there); "
                           "choose |latitude| <= 89 deg", "mission.latitude")
     # the law must be realisable: its parameters, and its swing on the turntable's cable
-    law_from_design(d)
+    # (``swing=False``: the optimiser's own load, which searches for a law that fits)
+    if swing:
+        rot = law_from_design(d)
+    else:
+        from .rotation.base import LAWS as _LAWS
+        rot = _LAWS[d.rotation.law].from_design(d) if d.rotation.law in _LAWS else \
+            law_from_design(d)
+    n = d.turntable.axes
+    if n is not None and "x" in rot.axes and n < 2:
+        raise DesignError(f"the {d.rotation.law} law turns the outer (x) axis, and "
+                          f"turntable.axes = {n} has only the inner one; set "
+                          f"turntable.axes = 2 or a single-axis law", "turntable.axes")
 
 
 def builtin_designs() -> dict[str, Any]:
@@ -525,7 +540,7 @@ def builtin_designs() -> dict[str, Any]:
 
 
 def load_design(path: str | Path | None = None,
-                overrides: Sequence[str] = ()) -> Design:
+                overrides: Sequence[str] = (), *, law_swing: bool = True) -> Design:
     """Load, validate and normalise a design.
 
     Parameters
@@ -536,6 +551,10 @@ def load_design(path: str | Path | None = None,
         default design (the paper's case).
     overrides : sequence of str
         ``KEY=VALUE`` strings applied after the file, as ``--set`` does.
+    law_swing : bool
+        Check the swing of the design's law against ``turntable.angle_range`` (default).
+        ``insdesign optimize`` loads with False: searching for a law that fits is its
+        job, so a design whose current law does not fit its cable is not refused.
 
     Returns
     -------
@@ -582,7 +601,7 @@ def load_design(path: str | Path | None = None,
         raise DesignError(f"design file {source!r} is not valid TOML: {exc}") from None
     raw = copy.deepcopy(raw)
     apply_overrides(raw, overrides)
-    return _build(raw, source, list(overrides))
+    return _build(raw, source, list(overrides), law_swing)
 
 
 def default_design(overrides: Sequence[str] = ()) -> Design:

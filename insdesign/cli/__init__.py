@@ -195,7 +195,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if getattr(args, "timeseries", None):
             _check_timeseries(args.timeseries)
-        design = load_design(args.design, args.overrides)
+        # optimize searches for a law that fits: the swing of the law the design holds
+        # does not refuse it
+        design = load_design(args.design, args.overrides,
+                             law_swing=args.command != "optimize")
         if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
             design = design.with_execution(args.workers, args.scheduler)
         if getattr(args, "scheduler", None):

@@ -43,7 +43,7 @@ from .freeform import FreeformResult, freeform_law, shortest_sinusoid
 from .pareto import PARAMETERS, ParetoCurve, pareto_curve, pareto_curves
 from .problem import CERTIFICATE_TOLERANCE, RotationProblem, optimize_rotation, \
     relaxed_solve
-from .result import (ACCEPTABLE, INFEASIBLE, INVALID_LAW, LAW_INDEPENDENT, LOCAL,
+from .result import (ACCEPTABLE, BEST_POINT, DESIGN_LAW, INFEASIBLE, INVALID_LAW, LAW_INDEPENDENT, LOCAL,
                      NOT_CONVERGED, NOT_IMPROVED, OPTIMAL, STALLED, STATUS_MESSAGES,
                      Infeasibility, RotationOptimum)
 from .trade import TradeRow, TradeTable, trade_table
@@ -54,5 +54,5 @@ __all__ = ["optimize_rotation", "RotationProblem", "RotationOptimum", "relaxed_s
            "shortest_sinusoid", "Infeasibility", "make_family", "design_family",
            "family_options", "FAMILIES", "J0_ZERO", "CERTIFICATE_TOLERANCE",
            "STATUS_MESSAGES", "OPTIMAL", "ACCEPTABLE", "STALLED", "LOCAL",
-           "LAW_INDEPENDENT", "NOT_CONVERGED", "NOT_IMPROVED", "INVALID_LAW",
+           "LAW_INDEPENDENT", "BEST_POINT", "DESIGN_LAW", "NOT_CONVERGED", "NOT_IMPROVED", "INVALID_LAW",
            "INFEASIBLE"]

@@ -58,6 +58,17 @@ VARIANTS = {"sinusoidal": ("sinusoidal", "sinusoidal-dual"), "continuous": ("con
 #: The families the optimiser knows: the variants of the registered laws declared
 #: ``optimizable`` (:func:`insdesign.rotation.optimizable_laws`), the default law's first.
 FAMILIES = tuple(f for law in optimizable_laws() for f in VARIANTS.get(law, (law,)))
+#: Smallest amplitude of a sinusoid's search box [rad] (1.15 deg): a slow, small sinusoid
+#: fits a table whose rate, power or cable admits no larger one.
+MIN_AMPLITUDE = 0.02
+
+
+def _amplitude_max(angle_range: float) -> float:
+    """The largest sinusoid amplitude [rad] a cable of total swing ``angle_range`` [rad]
+    carries (half of it), at most one turn."""
+    return float(min(2 * math.pi, angle_range / 2))
+
+
 #: Accepted other names of families.
 ALIASES = {"reversing": "trapezoidal-reversing"}
 #: Indexing schemes of each indexing family.
@@ -381,8 +392,8 @@ class SinusoidalFamily(Family):
 
     def default_bounds(self):
         dur = float(self.design.mission.duration)
-        half = self.tt.axis(self.axes[0])["angle_range"] / 2
-        return np.array([0.3, 20.0]), np.array([min(2 * math.pi, max(half, 0.3)), dur / 4])
+        hi = _amplitude_max(self.tt.axis(self.axes[0])["angle_range"])
+        return np.array([min(MIN_AMPLITUDE, hi), 20.0]), np.array([hi, dur / 4])
 
     def base_law(self, x):
         return Sinusoidal(float(x[0]), float(x[1]), self.axes[0])
@@ -421,10 +432,10 @@ class SinusoidalFamily(Family):
         return 4 * x[0] / x[1]
 
     def least_demanding(self):
-        ax = self.axes[0]
-        p = self.tt.axis(ax)
+        # every peak grows with the amplitude and the rate: the smallest, slowest
+        # sinusoid of the box is the least demanding on every limit
         lo, hi = self.bounds()
-        A, T = min(J0_ZERO, hi[0], p["angle_range"] / 2), hi[1]
+        A, T = lo[0], hi[1]
         pk = {k: num_max(v) for k, v in self.peaks(np.array([A, T])).items()}
         return pk, {"amplitude": A, "period": T}
 
@@ -450,11 +461,10 @@ class DualSinusoidalFamily(Family):
 
     def default_bounds(self):
         dur = float(self.design.mission.duration)
-        hz = self.tt.axis("z")["angle_range"] / 2
-        hx = self.tt.axis("x")["angle_range"] / 2
-        return (np.array([0.3, 20.0, 0.3, 20.0]),
-                np.array([min(2 * math.pi, max(hz, 0.3)), dur / 4,
-                          min(2 * math.pi, max(hx, 0.3)), dur / 4]))
+        hz = _amplitude_max(self.tt.axis("z")["angle_range"])
+        hx = _amplitude_max(self.tt.axis("x")["angle_range"])
+        return (np.array([min(MIN_AMPLITUDE, hz), 20.0, min(MIN_AMPLITUDE, hx), 20.0]),
+                np.array([hz, dur / 4, hx, dur / 4]))
 
     def base_law(self, x):
         return Sinusoidal(float(x[0]), float(x[1]), "z", float(x[2]), float(x[3]))
@@ -495,7 +505,7 @@ class DualSinusoidalFamily(Family):
 
     def least_demanding(self):
         lo, hi = self.bounds()
-        x = np.array([min(J0_ZERO, hi[0]), hi[1], min(J0_ZERO, hi[2]), hi[3]])
+        x = np.array([lo[0], hi[1], lo[2], hi[3]])
         pk = {k: num_max(v) for k, v in self.peaks(x).items()}
         return pk, {"amplitude": x[0], "period": x[1], "outer_amplitude": x[2],
                     "outer_period": x[3]}
@@ -618,9 +628,13 @@ class TrapezoidalFamily(Family):
         return S / (S / v + v / a)
 
     def least_demanding(self):
+        # the slowest triangular reversal: the widest sweep needs the least torque, the
+        # narrowest the least swing; each limit is tested at its own extreme
         lo, hi = self.bounds()
-        x = np.array([lo[0], 1.0, min(2 * math.pi, hi[2])])
-        pk = {k: num_max(v) for k, v in self.peaks(x).items()}
+        xs = [np.array([lo[0], 1.0, S]) for S in (lo[2], hi[2])]
+        pks = [{k: num_max(v) for k, v in self.peaks(x).items()} for x in xs]
+        pk = {k: min(p[k] for p in pks) for k in pks[0]}
+        x = xs[1]
         v, a, _ = self._vas(x)
         return pk, {"rate": float(v), "acceleration": float(a)}
 
@@ -776,6 +790,64 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
         For an unknown family (key ``--family``) or unknown bounded variables.
     """
     return _CLASSES[family_name(name)](design, tt, motion, bounds, heading, option, step)
+
+
+def table_axes(design) -> int:
+    """How many axes the design's turntable has: ``turntable.axes``, or, unset, those
+    the design's own law turns (a dual-axis law implies 2)."""
+    n = getattr(design.turntable, "axes", None)
+    if n is not None:
+        return int(n)
+    from ..rotation.base import LAWS
+    r = design.rotation
+    if r.law == "sinusoidal":
+        return 2 if (r.outer_amplitude or 0.0) > 0 else 1
+    if r.law == "indexing" and not r.positions:
+        return len(scheme_axes(r.scheme))
+    try:
+        law = LAWS[r.law].from_design(design)
+    except (KeyError, DesignError):
+        return 1
+    return 2 if "x" in law.axes else 1
+
+
+def family_axes(name: str, design) -> int:
+    """How many turntable axes a family's laws need (2 for the dual-axis families)."""
+    name = family_name(name)
+    if name in ("sinusoidal-dual", "indexing-dual"):
+        return 2
+    if name == "indexing":
+        return 1
+    return 1 if design.rotation.axis == "z" else 2
+
+
+def design_x(family: Family, design) -> np.ndarray | None:
+    """The design's own law as decision variables of ``family`` (SI), or None when the
+    design's law is not a law of this family and option."""
+    try:
+        name, option = design_family(design)
+    except AnalysisUnavailableError:
+        return None
+    if name != family.name or (option or None) != (family.option or None) \
+            or family.isolated != (getattr(design.rotation, "heading_isolation", "off")
+                                   == "on"):
+        return None
+    r = design.rotation
+    if name == "sinusoidal":
+        x = [r.amplitude, r.period]
+    elif name == "sinusoidal-dual":
+        x = [r.amplitude, r.period, r.outer_amplitude, r.outer_period]
+    elif name == "continuous":
+        x = [r.rate]
+    elif name == "trapezoidal-reversing":
+        x = [r.rate, min(1.0, r.rate ** 2 / (r.acceleration * r.sweep)), r.sweep]
+    elif name in INDEXING_SCHEMES:
+        x = [r.rotate_time, r.dwell]
+    else:
+        return None
+    if any(v is None for v in x):
+        return None
+    return np.array(x, float)
 
 
 def design_family(design) -> tuple[str, str | None]:

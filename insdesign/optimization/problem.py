@@ -31,13 +31,13 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..errors import ArgumentError, InfeasibleDesignError
+from ..errors import AnalysisUnavailableError, ArgumentError, InfeasibleDesignError
 from ..objective import NavigationObjective
 from ..presentation.limits import LIMITS
 from ..turntable import Turntable, design_motion, turntable_load
 from . import result as st
-from .families import J0_ZERO, Family, design_family, family_name, family_options, \
-    make_family, num_max
+from .families import J0_ZERO, Family, design_family, design_x, family_name, \
+    family_options, make_family, num_max, table_axes
 from .result import Infeasibility, RotationOptimum
 
 # The objective is sampled on the grid of the error model: smooth in a law's parameters
@@ -66,6 +66,9 @@ TRUST_CELLS = 1.5
 _CONVERGED = {"Solve_Succeeded": st.OPTIMAL, "Solved_To_Acceptable_Level": st.ACCEPTABLE}
 #: Default relative tolerance of the certificate (the optimum within 0.5% of the grid).
 CERTIFICATE_TOLERANCE = 5e-3
+#: Points of the feasibility search over the whole box when no point of the coarse scan
+#: meets the limits (about this many in all, spread over the free variables).
+FEASIBILITY_BUDGET = 400
 #: IPOPT runs from the best points of the global stage in distinct basins.
 STARTS = 2
 #: Relative step of the central differences of the objective (scaled variables).
@@ -222,6 +225,8 @@ class RotationProblem:
                          for opt in self.options}
         self.law_independent = not self.objective.term_names
         self.axes = next(iter(self.families.values())).axes
+        #: How many axes the turntable has (``turntable.axes``, or the design's law's).
+        self.table_axes = table_axes(design)
 
     @property
     def fam(self) -> Family:
@@ -285,58 +290,168 @@ class RotationProblem:
                     law = dict(law, axis=key[1])
                 raise Infeasibility("limit", fam.name, key[0], value, lim[key], law).error()
 
+    # ---------------------------------------------------------------- the design's law
+    def own_law(self, tt: Turntable | None = None) -> dict:
+        """The design's own law on the same objective and turntable (a candidate of
+        every solve).
+
+        Returns
+        -------
+        dict
+            ``label`` (the law in words), ``family`` and ``option`` (None for a law no
+            family optimises), ``x`` (its parameters, SI, when it is a law of this
+            problem's family), ``objective`` [m] (NaN when the law cannot be built),
+            ``feasible`` (it meets the limits: the family's closed forms for a law of a
+            family, else the sampled load) and ``why`` (why not, in words).
+        """
+        from ..rotation.base import LAWS
+        from ..rotation.from_design import isolate_heading
+        tt = self.tt if tt is None else tt
+        d = self.design
+        r = d.rotation
+        out = {"label": r.law, "family": None, "option": None, "x": None,
+               "objective": math.nan, "feasible": False, "why": ""}
+        try:
+            law = LAWS[r.law].from_design(d)
+            if getattr(r, "heading_isolation", "off") == "on":
+                law = isolate_heading(law, d)
+        except (KeyError, ValueError) as exc:
+            out["why"] = f"the design's law cannot be built ({exc})"
+            return out
+        out["objective"] = float(self.objective.sigma(law))
+        try:
+            name, option = design_family(d)
+        except AnalysisUnavailableError:
+            name, option = None, None
+        out["family"], out["option"] = name, option
+        fam = None
+        if name is not None:
+            fam = make_family(name, d, tt, self.motion, None, self.heading if
+                              getattr(r, "heading_isolation", "off") == "on" else None,
+                              option, self.step)
+            out["label"] = fam.label
+            x = design_x(fam, d)
+            if x is None:
+                fam = None
+            else:
+                out["x"] = fam.report(x)
+                out["x_vector"] = x
+        if fam is not None:
+            out["feasible"] = bool(fam.feasible(out["x_vector"], self.limits(tt, fam)))
+            if not out["feasible"]:
+                out["why"] = "it exceeds a turntable limit (the optimiser's closed-form " \
+                             "peaks with the vehicle's manoeuvres)"
+        else:
+            load = turntable_load(law, tt, motion=self.motion)
+            bad = [m for m in load.margins if m.margin < -1e-9]
+            out["feasible"] = not bad
+            if bad:
+                out["why"] = "it exceeds " + ", ".join(sorted({m.name for m in bad}))
+        if out["feasible"] and self.table_axes < 2 and "x" in law.axes:
+            out["feasible"] = False
+            out["why"] = "it turns the outer axis of a single-axis turntable"
+        return out
+
+    def _design_result(self, own: dict, tt: Turntable) -> RotationOptimum | None:
+        """The design's own law as a result (:data:`DESIGN_LAW`), when it is a law of a
+        family."""
+        if own.get("x_vector") is None:
+            return None
+        iso = self.heading if getattr(self.design.rotation, "heading_isolation",
+                                      "off") == "on" else None
+        if iso is None and own["family"] and \
+                getattr(self.design.rotation, "heading_isolation", "off") == "on":
+            return None
+        fam = make_family(own["family"], self.design, tt, self.motion, None, iso,
+                          own["option"], self.step)
+        x = own["x_vector"]
+        res = self._result(fam, tt, self.limits(tt, fam), x, own["objective"],
+                           own["objective"], st.DESIGN_LAW, "", {"iter_count": 0}, None,
+                           {}, None)
+        res.x0, res.starts = x, []
+        return res
+
     # ---------------------------------------------------------------- solve
     def solve(self, certify: bool = False, starts=(), tolerance: float =
               CERTIFICATE_TOLERANCE, **turntable_changes) -> RotationOptimum:
-        """The optimum over the family's options; keyword arguments change turntable
-        parameters.
+        """The best law found over the family's options, never worse than the design's
+        own law; keyword arguments change turntable parameters.
 
         Parameters
         ----------
         certify : bool
-            Also scan the family's dense grid and report the gap (``certificate``).
+            Also scan the family's dense grid (``check_grid``): a check at a finer
+            spacing, not a bound; a better grid point starts IPOPT again.
         starts : sequence of array_like
             Extra starts (decision variables, SI), e.g. the optimum of a neighbouring
-            problem (:func:`pareto_curve` passes it).
+            problem (:func:`pareto_curve` passes it). The result is never worse than a
+            feasible start.
         tolerance : float
-            Relative gap above which a grid point is taken as better.
+            Relative gap above which a point of the dense grid is taken as better.
 
         Raises
         ------
         InfeasibleDesignError
-            When no law of any option meets the limits (the message names the limit and
-            by how much it is exceeded).
+            When no law of any option meets the limits and neither does the design's
+            own law (the message names the limit and by how much it is exceeded).
         """
         t0 = time.perf_counter()
         tt = self._turntable(**turntable_changes)
-        results, errors = {}, []
+        self._evaluations = 0
+        results, errors, failures = {}, [], []
         for opt in self.options:
             fam = self._family(opt, tt)
             try:
                 results[opt] = self._solve_family(fam, tt, certify, starts, tolerance)
             except InfeasibleDesignError as exc:
                 errors.append(exc)
+                failures.append({"option": opt, "what": fam.label,
+                                 "status": st.INFEASIBLE, "message": str(exc)})
+        own = self.own_law(tt)
         if not results:
-            raise errors[0]
-        order = sorted(results.values(), key=lambda r: (not r.success, r.objective))
-        best = order[0]
+            res = self._design_result(own, tt) if own["feasible"] else None
+            if res is None:
+                raise errors[0]
+            best = res
+        else:
+            best = min(results.values(), key=lambda r: r.objective)
+            if own["feasible"] and own["objective"] < best.objective * (1 - 1e-12):
+                res = self._design_result(own, tt)
+                if res is not None:
+                    res.search, res.global_stage = best.search, best.global_stage
+                    res.check_grid = best.get("check_grid")
+                    res.starts = best.starts
+                    best = res
+        best.options = {}
         if len(self.options) > 1:
             best.options = {opt: {"objective": r.objective, "x": r.x, "status": r.status,
-                                  "success": bool(r.success)}
+                                  "success": bool(r.success), "message": r.message}
                             for opt, r in results.items()}
-            for exc in errors:
-                rec = getattr(exc, "infeasibility", None)
-                if rec is not None and rec.law.get("scheme"):
-                    best.options[rec.law["scheme"]] = {"status": st.INFEASIBLE,
-                                                       "success": False}
+            for f in failures:
+                best.options[f["option"]] = {"status": st.INFEASIBLE, "success": False,
+                                             "message": f["message"]}
+        for opt, r in results.items():
+            for run in r.starts:
+                if run["status"] < 0:
+                    failures.append({"option": opt, "what": r.label, **run})
+        evals = self._evaluations
+        best.design_law = {k: v for k, v in own.items() if k != "x_vector"}
+        best.improvement = (own["objective"] - best.objective
+                            if own["feasible"] else math.nan)
+        best.failures = failures
+        best.search = dict(best.get("search") or {}, evaluations=evals,
+                           options=len(self.options))
+        best.evaluations = evals
         best.solve_time = time.perf_counter() - t0
         return best
-
     def feasible_at(self, optimum: RotationOptimum, **turntable_changes) -> bool:
         """Whether the law of ``optimum`` (of this problem) meets the limits at changed
         turntable parameters."""
         tt = self._turntable(**turntable_changes)
-        fam = self._family(optimum.option, tt)
+        fam = self._family(optimum.option, tt) if optimum.family == self.family else \
+            make_family(optimum.family, self.design, tt, self.motion, None,
+                        self.heading if optimum.isolated else None, optimum.option,
+                        self.step)
         return bool(fam.feasible(optimum.x_vector, self.limits(tt, fam)))
 
     def resolve(self, optimum: RotationOptimum, **turntable_changes) -> RotationOptimum:
@@ -347,38 +462,73 @@ class RotationProblem:
         self.diagnose(fam, tt)
         lim = self.limits(tt, fam)
         x0 = optimum.x_vector
-        if not fam.feasible(x0, lim):
-            sig = float(self.objective.sigma(fam.law(x0)))
-        else:
-            sig = optimum.objective
+        if optimum.family != self.family or not fam.feasible(x0, lim):
+            raise InfeasibleDesignError("the optimum does not meet the changed limits")
+        sig = optimum.objective
         r = self._refine(fam, tt, lim, x0, sig)
-        r.certificate, r.starts = None, [{"x0": fam.report(x0), "start_objective": sig,
-                                          "objective": r.objective, "status": r.status,
-                                          "solver_status": r.solver_status}]
+        r.certificate, r.starts = None, [self._run_record(fam, r)]
         r.global_stage = {"coarse": 0, "points": 0, "starts": 1}
+        if r.status < 0:
+            r.status, r.message = st.BEST_POINT, st.STATUS_MESSAGES[st.BEST_POINT]
+            r.success = True
         return r
+
+    def _run_record(self, fam: Family, r: RotationOptimum) -> dict:
+        return {"x0": fam.report(r.x0), "start_objective": float(r.sigma_ref),
+                "objective": float(r.objective), "status": int(r.status),
+                "solver_status": r.solver_status, "message": r.message}
+
+    def _sigmas(self, fam: Family):
+        ob = self.objective
+
+        def sigmas(xs):
+            if not len(xs):
+                return np.zeros(0)
+            self._evaluations = getattr(self, "_evaluations", 0) + len(xs)
+            return ob.sigmas([fam.law(x) for x in xs])
+        return sigmas
+
+    def _feasible_points(self, fam: Family, lim: dict) -> list[np.ndarray]:
+        """Feasibility over the whole box: a grid of :data:`FEASIBILITY_POINTS` values a
+        variable (log-spaced where the family's scale is), every one of its points kept
+        that meets the limits."""
+        lo, hi = fam.bounds()
+        free = sum(h > l for l, h in zip(lo, hi))
+        n = max(3, int(round(FEASIBILITY_BUDGET ** (1.0 / max(free, 1)))))
+        axes = []
+        for i, v in enumerate(fam.variables):
+            if hi[i] <= lo[i]:
+                axes.append(np.array([lo[i]]))
+            elif lo[i] > 0 and (v in fam.log_scale or hi[i] / lo[i] > 10):
+                axes.append(np.geomspace(lo[i], hi[i], n))
+            else:
+                axes.append(np.linspace(lo[i], hi[i], n))
+        mesh = np.meshgrid(*axes, indexing="ij")
+        pts = [np.array(p) for p in np.stack([m.ravel() for m in mesh], 1)]
+        return [p for p in pts if fam.feasible(p, lim)]
 
     def _solve_family(self, fam: Family, tt: Turntable, certify: bool, starts,
                       tolerance: float) -> RotationOptimum:
         self.diagnose(fam, tt)
         lim = self.limits(tt, fam)
-        ob = self.objective
         lo, hi = fam.bounds()
-
-        def sigmas(xs):
-            return ob.sigmas([fam.law(x) for x in xs]) if xs else np.zeros(0)
-
-        # ---- global stage: the coarse grid, filtered by the limits
+        sigmas = self._sigmas(fam)
+        # ---- global stage: the coarse grid, filtered by the limits, with the starts
+        # and the design's own law (when it is a law of this family and option)
+        extra = [np.asarray(s, float) for s in starts if s is not None]
+        mine = design_x(fam, self.design)
+        if mine is not None:
+            extra.append(mine)
+        extra = [x for x in extra if x.size == lo.size and np.all(x >= lo * (1 - 1e-12))
+                 and np.all(x <= hi * (1 + 1e-12))]
         pts = [np.clip(p, lo, hi) for p in fam.coarse()]
-        pts += [np.asarray(s, float) for s in starts if s is not None]
-        pts = [p for p in pts if fam.feasible(p, lim)]
+        pts = [p for p in pts + extra if fam.feasible(p, lim)]
+        scanned = "coarse"
         if not pts:
-            need, law = fam.least_demanding()
-            x = np.array([law[v] if v in law else 0.5 * (lo[i] + hi[i])
-                          for i, v in enumerate(fam.variables)])
-            if fam.feasible(np.clip(x, lo, hi), lim):
-                pts = [np.clip(x, lo, hi)]
-            else:
+            # no point of the coarse scan fits: search the whole box for one that does
+            pts = self._feasible_points(fam, lim)
+            scanned = "feasibility"
+            if not pts:
                 raise Infeasibility("no_start", fam.name, law={
                     k[0] if len(fam.axes) == 1 else f"{k[0]}:{k[1]}": v
                     for k, v in lim.items() if math.isfinite(v)}).error()
@@ -386,33 +536,41 @@ class RotationProblem:
             return self._law_independent(fam, tt, pts)
         vals = sigmas(pts)
         n_coarse = len(pts)
-        pts, vals = _zoom(fam, lim, pts, vals, lo, hi, sigmas)
+        pts, vals, finest = _zoom(fam, lim, pts, vals, lo, hi, sigmas)
         picked = _basins(pts, vals, lo, hi, fam, STARTS)
         runs = [self._refine(fam, tt, lim, pts[i], float(vals[i])) for i in picked]
-        best = min(runs, key=_rank)
-        cert = None
+        check = None
         if certify:
             tc = time.perf_counter()
             dense = [p for p in fam.dense() if fam.feasible(p, lim)]
             dvals = sigmas(dense)
             k = int(np.argmin(dvals)) if dense else -1
-            if dense and dvals[k] < best.objective * (1 - tolerance):
+            cur = min(r.objective for r in runs)
+            if dense and dvals[k] < cur * (1 - tolerance):
                 # a better basin: IPOPT from the grid's best point
                 runs.append(self._refine(fam, tt, lim, dense[k], float(dvals[k])))
-                best = min(runs, key=_rank)
-            cert = {"points": len(fam.dense()), "feasible": len(dense),
-                    "best": float(dvals[k]) if dense else math.nan,
-                    "best_x": fam.report(dense[k]) if dense else {},
-                    "gap": (best.objective / float(dvals[k]) - 1) if dense else math.nan,
-                    "tolerance": tolerance, "time": time.perf_counter() - tc}
-            if best.success and dense and cert["gap"] > tolerance:
-                best.status = st.LOCAL
-                best.message = st.STATUS_MESSAGES[st.LOCAL]
-        best.certificate = cert
-        best.starts = [{"x0": fam.report(r.x0), "start_objective": r.sigma_ref,
-                        "objective": r.objective, "status": r.status,
-                        "solver_status": r.solver_status} for r in runs]
-        best.global_stage = {"coarse": n_coarse, "points": len(pts), "starts": len(picked)}
+            check = {"points": len(fam.dense()), "feasible": len(dense),
+                     "best": float(dvals[k]) if dense else math.nan,
+                     "best_x": fam.report(dense[k]) if dense else {},
+                     "gap": (min(r.objective for r in runs) / float(dvals[k]) - 1)
+                     if dense else math.nan,
+                     "tolerance": tolerance, "time": time.perf_counter() - tc,
+                     "spacing": _spacing(fam, fam.dense_shape)}
+        # every run returns a feasible law (its start when IPOPT did not improve): the
+        # best of them is the best law evaluated, whatever IPOPT's status
+        best = min(runs, key=lambda r: r.objective)
+        if best.status < 0:
+            best.status = st.BEST_POINT
+            best.message = st.STATUS_MESSAGES[st.BEST_POINT]
+            best.success = True
+        best.certificate = check
+        best.check_grid = check
+        best.starts = [self._run_record(fam, r) for r in runs]
+        best.global_stage = {"coarse": n_coarse, "points": len(pts), "starts": len(picked),
+                             "scan": scanned}
+        best.search = {"scan": scanned, "scan_points": n_coarse, "points": len(pts),
+                       "ipopt_runs": len(runs),
+                       "spacing": _spacing(fam, None), "finest": finest}
         return best
 
     def _refine(self, fam: Family, tt: Turntable, lim: dict, x0, sigma0: float
@@ -526,6 +684,9 @@ class RotationProblem:
         res.x0 = x0
         res.certificate = None
         res.starts = []
+        res.search = {"scan": "law-independent", "scan_points": len(pts),
+                      "points": len(pts), "ipopt_runs": 0, "spacing": _spacing(fam, None),
+                      "finest": _spacing(fam, None)}
         return res
 
     def _result(self, fam: Family, tt: Turntable, lim: dict, x, sigma, sref, status,
@@ -614,12 +775,13 @@ def _around(x0, cells, frac: float, lo, hi, points: int) -> list[np.ndarray]:
 
 def _zoom(fam: Family, lim: dict, pts, vals, lo, hi, sigmas):
     """The global stage's zoom: around the best points in distinct basins, local grids
-    of half the previous cell, :data:`ZOOM_LEVELS` times."""
+    of half the previous cell, :data:`ZOOM_LEVELS` times. Returns the points, their
+    objectives and the finest spacing reached (:func:`_spacing`'s records)."""
     cells = _cells(fam, lo, hi)
     free = sum(c is not None for c in cells)
     n = 5 if free <= 2 else 3
     pts, vals = list(pts), np.asarray(vals, float)
-    frac = 1.0
+    frac, fine = 1.0, 1.0
     for level in range(ZOOM_LEVELS):
         k = ZOOM_BASINS[min(level, len(ZOOM_BASINS) - 1)]
         new = []
@@ -630,8 +792,40 @@ def _zoom(fam: Family, lim: dict, pts, vals, lo, hi, sigmas):
             break
         pts += new
         vals = np.concatenate([vals, sigmas(new)])
+        fine = 2 * frac / (n - 1)
         frac *= 2.0 / (n - 1)
-    return pts, vals
+    return pts, vals, _spacing(fam, None, fine)
+
+
+def _spacing(fam: Family, shape, fraction: float = 1.0) -> list[dict]:
+    """The grid spacing of each free variable: ``variable``, ``scale`` (``"log"``: the
+    step is a ratio, ``step`` its excess over 1; ``"lin"``: ``step`` in the variable's SI
+    unit). ``shape`` None: the family's cells (the coarse scan) times ``fraction``."""
+    lo, hi = fam.bounds()
+    out = []
+    for i, v in enumerate(fam.variables):
+        if hi[i] <= lo[i]:
+            continue
+        if shape is None:
+            c = fam.cells()[i]
+            if c is None:
+                continue
+            kind, step = c
+        else:
+            n = shape[i] if i < len(shape) else 2
+            if n <= 1:
+                continue
+            if v in fam.log_scale and lo[i] > 0:
+                kind, step = "log", (hi[i] / lo[i]) ** (1.0 / (n - 1))
+            else:
+                kind, step = "lin", (hi[i] - lo[i]) / (n - 1)
+        if kind == "log":
+            out.append({"variable": v, "scale": "log",
+                        "step": float(step ** fraction - 1.0)})
+        else:
+            out.append({"variable": v, "scale": "lin", "step": float(step * fraction),
+                        "unit": fam.units.get(v, "1")})
+    return out
 
 
 def _trust_box(fam: Family, x0, lo, hi) -> tuple[np.ndarray, np.ndarray]:

@@ -24,8 +24,16 @@ from ..results import Tabular
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
             "mean_rate": "rad/s"}
 
-#: IPOPT converged (``Solve_Succeeded``), and no point of the certificate's grid is
-#: better by more than its tolerance (when the certificate was computed).
+# Status codes. ``status >= 0`` (``success``): the result is a feasible law, the best of
+# every law the search evaluated (the scan, its zoom, IPOPT's iterates, the starts given
+# and the design's own law); the codes say how it was reached. ``status < 0``: a failed
+# sub-solve (an IPOPT run, an indexing scheme, a Pareto point), listed in ``failures``
+# and ``starts``; a whole solve with no feasible law raises InfeasibleDesignError.
+# None of them bounds the distance to the global optimum: the search states what it
+# evaluated (``search``), see the docstring of RotationOptimum.
+
+#: IPOPT converged (``Solve_Succeeded``) at the returned law: a local optimum (first-
+#: order conditions met in its basin), the best law evaluated.
 OPTIMAL = 0
 #: IPOPT stopped at its acceptable tolerance (``Solved_To_Acceptable_Level``).
 ACCEPTABLE = 1
@@ -33,38 +41,47 @@ ACCEPTABLE = 1
 #: (``Search_Direction_Becomes_Too_Small``, typically started at the optimum, as in a
 #: warm-started Pareto point): a converged, feasible point.
 STALLED = 2
-#: IPOPT converged to a local optimum: a point of the certificate's dense grid is better
-#: by more than the certificate's tolerance (IPOPT started from it did not do better).
+#: (Kept for compatibility; no longer returned: a better point of the dense check grid
+#: starts IPOPT again and the better law is returned.)
 LOCAL = 3
 #: The objective does not depend on the law (e.g. every error source of the IMU is
 #: zero): every feasible law is optimal. IPOPT is not run; the feasible start with the
 #: lowest mean rate (the least wear on the turntable) is returned.
 LAW_INDEPENDENT = 4
-#: IPOPT did not converge; ``x`` is its last iterate.
+#: The best law evaluated is a point of the scan (or a start), not a converged IPOPT
+#: iterate: IPOPT, started there, did not improve on it (its run is listed with its own
+#: status). A feasible law, the best found; not a stationary point.
+BEST_POINT = 5
+#: No law of the family that the search evaluated beats the design's own law, which is
+#: returned (its parameters, in its own family): keep the design's law.
+DESIGN_LAW = 6
+#: IPOPT did not converge (a sub-solve); ``x`` is its last iterate.
 NOT_CONVERGED = -1
-#: IPOPT did not improve on its start (the best point of the global stage), which is
-#: returned; it is not an optimum, and its bounds are not reported as active.
+#: IPOPT did not improve on its start (a sub-solve), which it returns; not an optimum,
+#: and its bounds are not reported as active.
 NOT_IMPROVED = -2
 #: The solver's point is not a valid law of the family (its peaks are NaN).
 INVALID_LAW = -3
-#: No law of the family meets the turntable limits (a point of a Pareto curve or a row
-#: of a trade table; a single solve raises
+#: No law of the family meets the turntable limits (a scheme of an indexing family, a
+#: point of a Pareto curve, a row of a trade table; a single solve raises
 #: :class:`~insdesign.errors.InfeasibleDesignError` instead).
 INFEASIBLE = -4
 
 #: Status code -> the solver's message.
 STATUS_MESSAGES = {
-    OPTIMAL: "optimum found",
-    ACCEPTABLE: "optimum found to IPOPT's acceptable tolerance",
-    STALLED: "optimum found; IPOPT stopped with a search direction too small to make "
-             "progress",
-    LOCAL: "a local optimum: a point of the certificate's grid is better",
+    OPTIMAL: "best law found; IPOPT converged there (a local optimum)",
+    ACCEPTABLE: "best law found; IPOPT converged there to its acceptable tolerance",
+    STALLED: "best law found; IPOPT stopped there with a search direction too small to "
+             "make progress",
+    LOCAL: "a local optimum: a point of the check grid is better",
     LAW_INDEPENDENT: "the objective does not depend on the rotation law, so every "
                      "feasible law is optimal; the one with the lowest mean rate is "
                      "returned",
+    BEST_POINT: "best law found, a point of the scan: IPOPT started there did not improve "
+                "on it (a feasible law, not a converged optimum)",
+    DESIGN_LAW: "no law found beats the design's own law, which is returned: keep it",
     NOT_CONVERGED: "IPOPT did not converge; the values are its last iterate",
-    NOT_IMPROVED: "IPOPT did not improve on its start, so the start (the best point of "
-                  "the global stage) is returned; it is not an optimum",
+    NOT_IMPROVED: "IPOPT did not improve on its start, so the start is kept",
     INVALID_LAW: "the solver's point is not a valid law of the family",
     INFEASIBLE: "no law of the family meets the turntable limits",
 }
@@ -100,10 +117,18 @@ class RotationOptimum(OptimizeResult, Tabular):
     objective_window : float
         The window fraction of ``"end-window"``.
     status : int
-        A code of :data:`STATUS_MESSAGES`. Limits that no law of the family can meet
-        raise :class:`~insdesign.errors.InfeasibleDesignError` before IPOPT runs.
+        A code of :data:`STATUS_MESSAGES`: 0 :data:`OPTIMAL`, 1 :data:`ACCEPTABLE`, 2
+        :data:`STALLED` (IPOPT converged at the returned law), 4 :data:`LAW_INDEPENDENT`,
+        5 :data:`BEST_POINT` (a scan point IPOPT did not improve), 6
+        :data:`DESIGN_LAW` (the design's own law is the best found). Negative codes
+        are those of failed sub-solves (``failures``): -1 :data:`NOT_CONVERGED`, -2
+        :data:`NOT_IMPROVED`, -3 :data:`INVALID_LAW`, -4 :data:`INFEASIBLE`. Limits
+        that neither any law of the family nor the design's own law can meet raise
+        :class:`~insdesign.errors.InfeasibleDesignError`.
     success : bool
-        ``status >= 0``.
+        ``status >= 0``: a feasible law, the best of every law evaluated, the design's
+        own included. It is **not** a certificate of global optimality (see
+        ``search``).
     message : str
         The solver's account of ``status``.
     solver_status : str
@@ -128,11 +153,31 @@ class RotationOptimum(OptimizeResult, Tabular):
         The optimal law (None for :data:`INVALID_LAW`).
     load : insdesign.turntable.TurntableLoad or None
         Its load on the turntable, with the vehicle's manoeuvres.
-    certificate : dict or None
-        The dense grid on the same objective: ``points`` (how many), ``feasible``,
-        ``best`` [m], ``best_x`` (SI), ``gap`` (``objective / best - 1``; negative when
-        the optimum is below every grid point), ``tolerance``, ``time`` [s]; None when
-        not computed.
+    search : dict
+        What the search evaluated, all it claims: ``evaluations`` (objective
+        evaluations in all), ``scan`` (``"coarse"``, or ``"feasibility"`` when no coarse
+        point met the limits and the whole box was searched), ``scan_points``,
+        ``points`` (with the zoom), ``ipopt_runs``, ``spacing`` and ``finest`` (per free
+        variable: ``scale`` ``"log"`` with ``step`` the ratio's excess over 1, or
+        ``"lin"`` with ``step`` in SI): the best law found in that many evaluations at
+        that spacing. Valleys of the objective narrower than the spacing can be missed;
+        no bound on the distance to the global optimum is claimed.
+    design_law : dict
+        The design's own law on the same objective and turntable: ``label``,
+        ``family``, ``option``, ``x`` (SI, when a law of a family), ``objective`` [m],
+        ``feasible``, ``why`` (why not).
+    improvement : float
+        ``design_law objective - objective`` [m] (>= 0 when the design's law is
+        feasible; NaN when it is not).
+    failures : list of dict
+        Every failed sub-solve: ``what`` (the family and option), ``status`` (< 0),
+        ``message`` (and, for an IPOPT run, ``x0``, ``start_objective``, ``objective``,
+        ``solver_status``).
+    certificate, check_grid : dict or None
+        With ``certify``: a dense check grid on the same objective (``points``,
+        ``feasible``, ``best`` [m], ``best_x`` (SI), ``gap`` (``objective / best - 1``),
+        ``tolerance``, ``time`` [s], ``spacing``); a check at a finer spacing, not a
+        bound. None when not computed.
     starts : list of dict
         The IPOPT runs: start ``x0`` (SI), its objective, the end point's, the status.
     options : dict
