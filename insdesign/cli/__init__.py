@@ -69,7 +69,7 @@ WHAT_IF = ("check", "modulation", "covariance", "simulate", "budget", "montecarl
 #: Commands that run independent work through insdesign.executor: --workers and
 #: --scheduler (the design keys analysis.workers, analysis.scheduler). ``montecarlo``
 #: declares the two flags itself (:mod:`insdesign.cli.montecarlo`).
-PARALLEL = ("report",)
+PARALLEL = ("report", "optimize")
 #: Commands whose time series --timeseries writes.
 TIMESERIES = ("simulate", "covariance", "budget", "montecarlo")
 
@@ -111,12 +111,14 @@ def _parser() -> argparse.ArgumentParser:
                        help="print one JSON object (SI values, with their units)")
         s.add_argument("-q", "--quiet", action="store_true", help="no progress output")
         if name == "optimize":
-            from ..optimization import FAMILIES
+            from ..optimization.registry import FAMILIES
             s.add_argument("--family", metavar="NAME",
                            help=f"law family: {', '.join(FAMILIES)}, or 'all' for the "
                                 f"trade table (default: the design's own)")
-            s.add_argument("--no-certify", action="store_true",
-                           help="skip the certificate (the dense grid on the objective)")
+            s.add_argument("--check-grid", action="store_true",
+                           help="also scan the family's dense grid on the same objective "
+                                "(a check at a finer spacing, not a bound; slower)")
+            s.add_argument("--no-certify", action="store_true", help=argparse.SUPPRESS)
         if name in PARALLEL:
             s.add_argument("--workers", type=int, metavar="N",
                            help="run independent work (Monte Carlo runs, sweeps, Pareto "

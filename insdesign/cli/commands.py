@@ -110,40 +110,35 @@ def simulate(design, args) -> CommandResult:
 
 
 def optimize(design, args) -> CommandResult:
-    """``insdesign optimize``: the optimum of the design's own law family (or
-    ``--family NAME``), with its certificate, what relaxing each active limit buys
-    (re-solved), and the design's own law on the same objective; ``--family all``: the
-    trade table of every family. Exit 1 when the optimum is not a success."""
-    from ..objective import NavigationObjective
-    from ..optimization import RotationProblem, relaxed_solve, trade_table
-    from ..presentation.limits import LIMITS
-    from ..rotation import law_from_design
+    """``insdesign optimize``: the best law of the design's own law family (or
+    ``--family NAME``) beside the design's own law, with the failed sub-solves, what the
+    search evaluated and what relaxing each active limit buys (re-solved); ``--family
+    all``: the trade table of every family. The report runs the same computation
+    (:func:`insdesign.optimization.optimize_design`). Exit 1 when the result is not a
+    success."""
+    from ..optimization import optimize_design, search_effort, trade_table
     family = getattr(args, "family", None)
-    certify = not getattr(args, "no_certify", False)
-    ob = NavigationObjective(design)
+    check = bool(getattr(args, "check_grid", False))
     if family == "all":
-        table = trade_table(design, certify=certify, objective=ob)
+        table = trade_table(design, certify=check, executor=_executor(design, args))
         best = table.best()
-        return CommandResult(popt.trade_json(table), popt.trade_text(table),
+        return CommandResult(popt.trade_json(table, search_effort(design)),
+                             popt.trade_text(table, search_effort(design)),
                              0 if best is not None else 1)
-    prob = RotationProblem(design, family, ob)
-    res = prob.solve(certify=certify)
-    relaxed = []
-    if res.success:
-        for name in res.active_constraints:
-            base = name.partition(":")[0]
-            if base in LIMITS and name in res.sensitivity:
-                lim = LIMITS[base]
-                relaxed.append(relaxed_solve(prob, res, name, lim.step * lim.scale))
-    try:
-        current = ob.sigma(law_from_design(design))
-    except (AnalysisUnavailableError, DesignError):
-        current = None
-    breakdown = ob.breakdown(res.law) if res.law else {}
+    out = optimize_design(design, family, check_grid=check)
+    res = out.result
+    breakdown = out.problem.objective.breakdown(res.law) if res.law else {}
     return CommandResult(
-        popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed),
-        popt.optimize_text(res, res.paper_amplitude, current, relaxed),
+        popt.optimize_json(res, res.paper_amplitude, out.effort, breakdown, out.relaxed),
+        popt.optimize_text(res, res.paper_amplitude, out.effort, out.relaxed),
         0 if res.success else 1)
+
+
+def _executor(design, args):
+    """The executor of ``--workers``/``--scheduler`` (default: one worker per core)."""
+    from ..executor import executor_for
+    return executor_for(design, getattr(args, "workers", None),
+                        getattr(args, "scheduler", None))
 
 
 def report(design, args) -> CommandResult:

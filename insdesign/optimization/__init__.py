@@ -38,21 +38,39 @@ Modules: :mod:`~insdesign.optimization.families` (the parametrisations),
 periodic ``phi(t)``), :mod:`~insdesign.optimization.result` (result types and status codes).
 """
 
-from .families import FAMILIES, J0_ZERO, design_family, family_options, make_family
-from .freeform import FreeformResult, freeform_law, shortest_sinusoid
-from .pareto import PARAMETERS, ParetoCurve, pareto_curve, pareto_curves
-from .problem import CERTIFICATE_TOLERANCE, RotationProblem, optimize_rotation, \
-    relaxed_solve
-from .result import (ACCEPTABLE, BEST_POINT, DESIGN_LAW, INFEASIBLE, INVALID_LAW, LAW_INDEPENDENT, LOCAL,
-                     NOT_CONVERGED, NOT_IMPROVED, OPTIMAL, STALLED, STATUS_MESSAGES,
-                     Infeasibility, RotationOptimum)
-from .trade import TradeRow, TradeTable, trade_table
+import importlib
 
-__all__ = ["optimize_rotation", "RotationProblem", "RotationOptimum", "relaxed_solve",
-           "trade_table", "TradeTable", "TradeRow", "pareto_curve", "pareto_curves",
-           "ParetoCurve", "PARAMETERS", "freeform_law", "FreeformResult",
-           "shortest_sinusoid", "Infeasibility", "make_family", "design_family",
-           "family_options", "FAMILIES", "J0_ZERO", "CERTIFICATE_TOLERANCE",
-           "STATUS_MESSAGES", "OPTIMAL", "ACCEPTABLE", "STALLED", "LOCAL",
-           "LAW_INDEPENDENT", "BEST_POINT", "DESIGN_LAW", "NOT_CONVERGED", "NOT_IMPROVED", "INVALID_LAW",
-           "INFEASIBLE"]
+#: Public name -> the submodule that defines it (imported on first use: the command
+#: line's parser and the design parser do not pull in CasADi).
+_EXPORTS = {
+    **dict.fromkeys(("J0_ZERO", "design_family", "family_options", "make_family",
+                     "table_axes"), "families"),
+    **dict.fromkeys(("FAMILIES", "REGISTRY", "family_axes", "family_name"), "registry"),
+    **dict.fromkeys(("FreeformResult", "freeform_law", "shortest_sinusoid"), "freeform"),
+    **dict.fromkeys(("PARAMETERS", "ParetoCurve", "pareto_curve", "pareto_curves"),
+                    "pareto"),
+    **dict.fromkeys(("CERTIFICATE_TOLERANCE", "RotationProblem", "optimize_rotation",
+                     "relaxed_solve"), "problem"),
+    **dict.fromkeys(("ACCEPTABLE", "BEST_POINT", "DESIGN_LAW", "INFEASIBLE",
+                     "INVALID_LAW", "LAW_INDEPENDENT", "LOCAL", "NOT_CONVERGED",
+                     "NOT_IMPROVED", "OPTIMAL", "STALLED", "STATUS_MESSAGES",
+                     "Infeasibility", "RotationOptimum"), "result"),
+    **dict.fromkeys(("TradeRow", "TradeTable", "trade_table"), "trade"),
+    **dict.fromkeys(("OBJECTIVE_STEPS", "SearchEffort", "search_effort",
+                     "design_problem", "DesignOptimum", "optimize_design"), "study"),
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    mod = _EXPORTS.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

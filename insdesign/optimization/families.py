@@ -39,25 +39,33 @@ from __future__ import annotations
 
 import math
 
-import casadi as ca
+import sys
+
 import numpy as np
 
 from ..errors import AnalysisUnavailableError, DesignError
 from ..modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
 from ..rotation import (SCHEMES, Continuous, Indexing, Sinusoidal, TrapezoidalReversing,
-                        optimizable_laws, scheme_axes, scheme_positions)
+                        scheme_axes, scheme_positions)
 from ..rotation.isolation import HeadingHistory, HeadingIsolated
 from ..turntable import Turntable, VehicleMotion, vehicle_torque_bounds
+from . import registry as _registry
+from .registry import family_axes, family_name  # noqa: F401 (re-exported)
 from .result import Infeasibility
 
-#: The families of each optimisable law of the registry (its single- and dual-axis
-#: variants).
-VARIANTS = {"sinusoidal": ("sinusoidal", "sinusoidal-dual"), "continuous": ("continuous",),
-            "trapezoidal-reversing": ("trapezoidal-reversing",),
-            "indexing": ("indexing", "indexing-dual")}
-#: The families the optimiser knows: the variants of the registered laws declared
-#: ``optimizable`` (:func:`insdesign.rotation.optimizable_laws`), the default law's first.
-FAMILIES = tuple(f for law in optimizable_laws() for f in VARIANTS.get(law, (law,)))
+
+def _casadi():
+    import casadi
+    return casadi
+
+
+def _is_symbolic(v) -> bool:
+    """Whether ``v`` is a CasADi expression (without importing CasADi for numbers)."""
+    ca = sys.modules.get("casadi")
+    return ca is not None and isinstance(v, (ca.MX, ca.SX, ca.DM))
+
+#: The families the optimiser knows (the one table, :mod:`.registry`).
+FAMILIES = _registry.FAMILIES
 #: Smallest amplitude of a sinusoid's search box [rad] (1.15 deg): a slow, small sinusoid
 #: fits a table whose rate, power or cable admits no larger one.
 MIN_AMPLITUDE = 0.02
@@ -70,7 +78,7 @@ def _amplitude_max(angle_range: float) -> float:
 
 
 #: Accepted other names of families.
-ALIASES = {"reversing": "trapezoidal-reversing"}
+ALIASES = _registry.ALIASES
 #: Indexing schemes of each indexing family.
 INDEXING_SCHEMES = {"indexing": tuple(s for s in SCHEMES if scheme_axes(s) == ("z",)),
                     "indexing-dual": tuple(s for s in SCHEMES
@@ -83,8 +91,9 @@ def num_max(v) -> float:
         return max(num_max(e) for e in v)
     if isinstance(v, np.ndarray) and v.dtype == object:
         return max(num_max(e) for e in v.ravel())
-    return float(np.max(np.asarray(ca.DM(v) if isinstance(v, (ca.MX, ca.SX)) else v,
-                                   float)))
+    if _is_symbolic(v):
+        v = _casadi().DM(v)
+    return float(np.max(np.asarray(v, float)))
 
 
 class Family:
@@ -367,7 +376,8 @@ class Family:
 # ===================================================================== sinusoids
 
 def _sin_torque(A, w, J, b, Tc):
-    return A * w * ca.sqrt(b ** 2 + (J * w) ** 2) + Tc
+    root = _casadi().sqrt if _is_symbolic(A) or _is_symbolic(w) else np.sqrt
+    return A * w * root(b ** 2 + (J * w) ** 2) + Tc
 
 
 def _sin_power(A, w, J, b, Tc):
@@ -758,20 +768,6 @@ class DualIndexingFamily(IndexingFamily):
     name = "indexing-dual"
 
 
-_CLASSES = {"sinusoidal": SinusoidalFamily, "sinusoidal-dual": DualSinusoidalFamily,
-            "continuous": ContinuousFamily, "trapezoidal-reversing": TrapezoidalFamily,
-            "indexing": IndexingFamily, "indexing-dual": DualIndexingFamily}
-
-
-def family_name(name: str) -> str:
-    """The family of ``name`` (:data:`FAMILIES`, or an alias), else DesignError."""
-    name = ALIASES.get(name, name)
-    if name not in _CLASSES:
-        raise DesignError(f"unknown law family {name!r}; choose one of "
-                          f"{', '.join(FAMILIES)} (or 'all')", "--family")
-    return name
-
-
 def family_options(name: str) -> tuple:
     """The discrete options of a family (its indexing schemes), or ``(None,)``."""
     return INDEXING_SCHEMES.get(family_name(name), (None,))
@@ -789,7 +785,7 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
     DesignError
         For an unknown family (key ``--family``) or unknown bounded variables.
     """
-    return _CLASSES[family_name(name)](design, tt, motion, bounds, heading, option, step)
+    return _registry.family_class(name)(design, tt, motion, bounds, heading, option, step)
 
 
 def table_axes(design) -> int:
@@ -809,16 +805,6 @@ def table_axes(design) -> int:
     except (KeyError, DesignError):
         return 1
     return 2 if "x" in law.axes else 1
-
-
-def family_axes(name: str, design) -> int:
-    """How many turntable axes a family's laws need (2 for the dual-axis families)."""
-    name = family_name(name)
-    if name in ("sinusoidal-dual", "indexing-dual"):
-        return 2
-    if name == "indexing":
-        return 1
-    return 1 if design.rotation.axis == "z" else 2
 
 
 def design_x(family: Family, design) -> np.ndarray | None:

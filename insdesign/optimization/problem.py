@@ -821,7 +821,7 @@ def _spacing(fam: Family, shape, fraction: float = 1.0) -> list[dict]:
                 kind, step = "lin", (hi[i] - lo[i]) / (n - 1)
         if kind == "log":
             out.append({"variable": v, "scale": "log",
-                        "step": float(step ** fraction - 1.0)})
+                        "step": float(step ** fraction - 1.0), "unit": "1"})
         else:
             out.append({"variable": v, "scale": "lin", "step": float(step * fraction),
                         "unit": fam.units.get(v, "1")})

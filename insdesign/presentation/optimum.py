@@ -132,27 +132,116 @@ def constraint_rows(opt: Any, relaxed: list | None = None) -> list[dict]:
 
 
 def status_text(opt: Any) -> str:
-    """IPOPT's status and the solver's message: ``"Solve_Succeeded (optimum found)"``."""
-    return f"{opt.solver_status} ({opt.message})" if opt.solver_status else opt.message
+    """The status code, its meaning and IPOPT's own status: ``"status 0, best law found;
+    IPOPT converged there (a local optimum) [IPOPT: Solve_Succeeded]"``."""
+    ipopt = f" [IPOPT: {opt.solver_status}]" if opt.solver_status else ""
+    return f"status {int(opt.status)}, {opt.message}{ipopt}"
+
+
+#: Every status code in words (the JSON's ``status_codes``; the CLI and report explain
+#: the one they show).
+STATUS_WORDS = {
+    0: "a feasible law, the best evaluated; IPOPT converged there (a local optimum)",
+    1: "a feasible law, the best evaluated; IPOPT converged there to its acceptable "
+       "tolerance",
+    2: "a feasible law, the best evaluated; IPOPT stopped there unable to improve",
+    3: "(not returned any more) a point of the check grid is better",
+    4: "the objective does not depend on the law: every feasible law is as good",
+    5: "a feasible law, the best evaluated: a point of the scan that IPOPT, started "
+       "there, did not improve (not a converged optimum)",
+    6: "the design's own law: no law the search evaluated beats it (keep it)",
+    -1: "a sub-solve failed: IPOPT did not converge",
+    -2: "a sub-solve failed: IPOPT did not improve on its start",
+    -3: "a sub-solve failed: the solver's point is not a valid law",
+    -4: "no law of the family (or scheme) meets the turntable limits",
+}
+
+
+def _step_text(rec: dict) -> str:
+    v = rec["variable"]
+    if rec["scale"] == "log":
+        return f"{v} {number(100 * rec['step'], '.2g')} %"
+    unit = VARIABLE_UNITS.get(v, "1")
+    return f"{v} {number(rec['step'], '.2g', unit)}" + ("" if unit == "1" else f" {unit}")
+
+
+def search_text(opt: Any, effort: Any = None) -> str:
+    """What the search evaluated, all it claims: ``"best found in 298 evaluations of
+    the objective (step 1 s): a scan of 240 points at spacing amplitude 0.1 rad,
+    period 3.1 %, zoomed to ...; no bound on the distance to the global optimum"``."""
+    sr = getattr(opt, "search", None) or {}
+    if not sr:
+        return "search: not recorded"
+    step = "" if effort is None else (
+        f" (step {number(effort.step, 'g')} s" + (
+            f", the design's {number(effort.design_step, 'g')} s coarsened so that the "
+            f"mission has at most {effort.to_dict()['max_steps']:,} steps)"
+            if effort.reduced else ")"))
+    spacing = ", ".join(_step_text(r) for r in sr.get("spacing", [])) or "one point"
+    finest = ", ".join(_step_text(r) for r in sr.get("finest", []))
+    what = ("a scan" if sr.get("scan") == "coarse" else
+            "a search of the whole box for feasible laws (no point of the coarse scan met "
+            "the limits)" if sr.get("scan") == "feasibility" else "a scan")
+    opts = sr.get("options", 1)
+    return (f"best found in {sr.get('evaluations', 0)} evaluations of the objective{step}"
+            f"{' over ' + str(opts) + ' schemes' if opts > 1 else ''}: {what} of "
+            f"{sr.get('scan_points', 0)} points at spacing {spacing}"
+            + (f", zoomed to {finest} around the best basins" if finest else "")
+            + f", then IPOPT from {sr.get('ipopt_runs', 0)} of them. No bound on the "
+              f"distance to the global optimum is claimed: a valley of the objective "
+              f"narrower than the spacing can be missed")
+
+
+def design_law_text(opt: Any) -> str:
+    """The design's own law beside the optimum, in words."""
+    own = getattr(opt, "design_law", None)
+    if not own:
+        return "the design's own law: not evaluated"
+    head = f"the design's own law ({own['label']}"
+    head += (", " + _x_text({k: v for k, v in own["x"].items() if k != "scheme"})
+             if own.get("x") else "") + ")"
+    if not math.isfinite(own["objective"]):
+        return f"{head}: {own['why']}"
+    val = f"{number(own['objective'], '.5g')} m on the same objective"
+    if not own["feasible"]:
+        return (f"{head}: {val}, but not a candidate: {own['why']} on this turntable; the "
+                f"optimum is the best law that fits")
+    if int(opt.status) == 6:
+        return f"{head}: {val}; nothing found beats it, so it is the answer: keep it"
+    gain = own["objective"] - opt.objective
+    rel = 100 * gain / own["objective"] if own["objective"] > 0 else 0.0
+    if gain <= 0:
+        return f"{head}: {val}; the optimum is the same law"
+    return (f"{head}: {val}; the optimum is better by {number(gain, '.4g')} m "
+            f"({number(rel, '.3g')} %)")
+
+
+def failures_text(opt: Any) -> list[str]:
+    """One line per failed sub-solve, with its status in words."""
+    out = []
+    for f in getattr(opt, "failures", None) or []:
+        code = int(f["status"])
+        what = f.get("what") or f.get("option") or opt.label
+        extra = ""
+        if "start_objective" in f:
+            extra = f" (from {number(f['start_objective'], '.5g')} m, kept)"
+        out.append(f"{what}: status {code}, {STATUS_WORDS.get(code, '')}{extra}; "
+                   f"{f.get('message', '')}")
+    return out
 
 
 def certificate_text(opt: Any) -> str:
-    """The certificate in words: the gap to the dense grid on the same objective."""
+    """The dense check grid in words (``--check-grid``): the gap to its best point."""
     c = getattr(opt, "certificate", None)
     if not c:
-        return "certificate: not computed (--no-certify)"
+        return "dense check grid: not computed (--check-grid computes it)"
     if not c["feasible"]:
-        return "certificate: no point of the dense grid meets the limits"
+        return "dense check grid: no point of it meets the limits"
     gap = 100 * c["gap"]
-    rel = ("below the grid's best" if gap < 0 else "within" if c["gap"] <= c["tolerance"]
-           else "ABOVE the tolerance of")
-    return (f"certificate: dense grid of {c['points']} points ({c['feasible']} feasible), "
-            f"best {number(c['best'], '.5g')} m; the optimum is {number(gap, '+.2f')}% "
-            f"from it ({rel} {number(100 * c['tolerance'], 'g')}%)"
-            if rel.startswith("ABOVE") or rel == "within" else
-            f"certificate: dense grid of {c['points']} points ({c['feasible']} feasible), "
-            f"best {number(c['best'], '.5g')} m; the optimum is {number(gap, '+.2f')}% "
-            f"from it (below the grid's best)")
+    spacing = ", ".join(_step_text(r) for r in c.get("spacing", []))
+    return (f"dense check grid: {c['points']} points ({c['feasible']} feasible) at "
+            f"spacing {spacing}, best {number(c['best'], '.5g')} m; the optimum is "
+            f"{number(gap, '+.2f')}% from it (a check at that spacing, not a bound)")
 
 
 def _x_text(x: dict, sep: str = ", ") -> str:
@@ -189,7 +278,8 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
     lines += [f"  {relaxed_text(r)}" for r in (relaxed or [])]
     lines += [f"  {relaxing_text(n, opt.sensitivity[n])}" for n in opt.active_constraints
               if n in opt.sensitivity and n not in done]
-    lines.append(f"  {certificate_text(opt)}")
+    if getattr(opt, "certificate", None):
+        lines.append(f"  {certificate_text(opt)}")
     if getattr(opt, "options", None):
         parts = []
         for name, o in opt.options.items():
@@ -199,19 +289,21 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
     return lines
 
 
-def optimize_text(opt: Any, paper_amplitude: float, current: float | None,
+def optimize_text(opt: Any, paper_amplitude: float, effort: Any = None,
                   relaxed: list | None = None) -> str:
-    """The text of ``insdesign optimize``: the optimum, the paper's amplitude (for the
-    sinusoid) and the design's own law on the same objective."""
+    """The text of ``insdesign optimize``: the optimum, the design's own law beside it
+    with the improvement, the failed sub-solves, what the search evaluated, and the
+    paper's amplitude (for the sinusoid)."""
     lines = optimum_text(opt, relaxed)
+    lines.append(f"  {design_law_text(opt)}")
+    fails = failures_text(opt)
+    lines += ["  failed sub-solves (listed, none dropped):"] + [f"    {f}" for f in fails] \
+        if fails else ["  failed sub-solves: none"]
+    lines.append(f"  {search_text(opt, effort)}")
     if "amplitude" in opt.x:
         lines.append(f"  paper amplitude (J0 zero, eq. 13): {fmt(paper_amplitude, 'deg', 5)}; "
                      f"optimum differs by "
                      f"{number(opt.x['amplitude'] - paper_amplitude, '+.2f', 'deg')} deg")
-    if current is not None:
-        diff = 100 * (opt.objective / current - 1) if current > 0 else math.nan
-        lines.append(f"  the design's own law gives {number(current, '.5g')} m on the same "
-                     f"objective (the optimum is {number(diff, '+.2f')}%)")
     return "\n".join(lines)
 
 
@@ -245,7 +337,19 @@ def optimum_units(opt: Any) -> dict:
                        for name, o in (opt.options or {}).items()}}
     if opt.certificate:
         out["certificate"] = {"best": "m", "gap": "1", "tolerance": "1", "time": "s",
-                              "best_x": _x_units(opt.certificate.get("best_x", {}))}
+                              "best_x": _x_units(opt.certificate.get("best_x", {})),
+                              "spacing": {"step": "1 (scale log: a ratio's excess over "
+                                                  "1; lin: the record's unit)"}}
+    own = getattr(opt, "design_law", None) or {}
+    out["design_law"] = {"objective": "m", "x": _x_units(own.get("x") or {})}
+    out["improvement"] = {"absolute": "m", "relative": "1"}
+    out["failures"] = {"start_objective": "m", "objective": "m"}
+    out["search"] = {"evaluations": "1", "scan_points": "1", "points": "1",
+                     "ipopt_runs": "1",
+                     "spacing": {"step": "1 (scale log: a ratio's excess over 1; lin: "
+                                         "the record's unit)"},
+                     "finest": {"step": "1 (scale log: a ratio's excess over 1; lin: "
+                                        "the record's unit)"}}
     return out
 
 
@@ -265,20 +369,49 @@ def optimum_json(opt: Any, relaxed: list | None = None) -> dict:
         "buys": relaxing_buys(opt),
         "relaxed": relaxed or [], "relaxed_text": [relaxed_text(r) for r in relaxed or []],
         "certificate": opt.certificate, "options": opt.options, "starts": opt.starts,
+        "status_text": STATUS_WORDS.get(int(opt.status), opt.message),
+        "design_law": _design_law_json(opt), "improvement": _improvement(opt),
+        "design_law_text": design_law_text(opt),
+        "failures": list(getattr(opt, "failures", None) or []),
+        "failures_text": failures_text(opt),
+        "search": getattr(opt, "search", None) or {},
         "units": optimum_units(opt),
     }
 
 
-def optimize_json(opt: Any, paper_amplitude: float, current: float | None,
-                  breakdown: dict, relaxed: list | None = None) -> dict:
+def _design_law_json(opt: Any) -> dict:
+    own = dict(getattr(opt, "design_law", None) or {})
+    return own
+
+
+def _improvement(opt: Any) -> dict:
+    """The optimum against the design's own law: ``absolute`` [m] (design - optimum)
+    and ``relative`` (of the design's), NaN when the design's law is not feasible."""
+    own = getattr(opt, "design_law", None) or {}
+    d = own.get("objective", math.nan)
+    if not own.get("feasible"):
+        return {"absolute": math.nan, "relative": math.nan}
+    gain = float(d - opt.objective)
+    return {"absolute": gain, "relative": gain / d if d > 0 else math.nan}
+
+
+def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict,
+                  relaxed: list | None = None) -> dict:
     """The body of ``insdesign optimize --json`` for one family (SI, with ``units``; the
-    design's identity is the envelope's, :mod:`.envelope`)."""
+    design's identity is the envelope's, :mod:`.envelope`). ``status_codes`` explains
+    every status code in words."""
     out = optimum_json(opt, relaxed)
-    out.update({"paper_amplitude": paper_amplitude, "design_law_objective": current,
+    own = getattr(opt, "design_law", None) or {}
+    out.update({"paper_amplitude": paper_amplitude,
+                "design_law_objective": own.get("objective"),
                 "breakdown": breakdown,
-                "objective_text": objective_text(opt.objective_kind, opt.objective_window)})
+                "objective_text": objective_text(opt.objective_kind, opt.objective_window),
+                "search_text": search_text(opt, effort),
+                "effort": effort.to_dict() if effort is not None else None,
+                "status_codes": {str(k): v for k, v in STATUS_WORDS.items()}})
+    eff_units = (out["effort"] or {}).pop("units", {}) if out["effort"] else {}
     out["units"].update({"paper_amplitude": "rad", "design_law_objective": "m",
-                         "breakdown": {k: "m" for k in breakdown}})
+                         "breakdown": {k: "m" for k in breakdown}, "effort": eff_units})
     return out
 
 
