@@ -152,25 +152,38 @@ def test_multipliers_agree_with_finite_difference_resolves(which, limit, key,
 
 # ===================================================================== honest statuses
 
-def test_a_run_that_does_not_improve_on_its_start_is_not_a_success(monkeypatch,
-                                                                     rate_problem):
-    """IPOPT fails: the start (the best point of the global stage) is returned with
-    success false, and its bounds are not reported as active constraints."""
+def test_a_run_that_does_not_improve_on_its_start_is_listed_and_its_start_kept(
+        monkeypatch, rate_problem):
+    """IPOPT fails in every run: each run is listed as a failed sub-solve (status -2,
+    in words), and the result is the best law evaluated, the best point of the scan
+    (status BEST_POINT, a success: a feasible law, not a converged optimum), whose bounds
+    are not reported as active. Referee: the objective at the result's law, and the
+    scan's best over the coarse grid."""
     import casadi as ca
 
     def fail(self):
         raise RuntimeError("Error in step computation (forced by the test)")
     monkeypatch.setattr(ca.Opti, "solve", fail)
     res = rate_problem.solve()
-    assert (res.status, res.success) == (opt.NOT_IMPROVED, False)
-    assert res.message == opt.STATUS_MESSAGES[opt.NOT_IMPROVED]
+    assert (res.status, res.success) == (opt.BEST_POINT, True)
+    assert res.message == opt.STATUS_MESSAGES[opt.BEST_POINT]
     assert not any(c.endswith(("_min", "_max")) for c in res.active_constraints)
     assert all(v == 0.0 for v in res.multipliers.values())
     np.testing.assert_array_equal(res.x_vector, res.x0)
-    assert res.objective == pytest.approx(res.sigma_ref)
+    assert res.objective == pytest.approx(rate_problem.objective.sigma(res.law), rel=1e-12)
+    assert len(res.failures) == len(res.starts) >= 1
+    assert all(f["status"] == opt.NOT_IMPROVED for f in res.failures)
+    fam = rate_problem.fam
+    lim = rate_problem.limits(rate_problem.tt, fam)
+    coarse = [x for x in fam.coarse() if fam.feasible(x, lim)]
+    assert res.objective <= min(rate_problem.objective.sigmas(
+        [fam.law(x) for x in coarse])) * (1 + 1e-12)
+    from insdesign.presentation.optimum import failures_text
+    assert all("IPOPT did not improve on its start" in t for t in failures_text(res))
 
 
-def test_the_certificate_reports_the_gap_to_a_dense_grid(rate_problem):
+def test_the_dense_check_grid_reports_the_gap_and_never_leaves_a_better_point(
+        rate_problem):
     res = rate_problem.solve(certify=True)
     c = res.certificate
     assert c["points"] == 15 * 160 and 0 < c["feasible"] <= c["points"]
@@ -181,6 +194,65 @@ def test_the_certificate_reports_the_gap_to_a_dense_grid(rate_problem):
     assert c["best"] == pytest.approx(best, rel=1e-12)
     assert c["gap"] == pytest.approx(res.objective / best - 1, rel=1e-9)
     assert c["gap"] <= c["tolerance"] and res.status != opt.LOCAL
+
+
+def test_the_search_states_what_it_evaluated_and_claims_no_bound(rate_problem,
+                                                                 monkeypatch):
+    """The result's evaluation count is the objective's own (counted apart, by wrapping
+    ``sigmas``), and the words say "best found in N evaluations" with the spacing and no
+    bound."""
+    from insdesign.presentation.optimum import search_text
+    ob = rate_problem.objective
+    count = {"n": 0}
+    real = type(ob).sigmas
+
+    def counted(self, laws):
+        count["n"] += len(laws)
+        return real(self, laws)
+    monkeypatch.setattr(type(ob), "sigmas", counted)
+    res = rate_problem.solve()
+    own = 1                                   # the design's own law, evaluated apart
+    assert res.search["evaluations"] + own == count["n"]
+    text = search_text(res)
+    assert text.startswith(f"best found in {res.search['evaluations']} evaluations")
+    assert "period" in text and "No bound on the distance to the global optimum" in text
+    assert {r["variable"] for r in res.search["spacing"]} == {"amplitude", "period"}
+
+
+# ===================================================================== the design's law
+
+def test_the_design_law_is_returned_when_nothing_found_beats_it():
+    """A search box that holds only poor laws (periods of 2000-2700 s on the 1-h flight):
+    the design's own law (137.79 deg, 120 s) is better than every point of a brute-force
+    scan of the box, so it is the answer (status DESIGN_LAW), with its own parameters
+    and objective, beside an improvement of zero."""
+    d = load_design(overrides=RATE_LIMITED + ['rotation.period=120 s'])
+    ob = NavigationObjective(d, sources=BIAS_SOURCES, kind="final")
+    prob = RotationProblem(d, "sinusoidal", ob, bounds={"period": (2000.0, 2700.0)})
+    res = prob.solve()
+    own = ob.sigma(law_from_design(d))
+    fam = prob.fam
+    lo, hi = fam.bounds()
+    scan = [np.array([a, T]) for a in np.linspace(lo[0], hi[0], 12)
+            for T in np.geomspace(lo[1], hi[1], 12)]
+    assert min(ob.sigmas([fam.law(x) for x in scan])) > own      # the referee
+    assert (res.status, res.success) == (opt.DESIGN_LAW, True)
+    assert res.objective == pytest.approx(own, rel=1e-12)
+    assert res.x["period"] == pytest.approx(120.0) and res.x["amplitude"] == \
+        pytest.approx(d.rotation.amplitude)
+    assert res.design_law["feasible"] and res.improvement == 0.0
+    from insdesign.presentation.optimum import design_law_text
+    assert "nothing found beats it, so it is the answer: keep it" in design_law_text(res)
+
+
+def test_the_optimum_is_never_worse_than_the_design_law_and_says_by_how_much():
+    d = load_design(overrides=RATE_LIMITED)
+    ob = NavigationObjective(d, sources=BIAS_SOURCES, kind="final")
+    res = RotationProblem(d, "sinusoidal", ob).solve()
+    own = ob.sigma(law_from_design(d))
+    assert res.design_law["objective"] == pytest.approx(own, rel=1e-12)
+    assert res.objective <= own
+    assert res.improvement == pytest.approx(own - res.objective, rel=1e-12)
 
 
 # ===================================================================== every family
@@ -417,7 +489,8 @@ def test_freeform_law_beats_the_shortest_sinusoid():
 # ===================================================================== trade table, CLI
 
 def test_the_trade_table_has_every_family_and_the_isolated_variants():
-    d = load_design(overrides=SHORT_FLIGHT + ['analysis.covariance_step=2 s'])
+    d = load_design(overrides=SHORT_FLIGHT + ['analysis.covariance_step=2 s',
+                                              'turntable.axes=2'])
     ob = NavigationObjective(d, sources=BIAS_SOURCES)
     tab = trade_table(d, certify=False, objective=ob)
     fams = {(r.family, r.isolated) for r in tab.rows}
@@ -434,25 +507,104 @@ def test_the_trade_table_has_every_family_and_the_isolated_variants():
                                  and r.result.success)
 
 
+def test_a_single_axis_table_lists_dual_axis_families_as_not_buildable():
+    """The default design's law turns one axis, so its turntable has one (implied): the
+    dual-axis families are listed, excluded and never ranked; every row says in words
+    how it stands. ``turntable.axes = 2`` makes them candidates."""
+    from insdesign.optimization.trade import row_reason
+    from insdesign.presentation.optimum import trade_json, trade_text
+    d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
+    fams = ("sinusoidal", "sinusoidal-dual", "indexing-dual")
+    tab = trade_table(d, fams, isolation=False, objective=NavigationObjective(
+        d, sources=BIAS_SOURCES))
+    assert tab.axes == 1
+    by = {r.family: r for r in tab.rows}
+    for f in ("sinusoidal-dual", "indexing-dual"):
+        assert by[f].excluded.startswith(f"not buildable: the {f} family turns 2 axes "
+                                         f"and the turntable has 1")
+        assert by[f].result is None
+    assert tab.best().family == "sinusoidal"
+    data = trade_json(tab)
+    assert all(row["reason"] for row in data["rows"])
+    assert [row["ranked"] for row in data["rows"]] == [True, False, False]
+    assert "not buildable" in trade_text(tab)
+    assert all(row_reason(r) for r in tab.rows)
+    two = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]',
+                                 'turntable.axes=2'])
+    tab2 = trade_table(two, ("sinusoidal-dual",), isolation=False,
+                       objective=NavigationObjective(two, sources=BIAS_SOURCES))
+    assert not tab2.rows[0].excluded and tab2.rows[0].result is not None
+    with pytest.raises(DesignError, match="turntable.axes"):
+        load_design(overrides=['rotation.outer_amplitude=30 deg', 'turntable.axes=1',
+                               'rotation.outer_period=300 s'])
+
+
 def test_cli_command_json_fields():
     d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
     out = cli_command(d, types.SimpleNamespace(json=True, quiet=True, family=None,
-                                               no_certify=True))
+                                               check_grid=False))
     data = out.data
     assert out.exit_code == 0
     assert (data["success"], data["family"]) == (True, "sinusoidal")
-    assert data["status"] in (opt.OPTIMAL, opt.ACCEPTABLE)
+    assert data["status"] in (opt.OPTIMAL, opt.ACCEPTABLE, opt.STALLED, opt.BEST_POINT)
     assert data["message"] == opt.STATUS_MESSAGES[data["status"]]
+    assert set(data["status_codes"]) >= {str(c) for c in opt.STATUS_MESSAGES}
     assert data["objective_kind"] == "end-window"
     assert data["units"]["objective"] == "m" and data["certificate"] is None
     assert data["objective"] <= data["design_law_objective"] * (1 + 1e-9)
+    assert data["design_law"]["objective"] == data["design_law_objective"]
+    assert data["improvement"]["absolute"] == pytest.approx(
+        data["design_law_objective"] - data["objective"], rel=1e-12)
+    assert data["units"]["improvement"] == {"absolute": "m", "relative": "1"}
+    assert data["failures"] == [] and data["search"]["evaluations"] > 0
+    assert data["effort"]["step"] == 1.0 and data["units"]["effort"]["step"] == "s"
     assert set(data["x"]) == {"amplitude", "period"}
     lines = out.text.splitlines()
-    assert lines[0] == (f"optimum of the sinusoidal law: {data['solver_status']} "
-                        f"({data['message']})")
+    assert lines[0] == (f"optimum of the sinusoidal law: status {data['status']}, "
+                        f"{data['message']} [IPOPT: {data['solver_status']}]")
     assert lines[1] == f"  amplitude      {data['x']['amplitude'] / DEG:12.5g} deg"
     assert lines[2] == f"  period         {data['x']['period']:12.5g} s"
-    assert "  certificate: not computed (--no-certify)" in lines
+    assert "  failed sub-solves: none" in lines
+    assert any(x.startswith("  the design's own law (sinusoidal, ") for x in lines)
+    assert any(x.startswith(f"  best found in {data['search']['evaluations']} "
+                            f"evaluations of the objective (step 1 s)") for x in lines)
+
+
+@pytest.mark.parametrize("override", ['turntable.angle_range=90 deg',
+                                      'turntable.angle_range=20 deg',
+                                      'turntable.max_rate=0.1 deg/s',
+                                      'turntable.max_power=2e-5 W'])
+def test_cli_finds_a_feasible_law_where_the_design_law_does_not_fit(override, capsys):
+    """Searching is optimize's job: a design whose own law does not fit the table (the
+    cable, the rate, the power) gets a small, slow sinusoid that does, exit 0. Referee:
+    the sampled load of the returned law on the changed table
+    (:func:`insdesign.turntable.turntable_load`, apart from the closed forms)."""
+    import json
+    from insdesign.cli import main
+    from insdesign.rotation import Sinusoidal
+    assert main(["optimize", "-q", "--json", "--set", override]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["success"] and data["family"] == "sinusoidal"
+    d = load_design(overrides=[override], law_swing=False)
+    law = Sinusoidal(data["x"]["amplitude"], data["x"]["period"])
+    load = turntable_load(law, Turntable.from_design(d), motion=design_motion(d))
+    assert load.feasible, load_verdict(load.margins)
+    assert not data["design_law"]["feasible"] and data["design_law"]["why"]
+
+
+def test_the_amplitude_box_follows_the_cable_and_the_infeasibility_bound_is_a_bound():
+    """A 20 deg cable: amplitudes up to 10 deg. The least demanding sinusoid's needs are
+    lower bounds of every peak over the box (a brute-force scan of it)."""
+    d = load_design(overrides=['turntable.angle_range=20 deg'], law_swing=False)
+    prob = RotationProblem(d)
+    fam = prob.fam
+    lo, hi = fam.bounds()
+    assert hi[0] == pytest.approx(10 * DEG) and lo[0] <= 1.2 * DEG
+    need, _ = fam.least_demanding()
+    for x in fam.grid((9, 9)):
+        pk = {k: num_max(v) for k, v in fam.peaks(x).items()}
+        for key, v in need.items():
+            assert v <= pk[key] * (1 + 1e-12), (key, x)
 
 
 def test_cli_family_choice_and_refusals(capsys):
@@ -497,7 +649,7 @@ def test_every_family_of_the_default_trade_table_is_within_half_a_percent_of_its
     """``--family all`` on the default design: every feasible family's optimum is certified
     (no point of its dense grid better by more than 0.5%), and the families the 300 deg
     cable cannot carry are rows with the reason, not silent omissions."""
-    d = load_design()
+    d = load_design(overrides=['turntable.axes=2'])
     tab = trade_table(d, certify=True)
     assert {r.family for r in tab.rows} == set(FAMILIES)
     solved = [r for r in tab.rows if r.result is not None and r.result.success]
@@ -528,3 +680,51 @@ def test_the_robust_objective_gives_nearly_the_same_optimum_for_missions_5pc_apa
         assert prob.objective.sigma(nominal) <= r.objective * 1.005
     A = [r.x["amplitude"] for _, r in out.values()]
     assert max(A) - min(A) < 2 * DEG
+
+
+# ===================================================================== monotone in limits
+
+_LIMIT_ATTR = {"torque": "max_torque", "rate": "max_rate", "power": "max_power",
+               "angle_range": "angle_range"}
+
+
+def _monotone_problem():
+    d = load_design(overrides=RATE_LIMITED + ['turntable.max_power=0.05 W',
+                                              'turntable.angle_range=300 deg',
+                                              'turntable.inertia=1 kg*m^2',
+                                              'turntable.max_torque=0.3 N*m'])
+    ob = NavigationObjective(d, sources=BIAS_SOURCES, kind="final")
+    return RotationProblem(d, "sinusoidal", ob)
+
+
+_MONO = {}
+
+
+def test_tightening_a_limit_never_improves_and_loosening_never_worsens():
+    """Property test (hypothesis, derandomized, a few examples): for any limit and any
+    tightening factor, the optimum at the tighter limit is never better than the
+    optimum at the looser one. The feasible sets are nested, so the looser solve is
+    warm-started from the tighter optimum (feasible there too) and the search never
+    returns worse than a feasible start; the tighter solve is warm-started from the
+    looser optimum where it is still feasible."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as hs
+
+    prob = _MONO.setdefault("p", _monotone_problem())
+
+    @settings(max_examples=4, derandomize=True, deadline=None, database=None,
+              suppress_health_check=list(HealthCheck))
+    @given(hs.sampled_from(sorted(_LIMIT_ATTR)), hs.floats(0.2, 0.9))
+    def check(limit, factor):
+        attr = _LIMIT_ATTR[limit]
+        value = float(getattr(prob.tt, attr)[0])
+        loose0 = prob.solve()
+        try:
+            tight = prob.solve(starts=[loose0.x_vector], **{attr: factor * value})
+        except InfeasibleDesignError:
+            return                      # tightened out of reach: nothing to compare
+        loose = prob.solve(starts=[tight.x_vector, loose0.x_vector])
+        assert prob.feasible_at(tight)  # nested: the tight optimum fits the loose table
+        assert loose.objective <= tight.objective * (1 + 1e-12), (limit, factor)
+        assert loose.objective <= loose0.objective * (1 + 1e-12)
+    check()

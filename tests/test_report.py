@@ -307,7 +307,8 @@ def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
     laws = data["sections"]["comparison"]["numbers"]["laws"]
     names = [r["name"] for r in laws]
     assert names == ["none", "ideal reversing", "lagged reversing",
-                     "sinusoidal at the J0 zero", "optimum", "4-position indexing"]
+                     "sinusoidal at the J0 zero", "this design's law", "optimum",
+                     "4-position indexing"]
     by = {r["name"]: r for r in laws}
     # a 360 deg sweep on the default 300 deg cable is infeasible, and says why: the
     # cable (from the design check), then every other limit it exceeds, made from the

@@ -45,11 +45,11 @@ from .result import Infeasibility, RotationOptimum
 # table's phase at the manoeuvres. IPOPT converges to its tolerance in a smooth basin;
 # where the ripple keeps the gradient test from settling, it accepts a feasible point
 # once the objective stops changing (1e-9 relative over 4 iterations).
-_IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+_IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
           "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e10,
           "ipopt.acceptable_dual_inf_tol": 1e10, "ipopt.acceptable_obj_change_tol": 1e-7,
           "ipopt.acceptable_constr_viol_tol": 1e-9, "ipopt.acceptable_compl_inf_tol": 1e-6,
-          "ipopt.acceptable_iter": 4, "ipopt.max_iter": 40, "ipopt.constr_viol_tol": 1e-10,
+          "ipopt.acceptable_iter": 4, "ipopt.max_iter": 15, "ipopt.constr_viol_tol": 1e-10,
           "ipopt.bound_relax_factor": 0.0, "ipopt.bound_push": 1e-9,
           "ipopt.bound_frac": 1e-9, "ipopt.mu_init": 1e-6,
           "ipopt.hessian_approximation": "limited-memory"}
@@ -71,6 +71,16 @@ CERTIFICATE_TOLERANCE = 5e-3
 FEASIBILITY_BUDGET = 400
 #: IPOPT runs from the best points of the global stage in distinct basins.
 STARTS = 2
+#: Options (indexing schemes) other than the best one whose scan comes within this
+#: fraction of the best scan also get IPOPT runs (one each); the others keep their scan's
+#: best point (status BEST_POINT).
+OPTION_MARGIN = 0.02
+#: Most objective evaluations of one IPOPT run (its gradients are batched central
+#: differences); a run that spends them stops at its last iterate (status -1 when that
+#: is better than its start, else -2), deterministically.
+IPOPT_EVALUATIONS = 60
+#: Times IPOPT's trust box moves with an optimum on its edge.
+REFINE_MOVES = 1
 #: Relative step of the central differences of the objective (scaled variables).
 FD_STEP = 1e-5
 #: IPOPT minimises ``OBJECTIVE_GAIN (sigma / sigma_ref - 1)``: the objective varies by a
@@ -84,9 +94,10 @@ class _Objective(ca.Callback):
     """``sigma(z) / sigma_ref`` of the scaled variables ``z``, with a batched central
     difference gradient (:class:`_Gradient`)."""
 
-    def __init__(self, fn, n: int, lo, hi):
+    def __init__(self, fn, n: int, lo, hi, budget: int | None = None):
         ca.Callback.__init__(self)
         self.fn, self.n = fn, n
+        self.budget, self.spent = budget, False
         self.lo, self.hi = np.asarray(lo, float), np.asarray(hi, float)
         self.cache: dict = {}
         self.evaluations = 0
@@ -109,6 +120,12 @@ class _Objective(ca.Callback):
         """Objective at several points, from the cache or in one batch."""
         keys = [np.asarray(z, float).tobytes() for z in zs]
         todo = [i for i, k in enumerate(keys) if k not in self.cache]
+        if todo and self.budget is not None and self.evaluations + len(todo) > self.budget:
+            # the run's evaluation budget is spent: NaN stops IPOPT
+            # (Invalid_Number_Detected); its last iterate is kept when it is feasible
+            # and better than the start
+            self.spent = True
+            return np.array([self.cache.get(k, math.nan) for k in keys])
         if todo:
             vals = self.fn([np.asarray(zs[i], float) for i in todo])
             self.evaluations += len(todo)
@@ -398,15 +415,30 @@ class RotationProblem:
         t0 = time.perf_counter()
         tt = self._turntable(**turntable_changes)
         self._evaluations = 0
-        results, errors, failures = {}, [], []
+        results, errors, failures, scans = {}, [], [], {}
         for opt in self.options:
             fam = self._family(opt, tt)
             try:
-                results[opt] = self._solve_family(fam, tt, certify, starts, tolerance)
+                sc = self._scan(fam, tt, starts)
             except InfeasibleDesignError as exc:
                 errors.append(exc)
                 failures.append({"option": opt, "what": fam.label,
                                  "status": st.INFEASIBLE, "message": str(exc)})
+                continue
+            if isinstance(sc, RotationOptimum):
+                results[opt] = sc
+            else:
+                scans[opt] = sc
+        if scans:
+            # IPOPT where it can matter: the best option's best basins, one run for an
+            # option whose scan comes within OPTION_MARGIN of the best, else the scan's
+            # best point of that option (one run from it)
+            top = min(sc["best"] for sc in scans.values())
+            for opt, sc in scans.items():
+                n = STARTS if sc["best"] <= top else (
+                    1 if sc["best"] <= top * (1 + OPTION_MARGIN) else 0)
+                results[opt] = self._finish(sc, n, certify, tolerance) if n else \
+                    self._scan_best(sc)
         own = self.own_law(tt)
         if not results:
             res = self._design_result(own, tt) if own["feasible"] else None
@@ -440,7 +472,8 @@ class RotationProblem:
                             if own["feasible"] else math.nan)
         best.failures = failures
         best.search = dict(best.get("search") or {}, evaluations=evals,
-                           options=len(self.options))
+                           options=len(self.options),
+                           ipopt_runs=sum(len(r.starts) for r in results.values()))
         best.evaluations = evals
         best.solve_time = time.perf_counter() - t0
         return best
@@ -472,6 +505,22 @@ class RotationProblem:
             r.status, r.message = st.BEST_POINT, st.STATUS_MESSAGES[st.BEST_POINT]
             r.success = True
         return r
+
+    def _scan_best(self, state: dict) -> RotationOptimum:
+        """The best point of a scan as the option's result (no IPOPT run: its scan is
+        more than :data:`OPTION_MARGIN` above the best option's)."""
+        fam, tt, lim = state["fam"], state["tt"], state["lim"]
+        k = int(np.argmin(state["vals"]))
+        x, sig = np.asarray(state["pts"][k], float), float(state["vals"][k])
+        res = self._result(fam, tt, lim, x, sig, sig, st.BEST_POINT, "",
+                           {"iter_count": 0}, None, {}, None)
+        res.x0, res.starts, res.certificate, res.check_grid = x, [], None, None
+        res.global_stage = {"coarse": state["n_coarse"], "points": len(state["pts"]),
+                            "starts": 0, "scan": state["scanned"]}
+        res.search = {"scan": state["scanned"], "scan_points": state["n_coarse"],
+                      "points": len(state["pts"]), "ipopt_runs": 0,
+                      "spacing": _spacing(fam, None), "finest": state["finest"]}
+        return res
 
     def _run_record(self, fam: Family, r: RotationOptimum) -> dict:
         return {"x0": fam.report(r.x0), "start_objective": float(r.sigma_ref),
@@ -508,7 +557,18 @@ class RotationProblem:
         return [p for p in pts if fam.feasible(p, lim)]
 
     def _solve_family(self, fam: Family, tt: Turntable, certify: bool, starts,
-                      tolerance: float) -> RotationOptimum:
+                      tolerance: float, runs_for=None) -> RotationOptimum:
+        """The scan of one option and IPOPT from its best basins (``runs_for(scan best)``
+        of them, default :data:`STARTS`)."""
+        state = self._scan(fam, tt, starts)
+        if isinstance(state, RotationOptimum):
+            return state
+        n = STARTS if runs_for is None else runs_for(state)
+        return self._finish(state, n, certify, tolerance)
+
+    def _scan(self, fam: Family, tt: Turntable, starts):
+        """The global stage of one option: the coarse scan (or the feasibility search of
+        the whole box), the starts and the design's law, and the zoom."""
         self.diagnose(fam, tt)
         lim = self.limits(tt, fam)
         lo, hi = fam.bounds()
@@ -537,7 +597,21 @@ class RotationProblem:
         vals = sigmas(pts)
         n_coarse = len(pts)
         pts, vals, finest = _zoom(fam, lim, pts, vals, lo, hi, sigmas)
-        picked = _basins(pts, vals, lo, hi, fam, STARTS)
+        return {"fam": fam, "tt": tt, "lim": lim, "pts": pts, "vals": vals,
+                "n_coarse": n_coarse, "finest": finest, "scanned": scanned,
+                "best": float(np.min(vals))}
+
+    def _finish(self, state: dict, starts: int, certify: bool, tolerance: float
+                ) -> RotationOptimum:
+        """IPOPT from the ``starts`` best basins of a scan (at least one run: the scan's
+        best point is the result when IPOPT does not improve on it), and the dense
+        check grid with ``certify``."""
+        fam, tt, lim = state["fam"], state["tt"], state["lim"]
+        pts, vals = state["pts"], state["vals"]
+        n_coarse, finest, scanned = state["n_coarse"], state["finest"], state["scanned"]
+        lo, hi = fam.bounds()
+        sigmas = self._sigmas(fam)
+        picked = _basins(pts, vals, lo, hi, fam, max(1, starts))
         runs = [self._refine(fam, tt, lim, pts[i], float(vals[i])) for i in picked]
         check = None
         if certify:
@@ -579,7 +653,7 @@ class RotationProblem:
         optimum lies on an edge of the box that is not a bound of the family."""
         glo, ghi = fam.bounds()
         r = self._ipopt(fam, tt, lim, x0, sigma0)
-        for _ in range(3):
+        for _ in range(REFINE_MOVES):
             if not r.success or r.status == st.NOT_IMPROVED:
                 break
             lo, hi = _trust_box(fam, r.x0, glo, ghi)
@@ -609,7 +683,7 @@ class RotationProblem:
             return OBJECTIVE_GAIN * (ob.sigmas([fam.law(np.asarray(z) * scale)
                                                 for z in zs]) / sref - 1.0)
 
-        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale)
+        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale, IPOPT_EVALUATIONS)
         opti = ca.Opti()
         z = opti.variable(len(fam.variables))
         x = z * ca.DM(scale)
@@ -649,6 +723,8 @@ class RotationProblem:
                 def getv(e):
                     return opti.value(e, subs0)
         solver_status = stats.get("return_status", "unknown")
+        if cb.spent:
+            solver_status = "Evaluation_Budget_Spent"
         status = _CONVERGED.get(solver_status, st.NOT_CONVERGED)
         zv = np.atleast_1d(np.asarray(getv(z), float)).ravel()
         xv = np.clip(zv * scale, lo, hi)
@@ -673,6 +749,7 @@ class RotationProblem:
                            getv, cons, opti)
         res.x0 = np.asarray(x0, float)
         res.evaluations = cb.evaluations
+        self._evaluations = getattr(self, "_evaluations", 0) + cb.evaluations
         return res
 
     def _law_independent(self, fam: Family, tt: Turntable, pts) -> RotationOptimum:

@@ -80,7 +80,8 @@ STATUS_MESSAGES = {
     BEST_POINT: "best law found, a point of the scan: IPOPT started there did not improve "
                 "on it (a feasible law, not a converged optimum)",
     DESIGN_LAW: "no law found beats the design's own law, which is returned: keep it",
-    NOT_CONVERGED: "IPOPT did not converge; the values are its last iterate",
+    NOT_CONVERGED: "IPOPT did not converge (or spent its evaluation budget); the values "
+                   "are its last iterate",
     NOT_IMPROVED: "IPOPT did not improve on its start, so the start is kept",
     INVALID_LAW: "the solver's point is not a valid law of the family",
     INFEASIBLE: "no law of the family meets the turntable limits",

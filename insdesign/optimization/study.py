@@ -21,11 +21,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..objective import NavigationObjective
-from ..presentation.limits import LIMITS
-from ..turntable import Turntable
-from .families import design_family, make_family
-from .problem import RotationProblem, relaxed_solve
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..objective import NavigationObjective
+    from .problem import RotationProblem
 
 __all__ = ["OBJECTIVE_STEPS", "STEPS_PER_PERIOD", "SearchEffort", "search_effort",
            "design_problem", "DesignOptimum", "optimize_design"]
@@ -79,9 +79,13 @@ def search_effort(design) -> SearchEffort:
 
 def design_problem(design, family: str | None = None, motion=None,
                    isolated: bool | None = None,
-                   objective: NavigationObjective | None = None) -> RotationProblem:
+                   objective: "NavigationObjective | None" = None) -> "RotationProblem":
     """The :class:`RotationProblem` of ``family`` (default the design's own) at the
     effort of :func:`search_effort`, for the CLI and the report alike."""
+    from ..objective import NavigationObjective
+    from ..turntable import Turntable
+    from .families import design_family, make_family
+    from .problem import RotationProblem
     eff = search_effort(design)
     ob = objective or NavigationObjective(design, dt=eff.step)
     bounds = None
@@ -113,7 +117,7 @@ class DesignOptimum:
     effort : SearchEffort
     """
 
-    problem: RotationProblem
+    problem: "RotationProblem"
     result: object
     relaxed: list = field(default_factory=list)
     effort: SearchEffort | None = None
@@ -125,7 +129,7 @@ def _relax_step(limit: float, step: float) -> float:
 
 
 def optimize_design(design, family: str | None = None, check_grid: bool = False,
-                    motion=None, problem: RotationProblem | None = None,
+                    motion=None, problem: "RotationProblem | None" = None,
                     relax: bool = True) -> DesignOptimum:
     """The optimum of ``family`` (default the design's own) on the design, as the CLI
     and the report give it (see the module docstring).
@@ -135,6 +139,8 @@ def optimize_design(design, family: str | None = None, check_grid: bool = False,
     InfeasibleDesignError
         When no law of the family, nor the design's own, meets the limits.
     """
+    from ..presentation.limits import LIMITS
+    from .problem import relaxed_solve
     prob = problem or design_problem(design, family, motion)
     r = prob.solve(certify=check_grid)
     relaxed = []

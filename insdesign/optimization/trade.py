@@ -19,9 +19,12 @@ import numpy as np
 
 from ..errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
 from ..objective import NavigationObjective
+from ..presentation.limits import infeasibility_message
 from ..turntable import design_motion
-from .families import FAMILIES
+from .families import FAMILIES, design_family, table_axes
 from .problem import RotationProblem
+from .registry import family_axes
+from .study import design_problem, search_effort
 
 
 @dataclass
@@ -43,6 +46,9 @@ class TradeRow:
         Why the family does not apply to this design ("" when it does).
     time : float
         Solve time [s].
+    excluded : str
+        Why the turntable cannot carry the family (it needs more axes than the
+        turntable has), "" when it can: such a row is listed, never ranked.
     """
 
     family: str
@@ -53,6 +59,7 @@ class TradeRow:
     infeasibility: object = None
     unavailable: str = ""
     time: float = 0.0
+    excluded: str = ""
 
     @property
     def objective(self) -> float:
@@ -73,6 +80,10 @@ class TradeTable:
         The design's own law on the same objective [m].
     time : float
         Wall time [s].
+    design_law : dict
+        The design's own law (:meth:`RotationProblem.own_law`): objective, feasible, why.
+    axes : int
+        The turntable's axes (``turntable.axes``, or the design's law's).
     """
 
     rows: list
@@ -80,16 +91,69 @@ class TradeTable:
     objective_window: float
     design_law_objective: float | None = None
     time: float = 0.0
+    design_law: dict = field(default_factory=dict)
+    axes: int = 1
 
     def best(self) -> TradeRow | None:
-        """The row with the lowest objective among the successful optima."""
-        ok = [r for r in self.rows if r.result is not None and r.result.success]
+        """The row with the lowest objective among the successful optima the turntable
+        can carry (excluded rows are never ranked)."""
+        ok = [r for r in self.rows if r.result is not None and r.result.success
+              and not r.excluded]
         return min(ok, key=lambda r: r.objective) if ok else None
 
 
-def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool = True,
+def _row(item: tuple) -> "TradeRow":
+    """One row of the trade table (an executor item ``(design, family, isolated,
+    certify)``; a worker builds the design's objective once, :func:`_objective`)."""
+    design, fam, iso, certify = item
+    label = fam + (" (heading-isolated)" if iso else "")
+    t1 = time.perf_counter()
+    need = family_axes(fam, design)
+    have = table_axes(design)
+    if need > have:
+        return TradeRow(fam, iso, label, excluded=(
+            f"not buildable: the {fam} family turns {need} axes and the turntable has "
+            f"{have} (turntable.axes = {have}"
+            + ("" if getattr(design.turntable, "axes", None) is not None else
+               ", implied by the design's law") + ")"))
+    try:
+        prob = design_problem(design, fam, motion=_motion(design), isolated=iso,
+                              objective=_objective(design))
+    except (AnalysisUnavailableError, DesignError) as exc:
+        if iso:
+            return None                 # the family does not drive the inner axis
+        return TradeRow(fam, iso, label, unavailable=str(exc))
+    try:
+        res = prob.solve(certify=certify)
+    except InfeasibleDesignError as exc:
+        return TradeRow(fam, iso, prob.fam.label,
+                        infeasibility=getattr(exc, "infeasibility", None),
+                        unavailable=str(exc), time=time.perf_counter() - t1)
+    b = prob.objective.breakdown(res.law) if res.law is not None else {}
+    return TradeRow(fam, iso, res.label, res, b, time=time.perf_counter() - t1)
+
+
+_CACHE: dict = {}
+
+
+def _objective(design) -> NavigationObjective:
+    """The design's objective at the search effort, built once per process."""
+    key = ("objective", design.digest())
+    if key not in _CACHE:
+        _CACHE.clear()
+        _CACHE[key] = NavigationObjective(design, dt=search_effort(design).step)
+        _CACHE[("motion", design.digest())] = design_motion(design)
+    return _CACHE[key]
+
+
+def _motion(design):
+    _objective(design)
+    return _CACHE[("motion", design.digest())]
+
+
+def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool = False,
                 objective: NavigationObjective | None = None,
-                budget: Callable | None = None) -> TradeTable:
+                budget: Callable | None = None, executor=None) -> TradeTable:
     """The optimum of every family on ``design`` (``insdesign optimize --family all``).
 
     Parameters
@@ -100,48 +164,68 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
         Also solve the heading-isolated variant of every family on the inner axis (when
         the mission changes heading).
     certify : bool
-        Each optimum's certificate (the dense grid on the same objective).
+        Each optimum's dense check grid (a check, not a bound).
     objective : NavigationObjective, optional
-        One objective for all (built from the design when omitted).
+        One objective for all (built from the design at the search effort when omitted;
+        with an ``executor`` each worker builds its own).
     budget : callable, optional
         ``budget(design, law) -> dict`` (error source -> sigma [m]); default the
         objective's breakdown.
+    executor : insdesign.executor.Executor, optional
+        Where the rows run (one item per family and variant); default serially here.
+
+    A family the turntable cannot carry (it needs two axes and ``turntable.axes`` is
+    1, or the design's single-axis law implies 1) is listed as excluded, not ranked;
+    every row that is not a success says why in words (:func:`row_reason`).
     """
     t0 = time.perf_counter()
-    ob = objective or NavigationObjective(design)
-    motion = design_motion(design)
+    if objective is not None:
+        _CACHE.clear()
+        _CACHE[("objective", design.digest())] = objective
+        _CACHE[("motion", design.digest())] = design_motion(design)
+    ob = _objective(design)
     turns = _turns(design)
-    rows = []
-    for fam in families:
-        for iso in ((False, True) if isolation and turns else (False,)):
-            label = fam + (" (heading-isolated)" if iso else "")
-            t1 = time.perf_counter()
-            try:
-                prob = RotationProblem(design, fam, ob, isolated=iso, motion=motion)
-            except (AnalysisUnavailableError, DesignError) as exc:
-                if iso:
-                    continue            # the family does not drive the inner axis
-                rows.append(TradeRow(fam, iso, label, unavailable=str(exc)))
-                continue
-            try:
-                res = prob.solve(certify=certify)
-            except InfeasibleDesignError as exc:
-                rows.append(TradeRow(fam, iso, prob.fam.label,
-                                     infeasibility=getattr(exc, "infeasibility", None),
-                                     unavailable=str(exc),
-                                     time=time.perf_counter() - t1))
-                continue
-            b = {}
-            if res.law is not None:
-                b = budget(design, res.law) if budget else ob.breakdown(res.law)
-            rows.append(TradeRow(fam, iso, res.label, res, b,
-                                 time=time.perf_counter() - t1))
+    items = [(design, fam, iso, certify) for fam in families
+             for iso in ((False, True) if isolation and turns else (False,))]
+    if executor is not None and len(items) > 1:
+        rows = executor.map(_row, items, label="trade table rows")
+    else:
+        rows = [_row(it) for it in items]
+    rows = [r for r in rows if r is not None]
+    if budget is not None:
+        for r in rows:
+            if r.result is not None and r.result.law is not None:
+                r.budget = budget(design, r.result.law)
+    own = RotationProblem(design, None if _own_family(design) else FAMILIES[0], ob,
+                          motion=_motion(design)).own_law()
+    own.pop("x_vector", None)
+    return TradeTable(rows, ob.kind, ob.window, own["objective"]
+                      if math.isfinite(own["objective"]) else None,
+                      time.perf_counter() - t0, own, table_axes(design))
+
+
+def _own_family(design) -> bool:
     try:
-        from ..rotation import law_from_design
-        own = ob.sigma(law_from_design(design))
-    except (AnalysisUnavailableError, DesignError):
-        own = None
-    return TradeTable(rows, ob.kind, ob.window, own, time.perf_counter() - t0)
+        design_family(design)
+        return True
+    except AnalysisUnavailableError:
+        return False
+
+
+def row_reason(row: "TradeRow") -> str:
+    """Why a row is not ranked (or how it stands), in words."""
+    if row.excluded:
+        return row.excluded
+    if row.result is None:
+        if row.infeasibility is not None:
+            return "infeasible: " + infeasibility_message(row.infeasibility)
+        return "not applicable: " + row.unavailable
+    r = row.result
+    if not r.success:
+        return f"failed (status {r.status}): {r.message}"
+    fails = len(getattr(r, "failures", None) or [])
+    return f"status {r.status}: {r.message}" + (
+        f"; {fails} failed sub-solve{'s' if fails > 1 else ''} listed" if fails else "")
 
 
 def _turns(design) -> bool:

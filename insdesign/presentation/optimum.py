@@ -224,7 +224,9 @@ def failures_text(opt: Any) -> list[str]:
         what = f.get("what") or f.get("option") or opt.label
         extra = ""
         if "start_objective" in f:
-            extra = f" (from {number(f['start_objective'], '.5g')} m, kept)"
+            a, b = f["start_objective"], f["objective"]
+            extra = (f" (from {number(a, '.5g')} m, kept)" if b >= a else
+                     f" (from {number(a, '.5g')} m to {number(b, '.5g')} m)")
         out.append(f"{what}: status {code}, {STATUS_WORDS.get(code, '')}{extra}; "
                    f"{f.get('message', '')}")
     return out
@@ -415,39 +417,56 @@ def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict
     return out
 
 
+def _reason(r: Any) -> str:
+    from ..optimization.trade import row_reason
+    return row_reason(r)
+
+
 def _row_cells(r: Any) -> list[str]:
     res = r.result
-    if res is None:
-        why = (infeasibility_message(r.infeasibility) if r.infeasibility is not None
-               else r.unavailable)
-        return [r.label, "-", "-", "-", "-", "-", "-", "infeasible: " + why
-                if r.infeasibility is not None else "n/a: " + why]
-    c = res.certificate
-    gap = number(100 * c["gap"], "+.2f") + "%" if c and c.get("feasible") else "-"
+    if res is None or r.excluded:
+        return [r.label, "-", "-", "-", "-", "-", _reason(r)]
     top = sorted(r.budget.items(), key=lambda kv: -kv[1])[:2]
     budget = ", ".join(f"{k} {number(v, '.3g')}" for k, v in top)
     return [res.label, number(res.objective, ".5g"),
             number(res.peaks["torque"], ".3g"),
             number(res.peaks["rate"], ".3g", "deg/s"),
             number(res.peaks["swing"], ".4g", "deg"),
-            number(100 * res.peaks["margin"], ".3g"), gap,
-            f"{res.status} {'ok' if res.success else 'FAILED'}; {budget}"]
+            number(100 * res.peaks["margin"], ".3g"),
+            f"{_reason(r)}; largest budget terms {budget} m"]
 
 
-def trade_text(table: Any) -> str:
-    """The trade table of ``insdesign optimize --family all``."""
+def trade_text(table: Any, effort: Any = None) -> str:
+    """The trade table of ``insdesign optimize --family all``: every family's best law
+    found, each row saying in words how it stands (or why it failed or was excluded),
+    the design's own law beside them."""
     head = ["family", "sigma [m]", "torque [N*m]", "rate [deg/s]", "swing [deg]",
-            "margin [%]", "gap", "status; largest budget terms [m]"]
+            "margin [%]", "status, in words"]
     rows = [head] + [_row_cells(r) for r in table.rows]
     width = [max(len(row[i]) for row in rows) for i in range(len(head) - 1)]
-    lines = [f"trade table, objective {objective_text(table.objective_kind, table.objective_window)}"]
+    step = "" if effort is None else f"; objective step {number(effort.step, 'g')} s"
+    lines = [f"trade table, objective "
+             f"{objective_text(table.objective_kind, table.objective_window)}",
+             f"  turntable axes: {getattr(table, 'axes', 1)} (turntable.axes); families "
+             f"that need more are listed as not buildable, never ranked{step}"]
     for row in rows:
         lines.append("  " + "  ".join(c.ljust(w) for c, w in zip(row, width)) + "  " + row[-1])
     best = table.best()
+    own = getattr(table, "design_law", None) or {}
     if best is not None:
-        lines.append(f"  best: {best.label}, {number(best.objective, '.5g')} m")
-    if table.design_law_objective is not None:
-        lines.append(f"  the design's own law: {number(table.design_law_objective, '.5g')} m")
+        lines.append(f"  best buildable: {best.label}, {number(best.objective, '.5g')} m")
+    if own:
+        if own.get("feasible"):
+            gain = (own["objective"] - best.objective) if best is not None else math.nan
+            lines.append(f"  the design's own law ({own['label']}): "
+                         f"{number(own['objective'], '.5g')} m"
+                         + (f"; the best row is better by {number(gain, '.4g')} m"
+                            if best is not None and gain > 0 else
+                            "; no row beats it: keep it" if best is not None else ""))
+        elif math.isfinite(own.get("objective", math.nan)):
+            lines.append(f"  the design's own law ({own['label']}): "
+                         f"{number(own['objective'], '.5g')} m, not a candidate: "
+                         f"{own['why']}")
     iso = {r.family: r for r in table.rows if r.isolated and r.result is not None}
     for fam, ri in iso.items():
         plain = next((r for r in table.rows if r.family == fam and not r.isolated
@@ -463,33 +482,41 @@ def trade_text(table: Any) -> str:
     return "\n".join(lines)
 
 
-def trade_json(table: Any) -> dict:
-    """The ``--json`` object of ``insdesign optimize --family all``."""
+def trade_json(table: Any, effort: Any = None) -> dict:
+    """The ``--json`` object of ``insdesign optimize --family all``: each row with its
+    ``reason`` in words and ``excluded`` (not buildable on this turntable)."""
     rows = []
     for r in table.rows:
         row = {"family": r.family, "isolated": r.isolated, "label": r.label,
-               "budget": r.budget, "time": r.time}
+               "budget": r.budget, "time": r.time, "excluded": bool(r.excluded),
+               "reason": _reason(r), "ranked": r.result is not None and
+               bool(r.result.success) and not r.excluded}
         if r.result is not None:
             row.update(optimum_json(r.result))
             row["label"] = r.result.label
         else:
             row.update({"status": _INFEASIBLE if r.infeasibility is not None else None,
-                        "success": False,
-                        "message": (infeasibility_message(r.infeasibility)
-                                    if r.infeasibility is not None else r.unavailable)})
+                        "success": False, "message": _reason(r)})
         rows.append(row)
     best = table.best()
     for row in rows:                       # the units map is the envelope's, once
         row.pop("units", None)
+    eff = effort.to_dict() if effort is not None else None
+    eff_units = eff.pop("units", {}) if eff else {}
     return {"family": "all", "objective_kind": table.objective_kind,
             "objective_window": table.objective_window,
             "objective_text": objective_text(table.objective_kind, table.objective_window),
+            "axes": getattr(table, "axes", 1),
             "rows": rows, "best": None if best is None else best.label,
-            "design_law_objective": table.design_law_objective, "time": table.time,
+            "design_law_objective": table.design_law_objective,
+            "design_law": dict(getattr(table, "design_law", None) or {}),
+            "time": table.time, "effort": eff,
+            "status_codes": {str(k): v for k, v in STATUS_WORDS.items()},
             "units": {"rows": {"objective": "m", "objective_window": "1",
                                "budget": "m", "time": "s", "peaks": dict(_PEAK_SI),
                                "peak_torque": "N*m", "peak_rate": "rad/s"},
-                      "objective_window": "1", "design_law_objective": "m", "time": "s"}}
+                      "objective_window": "1", "design_law_objective": "m", "time": "s",
+                      "design_law": {"objective": "m"}, "effort": eff_units}}
 
 
 def pareto_status_texts(curve: Any) -> list[str]:

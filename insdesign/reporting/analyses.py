@@ -276,56 +276,33 @@ def alignment(ctx: ReportContext) -> dict:
 def rotation_problem(ctx: ReportContext):
     """The optimisation problem of the design's own law family (never another one: a law
     no family optimises is unavailable), built once for the optimum and the Pareto
-    curve. For a long mission it runs on the report's coarser objective step, the turns
-    and ramps lasting at least 8 of its steps and a sinusoid's period at least
-    ``effort.min_period`` (:mod:`insdesign.reporting.effort`)."""
-    eff = ctx.get("effort")
-    d = ctx.design
-    if "objective_step" not in eff.reduced:
-        return RotationProblem(d, motion=ctx.get("motion"))
-    from ..optimization import design_family, make_family
-    ob = NavigationObjective(d, dt=eff.objective_step)
-    family, option = design_family(d)
-    fam = make_family(family, d, Turntable.from_design(d), option=option,
-                      step=eff.objective_step)
-    lo, hi = fam.default_bounds()
-    bounds = {}
-    for i, v in enumerate(fam.variables):
-        if v in ("period", "outer_period"):          # a sinusoid the step resolves
-            bounds[v] = (max(lo[i], eff.min_period), hi[i])
-        elif v == "rate":                            # a turn the step resolves
-            bounds[v] = (lo[i], min(hi[i], 2 * math.pi / eff.min_period))
-    return RotationProblem(d, objective=ob, bounds=bounds or None,
-                           motion=ctx.get("motion"))
-
-
-def _relax_step(limit: float, step: float) -> float:
-    """The step of a relaxed limit [SI]: the presentation's step, at most 10% of it."""
-    return min(step, 0.1 * limit) if math.isfinite(limit) and limit > 0 else step
+    curve, exactly as ``insdesign optimize`` builds it
+    (:func:`insdesign.optimization.design_problem`: one effort, stated)."""
+    from ..optimization import design_problem
+    return design_problem(ctx.design, motion=ctx.get("motion"))
 
 
 def optimum(ctx: ReportContext) -> dict:
-    """The certified optimum of the design's law family on its turntable, and what
-    relaxing each active limit buys (re-solved).
+    """The optimum of the design's law family on its turntable, beside the design's own
+    law, and what relaxing each active limit buys (re-solved): the computation of
+    ``insdesign optimize`` (:func:`insdesign.optimization.optimize_design`), so the
+    report and the CLI give the same optimum.
 
     ``result`` is the :class:`~insdesign.optimization.RotationOptimum` itself, whose
     sensitivities the section words (:func:`insdesign.presentation.constraint_rows`);
     ``status`` is IPOPT's status, ``code`` the optimiser's integer status, ``relaxed``
     the :func:`insdesign.optimization.relaxed_solve` records.
     """
+    from ..optimization import optimize_design
     prob = ctx.get("rotation_problem")
-    r = prob.solve(certify=True)
-    relaxed = []
-    if r.success:
-        for name in r.active_constraints:
-            base, _, axis = name.partition(":")
-            if base in LIMITS and name in r.sensitivity:
-                lim = LIMITS[base]
-                value = float(getattr(prob.tt, lim.attribute)[
-                    0 if (axis or prob.axes[0]) == "z" else 1])
-                relaxed.append(relaxed_solve(prob, r, name,
-                                             _relax_step(value, lim.step * lim.scale)))
-    fam = prob.families[r.option]
+    out = optimize_design(ctx.design, problem=prob)
+    r, relaxed = out.result, out.relaxed
+    ctx_effort = out.effort
+    fam = prob.families.get(r.option) if r.family == prob.family else None
+    if fam is None:
+        from ..optimization import make_family
+        fam = make_family(r.family, ctx.design, prob.tt, prob.motion, None, None, r.option,
+                          prob.step)
     curves = None
     if r.law is not None:
         # the optimum law over up to two periods: angle, rate, torque on a still vehicle
@@ -356,7 +333,8 @@ def optimum(ctx: ReportContext) -> dict:
             "status": r.solver_status, "code": int(r.status), "success": bool(r.success),
             "message": r.message, "active_constraints": list(r.active_constraints),
             "iterations": r.iterations, "certificate": r.certificate,
-            "options": dict(r.options), "relaxed": relaxed, "result": r}
+            "options": dict(r.options), "relaxed": relaxed, "result": r,
+            "effort": ctx_effort}
 
 
 #: Number of torque limits on the error-against-torque-limit curve.
@@ -388,6 +366,7 @@ COMPARISON_LAWS = (
                           'rotation.sweep="360 deg"', 'rotation.tau="10 s"',
                           "rotation.reversal=angle"]),
     ("sinusoidal at the J0 zero", None),     # amplitude insdesign.modulation.J0_ZERO
+    ("this design's law", []),               # the design itself, beside its optimum
     ("optimum", None),                       # from insdesign.optimization
     ("4-position indexing", ["rotation.law=indexing", "rotation.scheme=4-position"]),
 )

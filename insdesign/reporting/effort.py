@@ -7,10 +7,11 @@ objective steps). :func:`report_effort` bounds them, and the report says what it
 
 * the nonlinear simulation runs at most :data:`SIMULATION_STEPS` IMU steps: a longer
   mission is simulated at a lower IMU rate (the same sensor errors, drawn at that rate);
-* the optimiser's objective (:class:`insdesign.objective.NavigationObjective`) has at most
+* the optimiser runs exactly as ``insdesign optimize`` runs it, at the effort of
+  :func:`insdesign.optimization.search_effort` (its objective has at most
   :data:`OBJECTIVE_STEPS` steps: a longer mission gets a coarser step, and the optimiser
-  then searches periods of at least :data:`STEPS_PER_PERIOD` such steps (the objective's
-  resolution);
+  then searches periods of at least :data:`STEPS_PER_PERIOD` such steps), so the report
+  and the command line give the same optimum;
 * each time history keeps at most :data:`OUTPUT_SAMPLES` samples: a longer one is shown
   at a longer output step;
 * the nonlinear Monte Carlo flies at most :data:`MONTE_CARLO_STEPS` IMU steps over all
@@ -33,17 +34,13 @@ __all__ = ["SIMULATION_STEPS", "OBJECTIVE_STEPS", "OUTPUT_SAMPLES", "STEPS_PER_P
 
 #: Most IMU steps of the report's nonlinear simulation (24 h at 100 Hz).
 SIMULATION_STEPS = 8_640_000
-#: Most steps of the report's optimisation objective (8 h at 1 s: the optimiser evaluates
-#: it a few thousand times, global stage and certificate included).
-OBJECTIVE_STEPS = 28_800
+from ..optimization.study import OBJECTIVE_STEPS, STEPS_PER_PERIOD, search_effort
 #: Most samples of a time history in the report.
 OUTPUT_SAMPLES = 20_000
 #: Most IMU steps of the report's nonlinear Monte Carlo, over all its runs.
 MONTE_CARLO_STEPS = 216_000_000
 #: The lowest IMU rate the report's nonlinear Monte Carlo runs at [Hz].
 MONTE_CARLO_MIN_RATE = 10.0
-#: Objective steps per period of the shortest sinusoid the optimiser may choose.
-STEPS_PER_PERIOD = 30
 
 
 @dataclass(frozen=True)
@@ -104,10 +101,9 @@ def report_effort(design) -> ReportEffort:
     if T * rate > SIMULATION_STEPS:
         sim_rate = SIMULATION_STEPS / T
         reduced.append("simulation_rate")
-    obj_step, min_period = step, None
-    if T / step > OBJECTIVE_STEPS:
-        obj_step = T / OBJECTIVE_STEPS
-        min_period = STEPS_PER_PERIOD * obj_step
+    eff = search_effort(design)             # the optimiser's, the CLI's as well
+    obj_step, min_period = eff.step, eff.min_period
+    if eff.reduced:
         reduced.append("objective_step")
     out_step = out
     if T / out > OUTPUT_SAMPLES:

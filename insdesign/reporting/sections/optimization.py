@@ -1,6 +1,8 @@
-"""The optimisation section: the certified optimum of the design's own law family, the
-objective it minimises and why, its active constraints with what relaxing each buys
-(re-solved), and the best objective against the torque limit."""
+"""The optimisation section: the best law found in the design's own law family beside
+the design's own law (the same computation as ``insdesign optimize``), the objective it
+minimises and why, what the search evaluated (all it claims), any failed sub-solve, its
+active constraints with what relaxing each buys (re-solved), and the best objective
+against the torque limit."""
 
 from __future__ import annotations
 
@@ -10,8 +12,9 @@ from ...modulation import J0_ZERO
 from ...optimization import OPTIMAL
 from ...presentation.display import VARIABLE_UNITS
 from ...presentation.format import fmt, fmt_pct
-from ...presentation.optimum import (certificate_text, constraint_rows, objective_text,
-                                     pareto_status_texts)
+from ...presentation.optimum import (STATUS_WORDS, certificate_text, constraint_rows,
+                                     design_law_text, failures_text, objective_text,
+                                     pareto_status_texts, search_text)
 from ...presentation.report import effort_sentences
 from .. import figures
 from ..context import Reason
@@ -25,7 +28,8 @@ def _limit_of(design, name: str, attr: str, axes) -> float:
 
 
 def optimization_section(design, ctx) -> Section:
-    """The certified optimum, its active constraints, and error against torque limit."""
+    """The best law found beside the design's, its active constraints, and the error
+    against the torque limit."""
     s = Section("optimization", "Optimisation of the rotation law")
     opt, reason = ctx.try_get("optimum")
     if opt is None:
@@ -41,11 +45,31 @@ def optimization_section(design, ctx) -> Section:
             f"errors: biases, Gauss-Markov instability, noise, scale factor and its "
             f"asymmetry, misalignment), subject to the turntable's torque, rate, power and "
             f"angle-range limits, with the vehicle's manoeuvres in the torque: a global "
-            f"scan and IPOPT (CasADi Opti), checked against a dense grid on the same "
-            f"objective (the certificate). The objective assumes a perfect initial "
-            f"alignment (it starts the error model from zero); 'The initial alignment' "
-            f"shows what the design's alignment adds. The paper's amplitude, the first "
-            f"zero of J0, is {fmt(J0_ZERO, 'deg', 5)}."] + notes)))
+            f"scan, its zoom and IPOPT (CasADi Opti), with the design's own law as a "
+            f"candidate, so the result is never worse than it. This is the computation "
+            f"of 'insdesign optimize' on the same design, at the same effort. The "
+            f"paper's amplitude, the first zero of J0, is {fmt(J0_ZERO, 'deg', 5)}."]
+            + notes)))
+        s.blocks.append(Paragraph("Search: " + search_text(res, opt.get("effort")) + "."))
+        own = getattr(res, "design_law", None) or {}
+        s.blocks.append(Paragraph(design_law_text(res)[0].upper()
+                                  + design_law_text(res)[1:] + "."))
+        if own:
+            s.numbers["design_law_label"] = own.get("label")
+            s.numbers["design_law_feasible"] = bool(own.get("feasible"))
+            if own.get("objective") is not None and np.isfinite(own["objective"]):
+                s.put("design_law_objective", float(own["objective"]), unit)
+                if own.get("feasible"):
+                    s.put("optimum_improvement", float(own["objective"] - opt["objective"]),
+                          unit)
+        s.numbers["search_evaluations"] = int((res.get("search") or {}).get("evaluations",
+                                                                            0))
+        fails = failures_text(res)
+        s.numbers["failed_subsolves"] = fails
+        if fails:
+            s.blocks.append(Paragraph("Failed sub-solves (listed, none dropped): "
+                                      + "; ".join(fails) + ".", size=8.5,
+                                      color=NOTE_COLOR))
         s.blocks.append(Paragraph(
             "Objective: " + objective_text(opt["objective_kind"], opt["objective_window"])
             + " (design key analysis.objective)."))
@@ -84,14 +108,20 @@ def optimization_section(design, ctx) -> Section:
                  ["swing", fmt(opt["swing"], "deg"),
                   f"allowed {fmt(_limit_of(design, 'swing', 'angle_range', axes), 'deg')}"],
                  ["smallest margin", fmt_pct(opt["margin"]), ""],
-                 ["solver status", opt["status"] or "not run",
-                  f"{opt['iterations']} iterations"]]
+                 ["status", f"{opt['code']}: {STATUS_WORDS.get(opt['code'], '')}",
+                  f"IPOPT {opt['status'] or 'not run'}, {opt['iterations']} iterations"]]
+        own = getattr(res, "design_law", None) or {}
+        if own and own.get("objective") is not None and np.isfinite(own["objective"]):
+            rows.append([f"the design's own law ({own['label']})",
+                         fmt(own["objective"], unit),
+                         "feasible; the same objective" if own.get("feasible") else
+                         f"not a candidate: {own.get('why', '')}"])
         cert = opt["certificate"]
         if cert:
             s.put("certificate_best", float(cert["best"]), unit)
             s.put("certificate_gap", float(cert["gap"]), "1")
             s.put("certificate_points", int(cert["points"]), "1")
-            rows.append(["dense grid (certificate)", fmt(cert["best"], unit),
+            rows.append(["dense check grid", fmt(cert["best"], unit),
                          f"gap {fmt_pct(cert['gap'], 2)} over {cert['points']} points"])
         comp = ctx.try_get("comparison")[0]
         row = next((r for r in comp or [] if r.get("name") == "optimum"
@@ -118,7 +148,8 @@ def optimization_section(design, ctx) -> Section:
         s.blocks.append(Table(["quantity", "value", "note"], rows, widths=[3.6, 1.6, 2.6],
                               caption=f"The optimum of the {opt['label']} law on this "
                                       f"turntable.", align=["l", "r", "l"]))
-        s.blocks.append(Paragraph(certificate_text(res), size=8.5))
+        if cert:
+            s.blocks.append(Paragraph(certificate_text(res), size=8.5))
         cv = opt["curves"]
         if cv is not None:
             idx = [0 if a == "z" else 1 for a in cv["axes"]]
