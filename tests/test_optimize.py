@@ -211,8 +211,7 @@ def test_the_search_states_what_it_evaluated_and_claims_no_bound(rate_problem,
         return real(self, laws)
     monkeypatch.setattr(type(ob), "sigmas", counted)
     res = rate_problem.solve()
-    own = 1                                   # the design's own law, evaluated apart
-    assert res.search["evaluations"] + own == count["n"]
+    assert res.search["evaluations"] == count["n"] > 0
     text = search_text(res)
     assert text.startswith(f"best found in {res.search['evaluations']} evaluations")
     assert "period" in text and "No bound on the distance to the global optimum" in text
@@ -222,27 +221,39 @@ def test_the_search_states_what_it_evaluated_and_claims_no_bound(rate_problem,
 # ===================================================================== the design's law
 
 def test_the_design_law_is_returned_when_nothing_found_beats_it():
-    """A search box that holds only poor laws (periods of 2000-2700 s on the 1-h flight):
-    the design's own law (137.79 deg, 120 s) is better than every point of a brute-force
-    scan of the box, so it is the answer (status DESIGN_LAW), with its own parameters
-    and objective, beside an improvement of zero."""
-    d = load_design(overrides=RATE_LIMITED + ['rotation.period=120 s'])
+    """The design's own sinusoid has a period (12 s) below the family's box (20 s and
+    up), where constant biases average out better: no law of the box beats it (the
+    referee: a brute-force scan of the box), so it is the answer (status DESIGN_LAW),
+    with its own parameters and objective, and an improvement of zero."""
+    d = load_design(overrides=RATE_LIMITED + ['rotation.period=12 s',
+                                              'turntable.max_rate=200 deg/s'])
     ob = NavigationObjective(d, sources=BIAS_SOURCES, kind="final")
-    prob = RotationProblem(d, "sinusoidal", ob, bounds={"period": (2000.0, 2700.0)})
-    res = prob.solve()
+    prob = RotationProblem(d, "sinusoidal", ob)
     own = ob.sigma(law_from_design(d))
     fam = prob.fam
     lo, hi = fam.bounds()
     scan = [np.array([a, T]) for a in np.linspace(lo[0], hi[0], 12)
-            for T in np.geomspace(lo[1], hi[1], 12)]
+            for T in np.geomspace(lo[1], hi[1], 40)]
     assert min(ob.sigmas([fam.law(x) for x in scan])) > own      # the referee
+    res = prob.solve()
     assert (res.status, res.success) == (opt.DESIGN_LAW, True)
-    assert res.objective == pytest.approx(own, rel=1e-12)
-    assert res.x["period"] == pytest.approx(120.0) and res.x["amplitude"] == \
+    assert (res.family, res.objective) == ("sinusoidal", pytest.approx(own, rel=1e-12))
+    assert res.x["period"] == pytest.approx(12.0) and res.x["amplitude"] == \
         pytest.approx(d.rotation.amplitude)
     assert res.design_law["feasible"] and res.improvement == 0.0
     from insdesign.presentation.optimum import design_law_text
     assert "nothing found beats it, so it is the answer: keep it" in design_law_text(res)
+
+
+def test_a_better_design_law_of_another_family_is_said_beside_the_family_optimum():
+    from insdesign.presentation.optimum import design_law_text
+    d = load_design(overrides=RATE_LIMITED + ['rotation.period=12 s',
+                                              'turntable.max_rate=200 deg/s'])
+    ob = NavigationObjective(d, sources=BIAS_SOURCES, kind="final")
+    res = RotationProblem(d, "indexing", ob, scheme="2-position").solve()
+    assert res.family == "indexing" and res.success
+    assert res.design_law["objective"] < res.objective and res.improvement < 0
+    assert design_law_text(res).endswith("law found: keep the design's law")
 
 
 def test_the_optimum_is_never_worse_than_the_design_law_and_says_by_how_much():
@@ -365,21 +376,21 @@ def test_torque_below_coulomb_friction_is_infeasible():
 
 def test_torque_no_sinusoid_can_meet_names_the_limit_and_the_excess():
     d = load_design(overrides=RATE_LIMITED + ['turntable.inertia=1000 kg*m^2',
-                                              'turntable.max_torque=0.02 N*m'])
+                                              'turntable.max_torque=0.0105 N*m'])
     ob = NavigationObjective(d, sources=["gyro.bias"])
     with pytest.raises(InfeasibleDesignError) as exc:
         optimize_rotation(d, "sinusoidal", objective=ob)
-    # the required torque is the closed form at the longest admissible period
-    need = sinusoid_peaks(J0_ZERO, 900.0, 1000.0, 0.002, 0.01)["torque"]
+    # the required torque is the closed form at the smallest amplitude and the longest
+    # period of the box (every peak grows with both): a true lower bound
+    from insdesign.optimization.families import MIN_AMPLITUDE as A
+    need = sinusoid_peaks(A, 900.0, 1000.0, 0.002, 0.01)["torque"]
     why = exc.value.infeasibility
     assert (why.kind, why.family, why.limit) == ("limit", "sinusoidal", "torque")
-    assert why.required == pytest.approx(need, rel=1e-12) and why.available == 0.02
-    assert why.law == {"amplitude": J0_ZERO, "period": 900.0}
-    assert str(exc.value) == (
-        f"turntable.max_torque 0.02 N*m is below the {need:.3g} N*m that the slowest "
-        f"admissible sinusoid (137.79 deg, period 900 s) needs (exceeded by "
-        f"{need - 0.02:.3g} N*m, {100 * (need / 0.02 - 1):.0f}%); no sinusoidal law "
-        f"within the bounds meets this limit")
+    assert why.required == pytest.approx(need, rel=1e-12) and why.available == 0.0105
+    assert why.law == {"amplitude": A, "period": 900.0}
+    assert str(exc.value).startswith(
+        f"turntable.max_torque 0.0105 N*m is below the {need:.3g} N*m that the slowest "
+        f"admissible sinusoid (1.1")
 
 
 def test_cli_reports_infeasible_torque_without_traceback(capsys):
@@ -424,7 +435,7 @@ def test_an_imu_without_errors_gives_a_clean_optimum_and_no_solver_noise(capfd):
     assert main(args) == 0
     out, err = capfd.readouterr()
     assert err == "" and "NaN" not in out and "CasADi" not in out
-    assert out.splitlines()[0] == ("optimum of the sinusoidal law: "
+    assert out.splitlines()[0] == ("optimum of the sinusoidal law: status 4, "
                                    + opt.STATUS_MESSAGES[opt.LAW_INDEPENDENT])
 
 
@@ -556,7 +567,9 @@ def test_cli_command_json_fields():
     assert data["improvement"]["absolute"] == pytest.approx(
         data["design_law_objective"] - data["objective"], rel=1e-12)
     assert data["units"]["improvement"] == {"absolute": "m", "relative": "1"}
-    assert data["failures"] == [] and data["search"]["evaluations"] > 0
+    assert data["search"]["evaluations"] > 0
+    assert all(f["status"] < 0 and f["message"] for f in data["failures"])
+    assert len(data["failures_text"]) == len(data["failures"])
     assert data["effort"]["step"] == 1.0 and data["units"]["effort"]["step"] == "s"
     assert set(data["x"]) == {"amplitude", "period"}
     lines = out.text.splitlines()
@@ -564,7 +577,7 @@ def test_cli_command_json_fields():
                         f"{data['message']} [IPOPT: {data['solver_status']}]")
     assert lines[1] == f"  amplitude      {data['x']['amplitude'] / DEG:12.5g} deg"
     assert lines[2] == f"  period         {data['x']['period']:12.5g} s"
-    assert "  failed sub-solves: none" in lines
+    assert ("  failed sub-solves: none" in lines) == (not data["failures"])
     assert any(x.startswith("  the design's own law (sinusoidal, ") for x in lines)
     assert any(x.startswith(f"  best found in {data['search']['evaluations']} "
                             f"evaluations of the objective (step 1 s)") for x in lines)

@@ -49,7 +49,7 @@ _IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level":
           "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e10,
           "ipopt.acceptable_dual_inf_tol": 1e10, "ipopt.acceptable_obj_change_tol": 1e-7,
           "ipopt.acceptable_constr_viol_tol": 1e-9, "ipopt.acceptable_compl_inf_tol": 1e-6,
-          "ipopt.acceptable_iter": 4, "ipopt.max_iter": 15, "ipopt.constr_viol_tol": 1e-10,
+          "ipopt.acceptable_iter": 4, "ipopt.max_iter": 40, "ipopt.constr_viol_tol": 1e-10,
           "ipopt.bound_relax_factor": 0.0, "ipopt.bound_push": 1e-9,
           "ipopt.bound_frac": 1e-9, "ipopt.mu_init": 1e-6,
           "ipopt.hessian_approximation": "limited-memory"}
@@ -75,10 +75,14 @@ STARTS = 2
 #: fraction of the best scan also get IPOPT runs (one each); the others keep their scan's
 #: best point (status BEST_POINT).
 OPTION_MARGIN = 0.02
-#: Most objective evaluations of one IPOPT run (its gradients are batched central
-#: differences); a run that spends them stops at its last iterate (status -1 when that
-#: is better than its start, else -2), deterministically.
-IPOPT_EVALUATIONS = 60
+#: The work of one IPOPT run, in objective steps (evaluations times the objective's
+#: steps): a run gets ``IPOPT_WORK / steps`` evaluations, between
+#: :data:`IPOPT_EVALUATIONS` (its gradients are batched central differences); a run that
+#: spends them stops at its last iterate (status -1 when that is better than its start,
+#: else -2). Deterministic: it depends on the design, not on the machine. The default
+#: 3-h flight at 1 s gets 200 evaluations a run, the 72-h ship at 3 s 40.
+IPOPT_WORK = 3.5e6
+IPOPT_EVALUATIONS = (40, 200)
 #: Times IPOPT's trust box moves with an optimum on its edge.
 REFINE_MOVES = 1
 #: Relative step of the central differences of the objective (scaled variables).
@@ -369,6 +373,10 @@ class RotationProblem:
             out["why"] = "it turns the outer axis of a single-axis turntable"
         return out
 
+    def _inside(self, x) -> bool:
+        lo, hi = self.fam.bounds()
+        return bool(np.all(x >= lo * (1 - 1e-12)) and np.all(x <= hi * (1 + 1e-12)))
+
     def _design_result(self, own: dict, tt: Turntable) -> RotationOptimum | None:
         """The design's own law as a result (:data:`DESIGN_LAW`), when it is a law of a
         family."""
@@ -440,14 +448,21 @@ class RotationProblem:
                 results[opt] = self._finish(sc, n, certify, tolerance) if n else \
                     self._scan_best(sc)
         own = self.own_law(tt)
+        # the design's law competes unless the caller restricted the box and the law is
+        # not inside it (then it is reported beside the result, not returned)
+        # (a law of another family than the one asked for is reported beside, with the
+        # words "keep it" when it is better, but a family's result stays of the family)
+        compete = own["feasible"] and own["family"] == self.family and \
+            own.get("x_vector") is not None and (not self.bounds
+                                                 or self._inside(own["x_vector"]))
         if not results:
-            res = self._design_result(own, tt) if own["feasible"] else None
+            res = self._design_result(own, tt) if compete else None
             if res is None:
                 raise errors[0]
             best = res
         else:
             best = min(results.values(), key=lambda r: r.objective)
-            if own["feasible"] and own["objective"] < best.objective * (1 - 1e-12):
+            if compete and own["objective"] < best.objective * (1 - 1e-12):
                 res = self._design_result(own, tt)
                 if res is not None:
                     res.search, res.global_stage = best.search, best.global_stage
@@ -632,6 +647,7 @@ class RotationProblem:
                      "spacing": _spacing(fam, fam.dense_shape)}
         # every run returns a feasible law (its start when IPOPT did not improve): the
         # best of them is the best law evaluated, whatever IPOPT's status
+        records = [self._run_record(fam, r) for r in runs]
         best = min(runs, key=lambda r: r.objective)
         if best.status < 0:
             best.status = st.BEST_POINT
@@ -639,7 +655,7 @@ class RotationProblem:
             best.success = True
         best.certificate = check
         best.check_grid = check
-        best.starts = [self._run_record(fam, r) for r in runs]
+        best.starts = records
         best.global_stage = {"coarse": n_coarse, "points": len(pts), "starts": len(picked),
                              "scan": scanned}
         best.search = {"scan": scanned, "scan_points": n_coarse, "points": len(pts),
@@ -683,7 +699,9 @@ class RotationProblem:
             return OBJECTIVE_GAIN * (ob.sigmas([fam.law(np.asarray(z) * scale)
                                                 for z in zs]) / sref - 1.0)
 
-        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale, IPOPT_EVALUATIONS)
+        steps = max(int(np.size(getattr(ob, "t", ()))), 1)
+        budget = int(np.clip(IPOPT_WORK / steps, *IPOPT_EVALUATIONS))
+        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale, budget)
         opti = ca.Opti()
         z = opti.variable(len(fam.variables))
         x = z * ca.DM(scale)
@@ -728,6 +746,7 @@ class RotationProblem:
         status = _CONVERGED.get(solver_status, st.NOT_CONVERGED)
         zv = np.atleast_1d(np.asarray(getv(z), float)).ravel()
         xv = np.clip(zv * scale, lo, hi)
+        cb.budget = None                  # the end point is always evaluated
         sigma = (float(cb.values([xv / scale])[0]) / OBJECTIVE_GAIN + 1.0) * sref
         if solver_status == "Search_Direction_Becomes_Too_Small" \
                 and fam.feasible(xv, lim) and sigma <= sigma0 * (1 + 1e-9):

@@ -210,7 +210,10 @@ def design_law_text(opt: Any) -> str:
         return f"{head}: {val}; nothing found beats it, so it is the answer: keep it"
     gain = own["objective"] - opt.objective
     rel = 100 * gain / own["objective"] if own["objective"] > 0 else 0.0
-    if gain <= 0:
+    if gain < 0:
+        return (f"{head}: {val}, better by {number(-gain, '.4g')} m than the best "
+                f"{opt.label} law found: keep the design's law")
+    if gain == 0:
         return f"{head}: {val}; the optimum is the same law"
     return (f"{head}: {val}; the optimum is better by {number(gain, '.4g')} m "
             f"({number(rel, '.3g')} %)")
