@@ -741,3 +741,24 @@ def test_tightening_a_limit_never_improves_and_loosening_never_worsens():
         assert loose.objective <= tight.objective * (1 + 1e-12), (limit, factor)
         assert loose.objective <= loose0.objective * (1 + 1e-12)
     check()
+
+
+def test_infeasibility_includes_the_vehicles_own_angular_acceleration():
+    """The heavy block on a flight with a 20-s, 90-deg turn: holding the block through
+    the turn takes ``I_z |omega_dot_z| + |I_y - I_x| (w_x^2 + w_y^2) / 2`` plus the
+    Coulomb friction whatever the law (the referee: the vehicle's motion sampled apart),
+    above the 0.012 N*m motor, so the diagnosis names the vehicle, not a slower law."""
+    ov = ['mission.segments=[{kind="straight", duration="20 min"}, '
+          '{kind="turn", duration="20 s", heading_change="90 deg"}]']
+    d = load_design("heavy-block", ov)
+    m = design_motion(d)
+    I = Turntable.from_design(d).principal_inertia
+    w, wd = m.omega_ib_b, m.omega_dot_ib_b
+    floor = float(np.max(I[2] * np.abs(wd[:, 2]) + abs(I[1] - I[0])
+                         * (w[:, 0] ** 2 + w[:, 1] ** 2) / 2)) + 0.004
+    with pytest.raises(InfeasibleDesignError) as exc:
+        RotationProblem(d).solve()
+    why = exc.value.infeasibility
+    assert (why.kind, why.limit, why.available) == ("vehicle", "torque", 0.012)
+    assert why.required == pytest.approx(floor, rel=1e-12) and floor > 0.012
+    assert "the vehicle's own angular motion" in str(exc.value)

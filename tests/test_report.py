@@ -184,13 +184,17 @@ def _check_against_the_analyses(data, design):
     seeds = secs["reproducibility"]["seeds"]
     assert seed in seeds.values() and seeds["analysis.seed"] == seed
     # the optimum, and what relaxing each limit is worth
-    opt = RotationProblem(design).solve(certify=True)     # the design's own family
+    # the CLI's computation (one effort): the report gives the same optimum
+    from insdesign.optimization import optimize_design
+    opt = optimize_design(design).result                 # the design's own family
     o = secs["optimization"]
     assert o["optimum_family"] == opt.label == "sinusoidal"
     assert o["optimum_amplitude"] == pytest.approx(opt.x["amplitude"], rel=1e-7)
     assert o["optimum_period"] == pytest.approx(opt.x["period"], rel=1e-7)
     assert o["optimum_objective"] == pytest.approx(opt.objective, rel=1e-7)
-    assert o["certificate_gap"] == pytest.approx(opt.certificate["gap"], rel=1e-6)
+    assert "certificate_gap" not in o
+    assert o["design_law_objective"] == pytest.approx(opt.design_law["objective"], rel=1e-9)
+    assert o["search_evaluations"] == opt.search["evaluations"]
     # the words of the same numbers (what relaxing an active limit buys, re-solved)
     assert o["constraints"] == constraint_rows(opt, o["relaxed"])
     # the objective against the covariance analysis of the same law and statistic

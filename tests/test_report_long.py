@@ -24,19 +24,19 @@ def test_the_default_design_is_computed_as_the_command_line_computes_it():
 
 def test_the_ship_report_bounds_its_simulation_objective_and_monte_carlo():
     """72 h at 100 Hz is 25.9 M IMU steps: the report simulates at 33.3 Hz (8.64 M steps,
-    as 24 h at 100 Hz), optimises on a 9-s objective step (28,800 steps) over periods of
-    270 s and more, and flies its 50 Monte Carlo runs at 16.7 Hz (216 M steps in all, as
+    as 24 h at 100 Hz), optimises on a 3-s objective step (86,400 steps, the optimiser's
+    effort, the same as insdesign optimize's) over periods of 90 s and more, and flies its 50 Monte Carlo runs at 16.7 Hz (216 M steps in all, as
     200 runs of the default 3-h flight); and it says so, with the numbers."""
     e = report_effort(load_design("ship"))
     assert e.reduced == ("simulation_rate", "objective_step", "monte_carlo_rate")
     assert e.simulation_rate * 72 * 3600 == pytest.approx(eff_mod.SIMULATION_STEPS)
-    assert e.objective_step == pytest.approx(9.0) and e.min_period == pytest.approx(270.0)
+    assert e.objective_step == pytest.approx(3.0) and e.min_period == pytest.approx(90.0)
     assert 50 * 72 * 3600 * e.monte_carlo_rate == pytest.approx(eff_mod.MONTE_CARLO_STEPS)
     assert e.output_step == 60.0
     mission = " ".join(effort_sentences(e, "mission"))
     assert "33.33 Hz" in mission and "100 Hz" in mission and "16.67 Hz" in mission
     opt = " ".join(effort_sentences(e, "optimisation"))
-    assert "9 s step" in opt and "270 s" in opt
+    assert "3 s step" in opt and "90 s" in opt
 
 
 def test_the_monte_carlo_rate_has_a_floor_and_keeps_its_runs():

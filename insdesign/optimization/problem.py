@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import AnalysisUnavailableError, ArgumentError, InfeasibleDesignError
 from ..objective import NavigationObjective
 from ..presentation.limits import LIMITS
-from ..turntable import Turntable, design_motion, turntable_load
+from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
 from . import result as st
 from .families import J0_ZERO, Family, design_family, design_x, family_name, \
     family_options, make_family, num_max, table_axes
@@ -303,6 +303,17 @@ class RotationProblem:
                                     p["coulomb_friction"], p["max_torque"]).error()
         need, law = fam.least_demanding()
         lim = self.limits(tt, fam)
+        # the vehicle's own angular motion (and the friction) at a table that does not
+        # turn: no law can need less torque than that
+        veh = vehicle_torque_bounds(tt, self.motion, tuple(fam.axes), 0.0, 0.0,
+                                    fam.simultaneous)
+        for ax in fam.axes:
+            floor = float(veh.get(ax, 0.0)) + tt.axis(ax)["coulomb_friction"]
+            L = lim.get(("torque", ax), math.inf)
+            if not fam.isolated and float(veh.get(ax, 0.0)) > 0 \
+                    and floor > L * (1 + 1e-9):
+                raise Infeasibility("vehicle", fam.name, "torque", floor, L,
+                                    {"axis": ax, "vehicle": float(veh[ax])}).error()
         for key, value in need.items():
             if key[0] == "angle_range" and not math.isfinite(value):
                 continue

@@ -192,6 +192,14 @@ def infeasibility_message(rec: Any) -> str:
         return (f"turntable.angle_range {fmt(rec.available, 'deg')} is too small for a "
                 f"periodic law that cancels the mean horizontal projection (a swing of "
                 f"about {fmt(rec.required, 'deg')} is needed)")
+    if rec.kind == "vehicle":
+        return (f"turntable.max_torque {fmt(rec.available, 'N*m', 3)} is below the "
+                f"{fmt(rec.required, 'N*m', 3)} that the vehicle's own angular motion "
+                f"needs on the {rec.law.get('axis', 'z')} axis with the table still "
+                f"({fmt(rec.law.get('vehicle', 0.0), 'N*m', 3)} of inertia and coupling "
+                f"torque at the worst manoeuvre, plus the Coulomb friction; exceeded by "
+                f"{fmt(rec.required - rec.available, 'N*m', 3)}); no {rec.family} law can "
+                f"hold the block, whatever its rate")
     if rec.kind == "no_start":
         limits = ", ".join(f"{LIMITS[k].noun} {fmt(v, LIMITS[k].unit, 3)}"
                            for k, v in rec.law.items())
