@@ -463,9 +463,10 @@ class RotationProblem:
         # not inside it (then it is reported beside the result, not returned)
         # (a law of another family than the one asked for is reported beside, with the
         # words "keep it" when it is better, but a family's result stays of the family)
+        own_iso = getattr(self.design.rotation, "heading_isolation", "off") == "on"
         compete = own["feasible"] and own["family"] == self.family and \
-            own.get("x_vector") is not None and (not self.bounds
-                                                 or self._inside(own["x_vector"]))
+            own_iso == self.isolated and own.get("x_vector") is not None and (
+                not self.bounds or self._inside(own["x_vector"]))
         if not results:
             res = self._design_result(own, tt) if compete else None
             if res is None:

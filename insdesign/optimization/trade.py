@@ -111,6 +111,8 @@ def _row(item: tuple) -> "TradeRow":
     need = family_axes(fam, design)
     have = table_axes(design)
     if need > have:
+        if iso:
+            return None                 # one row says it for the family
         return TradeRow(fam, iso, label, excluded=(
             f"not buildable: the {fam} family turns {need} axes and the turntable has "
             f"{have} (turntable.axes = {have}"
