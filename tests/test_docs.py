@@ -111,4 +111,4 @@ def test_the_readme_python_section_runs(tmp_path, monkeypatch):
     plt.close("all")
     assert (tmp_path / "errors.csv").exists()
     assert re.search(r"^\d+ m after 3 h$", out.getvalue(), re.M)
-    assert re.search(r" optimum found$", out.getvalue(), re.M)
+    assert re.search(r" IPOPT converged there \(a local optimum\)$", out.getvalue(), re.M)

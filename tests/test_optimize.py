@@ -522,7 +522,7 @@ def test_a_single_axis_table_lists_dual_axis_families_as_not_buildable():
     """The default design's law turns one axis, so its turntable has one (implied): the
     dual-axis families are listed, excluded and never ranked; every row says in words
     how it stands. ``turntable.axes = 2`` makes them candidates."""
-    from insdesign.optimization.trade import row_reason
+    from insdesign.presentation.optimum import row_reason
     from insdesign.presentation.optimum import trade_json, trade_text
     d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
     fams = ("sinusoidal", "sinusoidal-dual", "indexing-dual")

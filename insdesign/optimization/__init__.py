@@ -43,8 +43,9 @@ import importlib
 #: Public name -> the submodule that defines it (imported on first use: the command
 #: line's parser and the design parser do not pull in CasADi).
 _EXPORTS = {
-    **dict.fromkeys(("J0_ZERO", "design_family", "family_options", "make_family",
-                     "table_axes"), "families"),
+    **dict.fromkeys(("J0_ZERO", "design_family", "family_options", "make_family"),
+                    "families"),
+    **dict.fromkeys(("table_axes", "design_x"), "design_law"),
     **dict.fromkeys(("FAMILIES", "REGISTRY", "family_axes", "family_name"), "registry"),
     **dict.fromkeys(("FreeformResult", "freeform_law", "shortest_sinusoid"), "freeform"),
     **dict.fromkeys(("PARAMETERS", "ParetoCurve", "pareto_curve", "pareto_curves"),

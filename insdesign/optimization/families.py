@@ -788,54 +788,6 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
     return _registry.family_class(name)(design, tt, motion, bounds, heading, option, step)
 
 
-def table_axes(design) -> int:
-    """How many axes the design's turntable has: ``turntable.axes``, or, unset, those
-    the design's own law turns (a dual-axis law implies 2)."""
-    n = getattr(design.turntable, "axes", None)
-    if n is not None:
-        return int(n)
-    from ..rotation.base import LAWS
-    r = design.rotation
-    if r.law == "sinusoidal":
-        return 2 if (r.outer_amplitude or 0.0) > 0 else 1
-    if r.law == "indexing" and not r.positions:
-        return len(scheme_axes(r.scheme))
-    try:
-        law = LAWS[r.law].from_design(design)
-    except (KeyError, DesignError):
-        return 1
-    return 2 if "x" in law.axes else 1
-
-
-def design_x(family: Family, design) -> np.ndarray | None:
-    """The design's own law as decision variables of ``family`` (SI), or None when the
-    design's law is not a law of this family and option."""
-    try:
-        name, option = design_family(design)
-    except AnalysisUnavailableError:
-        return None
-    if name != family.name or (option or None) != (family.option or None) \
-            or family.isolated != (getattr(design.rotation, "heading_isolation", "off")
-                                   == "on"):
-        return None
-    r = design.rotation
-    if name == "sinusoidal":
-        x = [r.amplitude, r.period]
-    elif name == "sinusoidal-dual":
-        x = [r.amplitude, r.period, r.outer_amplitude, r.outer_period]
-    elif name == "continuous":
-        x = [r.rate]
-    elif name == "trapezoidal-reversing":
-        x = [r.rate, min(1.0, r.rate ** 2 / (r.acceleration * r.sweep)), r.sweep]
-    elif name in INDEXING_SCHEMES:
-        x = [r.rotate_time, r.dwell]
-    else:
-        return None
-    if any(v is None for v in x):
-        return None
-    return np.array(x, float)
-
-
 def design_family(design) -> tuple[str, str | None]:
     """The family of a design's own law and its option (the scheme), for ``insdesign
     optimize`` without ``--family``.
@@ -864,3 +816,4 @@ def design_family(design) -> tuple[str, str | None]:
     raise AnalysisUnavailableError(
         f"the design's rotation law {law!r} is not optimised ({why}); choose a family "
         f"with --family NAME (one of {', '.join(FAMILIES)}) or --family all")
+

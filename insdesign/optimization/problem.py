@@ -36,16 +36,21 @@ from ..objective import NavigationObjective
 from ..presentation.limits import LIMITS
 from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
 from . import result as st
-from .families import J0_ZERO, Family, design_family, design_x, family_name, \
-    family_options, make_family, num_max, table_axes
+from .design_law import design_x, table_axes
+from .families import J0_ZERO, Family, design_family, family_name, family_options, \
+    make_family, num_max
+from .callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
 from .result import Infeasibility, RotationOptimum
+from .scan import TRUST_CELLS, ZOOM_BASINS, ZOOM_LEVELS, _basins, _spacing, _trust_box, \
+    _zoom  # noqa: F401 (the constants re-exported)
 
 # The objective is sampled on the grid of the error model: smooth in a law's parameters
 # between the instants where a phase boundary crosses a sample, and rippled by the
 # table's phase at the manoeuvres. IPOPT converges to its tolerance in a smooth basin;
 # where the ripple keeps the gradient test from settling, it accepts a feasible point
 # once the objective stops changing (1e-9 relative over 4 iterations).
-_IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+_IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0,
+          "ipopt.sb": "yes",
           "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e10,
           "ipopt.acceptable_dual_inf_tol": 1e10, "ipopt.acceptable_obj_change_tol": 1e-7,
           "ipopt.acceptable_constr_viol_tol": 1e-9, "ipopt.acceptable_compl_inf_tol": 1e-6,
@@ -53,15 +58,6 @@ _IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level":
           "ipopt.bound_relax_factor": 0.0, "ipopt.bound_push": 1e-9,
           "ipopt.bound_frac": 1e-9, "ipopt.mu_init": 1e-6,
           "ipopt.hessian_approximation": "limited-memory"}
-#: Zoom levels of the global stage: around its best basins, local grids of half the
-#: previous cell (5 points a variable for up to two variables, else 3).
-ZOOM_LEVELS = 2
-#: Basins zoomed on at each level.
-ZOOM_BASINS = (2, 1)
-#: Half-width of IPOPT's box around its start, in the family's trust cells: the global
-#: stage picks the basin, IPOPT refines within it (the landscape is multimodal in the
-#: period: the table's phase at each manoeuvre and at the end).
-TRUST_CELLS = 1.5
 #: IPOPT return statuses of a converged solve.
 _CONVERGED = {"Solve_Succeeded": st.OPTIMAL, "Solved_To_Acceptable_Level": st.ACCEPTABLE}
 #: Default relative tolerance of the certificate (the optimum within 0.5% of the grid).
@@ -85,108 +81,9 @@ IPOPT_WORK = 3.5e6
 IPOPT_EVALUATIONS = (40, 200)
 #: Times IPOPT's trust box moves with an optimum on its edge.
 REFINE_MOVES = 1
-#: Relative step of the central differences of the objective (scaled variables).
-FD_STEP = 1e-5
 #: IPOPT minimises ``OBJECTIVE_GAIN (sigma / sigma_ref - 1)``: the objective varies by a
 #: few 1e-3 relative over a family's box, so the gain keeps it above the barrier terms.
 OBJECTIVE_GAIN = 100.0
-
-
-# ===================================================================== the objective
-
-class _Objective(ca.Callback):
-    """``sigma(z) / sigma_ref`` of the scaled variables ``z``, with a batched central
-    difference gradient (:class:`_Gradient`)."""
-
-    def __init__(self, fn, n: int, lo, hi, budget: int | None = None):
-        ca.Callback.__init__(self)
-        self.fn, self.n = fn, n
-        self.budget, self.spent = budget, False
-        self.lo, self.hi = np.asarray(lo, float), np.asarray(hi, float)
-        self.cache: dict = {}
-        self.evaluations = 0
-        self._jac = None
-        self.construct("objective", {})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, 1)
-
-    def values(self, zs) -> np.ndarray:
-        """Objective at several points, from the cache or in one batch."""
-        keys = [np.asarray(z, float).tobytes() for z in zs]
-        todo = [i for i, k in enumerate(keys) if k not in self.cache]
-        if todo and self.budget is not None and self.evaluations + len(todo) > self.budget:
-            # the run's evaluation budget is spent: NaN stops IPOPT
-            # (Invalid_Number_Detected); its last iterate is kept when it is feasible
-            # and better than the start
-            self.spent = True
-            return np.array([self.cache.get(k, math.nan) for k in keys])
-        if todo:
-            vals = self.fn([np.asarray(zs[i], float) for i in todo])
-            self.evaluations += len(todo)
-            for i, v in zip(todo, vals):
-                self.cache[keys[i]] = float(v)
-        if len(self.cache) > 4096:
-            self.cache = {k: self.cache[k] for k in keys}
-        return np.array([self.cache[k] for k in keys])
-
-    def eval(self, arg):
-        return [float(self.values([np.asarray(arg[0], float).ravel()])[0])]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _Gradient(self, name, opts)
-        return self._jac
-
-
-class _Gradient(ca.Callback):
-    """Central differences of :class:`_Objective` (one-sided at a bound), one batch."""
-
-    def __init__(self, parent: _Objective, name, opts):
-        ca.Callback.__init__(self)
-        self.parent = parent
-        self.construct(name, {})
-
-    def get_n_in(self):
-        return 2
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.parent.n, 1) if i == 0 else ca.Sparsity.dense(1, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, self.parent.n)
-
-    def eval(self, arg):
-        p = self.parent
-        z = np.asarray(arg[0], float).ravel()
-        pts, steps = [z], []
-        for i in range(p.n):
-            h = FD_STEP * max(1.0, abs(z[i]))
-            up, dn = z.copy(), z.copy()
-            a, b = min(h, max(p.hi[i] - z[i], 0.0)), min(h, max(z[i] - p.lo[i], 0.0))
-            if a + b == 0:
-                a = b = h
-            up[i] += a
-            dn[i] -= b
-            pts += [up, dn]
-            steps.append(a + b)
-        v = p.values(pts)
-        g = np.array([(v[1 + 2 * i] - v[2 + 2 * i]) / steps[i] for i in range(p.n)])
-        return [ca.DM(g).T]
 
 
 # ===================================================================== the problem
@@ -860,126 +757,6 @@ class RotationProblem:
             constraint_peaks=pk_num, law=law, load=load, sigma_ref=sref,
             iterations=int(stats.get("iter_count", -1)), paper_amplitude=J0_ZERO,
             options={}, certificate=None, starts=[])
-
-
-def _cells(fam: Family, lo, hi) -> list:
-    """The family's cells (:meth:`~insdesign.optimization.families.Family.cells`)."""
-    return fam.cells()
-
-
-def _around(x0, cells, frac: float, lo, hi, points: int) -> list[np.ndarray]:
-    """A local grid of ``points`` a variable within ``frac`` cells of ``x0``."""
-    axes = []
-    for i, c in enumerate(cells):
-        if c is None:
-            axes.append(np.array([x0[i]]))
-            continue
-        u = np.linspace(-frac, frac, points)
-        vals = x0[i] * c[1] ** u if c[0] == "log" else x0[i] + u * c[1]
-        axes.append(np.unique(np.clip(vals, lo[i], hi[i])))
-    mesh = np.meshgrid(*axes, indexing="ij")
-    return [np.array(p) for p in np.stack([m.ravel() for m in mesh], 1)]
-
-
-def _zoom(fam: Family, lim: dict, pts, vals, lo, hi, sigmas):
-    """The global stage's zoom: around the best points in distinct basins, local grids
-    of half the previous cell, :data:`ZOOM_LEVELS` times. Returns the points, their
-    objectives and the finest spacing reached (:func:`_spacing`'s records)."""
-    cells = _cells(fam, lo, hi)
-    free = sum(c is not None for c in cells)
-    n = 5 if free <= 2 else 3
-    pts, vals = list(pts), np.asarray(vals, float)
-    frac, fine = 1.0, 1.0
-    for level in range(ZOOM_LEVELS):
-        k = ZOOM_BASINS[min(level, len(ZOOM_BASINS) - 1)]
-        new = []
-        for i in _basins(pts, vals, lo, hi, fam, k):
-            new += [p for p in _around(pts[i], cells, frac, lo, hi, n)
-                    if fam.feasible(p, lim)]
-        if not new:
-            break
-        pts += new
-        vals = np.concatenate([vals, sigmas(new)])
-        fine = 2 * frac / (n - 1)
-        frac *= 2.0 / (n - 1)
-    return pts, vals, _spacing(fam, None, fine)
-
-
-def _spacing(fam: Family, shape, fraction: float = 1.0) -> list[dict]:
-    """The grid spacing of each free variable: ``variable``, ``scale`` (``"log"``: the
-    step is a ratio, ``step`` its excess over 1; ``"lin"``: ``step`` in the variable's SI
-    unit). ``shape`` None: the family's cells (the coarse scan) times ``fraction``."""
-    lo, hi = fam.bounds()
-    out = []
-    for i, v in enumerate(fam.variables):
-        if hi[i] <= lo[i]:
-            continue
-        if shape is None:
-            c = fam.cells()[i]
-            if c is None:
-                continue
-            kind, step = c
-        else:
-            n = shape[i] if i < len(shape) else 2
-            if n <= 1:
-                continue
-            if v in fam.log_scale and lo[i] > 0:
-                kind, step = "log", (hi[i] / lo[i]) ** (1.0 / (n - 1))
-            else:
-                kind, step = "lin", (hi[i] - lo[i]) / (n - 1)
-        if kind == "log":
-            out.append({"variable": v, "scale": "log",
-                        "step": float(step ** fraction - 1.0), "unit": "1"})
-        else:
-            out.append({"variable": v, "scale": "lin", "step": float(step * fraction),
-                        "unit": fam.units.get(v, "1")})
-    return out
-
-
-def _trust_box(fam: Family, x0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    """The global box cut to :data:`TRUST_CELLS` trust cells around ``x0``
-    (:meth:`~insdesign.optimization.families.Family.trust_cells`: log cells for the family's
-    log-scaled variables)."""
-    a, b = lo.copy(), hi.copy()
-    for i, c in enumerate(fam.trust_cells()):
-        if c is None:
-            continue
-        if c[0] == "log":
-            r = c[1] ** TRUST_CELLS
-            a[i], b[i] = max(lo[i], x0[i] / r), min(hi[i], x0[i] * r)
-        else:
-            r = TRUST_CELLS * c[1]
-            a[i], b[i] = max(lo[i], x0[i] - r), min(hi[i], x0[i] + r)
-    return a, b
-
-
-def _rank(r: RotationOptimum):
-    return (not r.success, r.objective)
-
-
-def _basins(pts, vals, lo, hi, fam: Family, k: int) -> list[int]:
-    """The indices of the ``k`` best points in distinct basins: a point is skipped when
-    it lies within 1.5 grid cells (in the normalised, log where the family's scale is
-    log, coordinates) of a better one already picked."""
-    X = np.array(pts, float)
-    u = np.zeros_like(X)
-    shape = fam.coarse_shape
-    for i, v in enumerate(fam.variables):
-        a, b = lo[i], hi[i]
-        if v in fam.log_scale and a > 0:
-            u[:, i] = np.log(np.maximum(X[:, i], a) / a) / max(math.log(b / a), 1e-12)
-        else:
-            u[:, i] = (X[:, i] - a) / max(b - a, 1e-12)
-        n = shape[i] if i < len(shape) else 2
-        u[:, i] *= max(n - 1, 1)
-    order = np.argsort(vals)
-    picked: list[int] = []
-    for i in order:
-        if all(np.max(np.abs(u[i] - u[j])) > 1.5 for j in picked):
-            picked.append(int(i))
-        if len(picked) == k:
-            break
-    return picked
 
 
 def optimize_rotation(design, family: str | None = None,

@@ -54,7 +54,7 @@ def family_name(name: str) -> str:
 def family_class(name: str):
     """The :class:`~insdesign.optimization.families.Family` subclass of ``name``."""
     module, cls = REGISTRY[family_name(name)]
-    return getattr(importlib.import_module(f"insdesign.optimization.{module}"), cls)
+    return getattr(importlib.import_module(f".{module}", __package__), cls)
 
 
 def family_axes(name: str, design) -> int:

@@ -19,9 +19,9 @@ import numpy as np
 
 from ..errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
 from ..objective import NavigationObjective
-from ..presentation.limits import infeasibility_message
 from ..turntable import design_motion
-from .families import FAMILIES, design_family, table_axes
+from .design_law import table_axes
+from .families import FAMILIES, design_family
 from .problem import RotationProblem
 from .registry import family_axes
 from .study import design_problem, search_effort
@@ -178,7 +178,8 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
 
     A family the turntable cannot carry (it needs two axes and ``turntable.axes`` is
     1, or the design's single-axis law implies 1) is listed as excluded, not ranked;
-    every row that is not a success says why in words (:func:`row_reason`).
+    every row that is not a success says why in words
+    (:func:`insdesign.presentation.optimum.row_reason`).
     """
     t0 = time.perf_counter()
     if objective is not None:
@@ -212,22 +213,6 @@ def _own_family(design) -> bool:
         return True
     except AnalysisUnavailableError:
         return False
-
-
-def row_reason(row: "TradeRow") -> str:
-    """Why a row is not ranked (or how it stands), in words."""
-    if row.excluded:
-        return row.excluded
-    if row.result is None:
-        if row.infeasibility is not None:
-            return "infeasible: " + infeasibility_message(row.infeasibility)
-        return "not applicable: " + row.unavailable
-    r = row.result
-    if not r.success:
-        return f"failed (status {r.status}): {r.message}"
-    fails = len(getattr(r, "failures", None) or [])
-    return f"status {r.status}: {r.message}" + (
-        f"; {fails} failed sub-solve{'s' if fails > 1 else ''} listed" if fails else "")
 
 
 def _turns(design) -> bool:

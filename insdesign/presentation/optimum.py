@@ -420,8 +420,24 @@ def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict
     return out
 
 
+def row_reason(row: Any) -> str:
+    """Why a row is not ranked (or how it stands), in words."""
+    if row.excluded:
+        return row.excluded
+    if row.result is None:
+        if row.infeasibility is not None:
+            return "infeasible: " + infeasibility_message(row.infeasibility)
+        return "not applicable: " + row.unavailable
+    r = row.result
+    if not r.success:
+        return f"failed (status {r.status}): {r.message}"
+    fails = len(getattr(r, "failures", None) or [])
+    return f"status {r.status}: {r.message}" + (
+        f"; {fails} failed sub-solve{'s' if fails > 1 else ''} listed" if fails else "")
+
+
+
 def _reason(r: Any) -> str:
-    from ..optimization.trade import row_reason
     return row_reason(r)
 
 
