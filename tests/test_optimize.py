@@ -762,3 +762,23 @@ def test_infeasibility_includes_the_vehicles_own_angular_acceleration():
     assert (why.kind, why.limit, why.available) == ("vehicle", "torque", 0.012)
     assert why.required == pytest.approx(floor, rel=1e-12) and floor > 0.012
     assert "the vehicle's own angular motion" in str(exc.value)
+
+
+def test_the_report_and_the_cli_give_the_same_optimum():
+    """One computation: the report's optimum (``reporting.analyses.optimum`` on its
+    context) is the CLI's (``optimize_design``), at the same stated effort."""
+    from insdesign.optimization import design_problem, optimize_design
+    from insdesign.reporting import analyses
+    d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
+
+    class Ctx:
+        design = d
+
+        def get(self, key):
+            return {"rotation_problem": design_problem(d),
+                    "motion": design_motion(d)}[key]
+    rep = analyses.optimum(Ctx())
+    cli = optimize_design(d).result
+    assert rep["x"] == cli.x and rep["objective"] == cli.objective
+    assert rep["result"].design_law["objective"] == cli.design_law["objective"]
+    assert rep["effort"].step == 1.0
