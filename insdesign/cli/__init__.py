@@ -87,8 +87,8 @@ COMMANDS = {
     "montecarlo": (_montecarlo, "nonlinear Monte Carlo: percentiles of the horizontal "
                                 "error with confidence intervals, against the covariance"),
     "optimize": (commands.optimize,
-                 "optimum of the design's law family (or --family NAME, or all) under the "
-                 "turntable limits, with its certificate"),
+                 "best law of the design's law family (or --family NAME, or all) under "
+                 "the turntable limits, beside the design's own law"),
     "report": (commands.report, "write the PDF design-review report and its JSON"),
 }
 

@@ -67,7 +67,7 @@ ANALYSIS_NAMES = {"law": "rotation law (set-up)",
                   "rotation_problem": "building the optimisation problem (objective "
                                       "kernels)",
                   "optimum": "optimum of the design's law family (global stage, IPOPT, "
-                             "certificate)",
+                             "the design's own law)",
                   "pareto": "error against the torque limit (Pareto curve)",
                   "motion": "the vehicle's manoeuvres (rates and accelerations)",
                   "metrics": "modulation metrics (resonances, offsets, manoeuvres)"}
