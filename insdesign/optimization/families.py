@@ -39,28 +39,46 @@ from __future__ import annotations
 
 import math
 
-import casadi as ca
+import sys
+
 import numpy as np
 
 from ..errors import AnalysisUnavailableError, DesignError
 from ..modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
 from ..rotation import (SCHEME_TIMINGS, SCHEMES, Continuous, Indexing, Sinusoidal,
-                        TrapezoidalReversing, optimizable_laws, scheme_axes,
-                        scheme_positions)
+                        TrapezoidalReversing, scheme_axes, scheme_positions)
 from ..rotation.isolation import HeadingHistory, HeadingIsolated
 from ..turntable import Turntable, VehicleMotion, vehicle_torque_bounds
+from . import registry as _registry
+from .registry import family_axes, family_name  # noqa: F401 (re-exported)
 from .result import Infeasibility
 
-#: The families of each optimisable law of the registry (its single- and dual-axis
-#: variants).
-VARIANTS = {"sinusoidal": ("sinusoidal", "sinusoidal-dual"), "continuous": ("continuous",),
-            "trapezoidal-reversing": ("trapezoidal-reversing",),
-            "indexing": ("indexing", "indexing-dual")}
-#: The families the optimiser knows: the variants of the registered laws declared
-#: ``optimizable`` (:func:`insdesign.rotation.optimizable_laws`), the default law's first.
-FAMILIES = tuple(f for law in optimizable_laws() for f in VARIANTS.get(law, (law,)))
+
+def _casadi():
+    import casadi
+    return casadi
+
+
+def _is_symbolic(v) -> bool:
+    """Whether ``v`` is a CasADi expression (without importing CasADi for numbers)."""
+    ca = sys.modules.get("casadi")
+    return ca is not None and isinstance(v, (ca.MX, ca.SX, ca.DM))
+
+#: The families the optimiser knows (the one table, :mod:`.registry`).
+FAMILIES = _registry.FAMILIES
+#: Smallest amplitude of a sinusoid's search box [rad] (1.15 deg): a slow, small sinusoid
+#: fits a table whose rate, power or cable admits no larger one.
+MIN_AMPLITUDE = 0.02
+
+
+def _amplitude_max(angle_range: float) -> float:
+    """The largest sinusoid amplitude [rad] a cable of total swing ``angle_range`` [rad]
+    carries (half of it), at most one turn."""
+    return float(min(2 * math.pi, angle_range / 2))
+
+
 #: Accepted other names of families.
-ALIASES = {"reversing": "trapezoidal-reversing"}
+ALIASES = _registry.ALIASES
 #: Axes of each indexing family.
 _FAMILY_AXES = {"indexing": ("z",), "indexing-dual": ("z", "x")}
 #: Indexing schemes each indexing family chooses among: the package's own sequences (a
@@ -77,8 +95,9 @@ def num_max(v) -> float:
         return max(num_max(e) for e in v)
     if isinstance(v, np.ndarray) and v.dtype == object:
         return max(num_max(e) for e in v.ravel())
-    return float(np.max(np.asarray(ca.DM(v) if isinstance(v, (ca.MX, ca.SX)) else v,
-                                   float)))
+    if _is_symbolic(v):
+        v = _casadi().DM(v)
+    return float(np.max(np.asarray(v, float)))
 
 
 class Family:
@@ -361,7 +380,8 @@ class Family:
 # ===================================================================== sinusoids
 
 def _sin_torque(A, w, J, b, Tc):
-    return A * w * ca.sqrt(b ** 2 + (J * w) ** 2) + Tc
+    root = _casadi().sqrt if _is_symbolic(A) or _is_symbolic(w) else np.sqrt
+    return A * w * root(b ** 2 + (J * w) ** 2) + Tc
 
 
 def _sin_power(A, w, J, b, Tc):
@@ -386,8 +406,8 @@ class SinusoidalFamily(Family):
 
     def default_bounds(self):
         dur = float(self.design.mission.duration)
-        half = self.tt.axis(self.axes[0])["angle_range"] / 2
-        return np.array([0.3, 20.0]), np.array([min(2 * math.pi, max(half, 0.3)), dur / 4])
+        hi = _amplitude_max(self.tt.axis(self.axes[0])["angle_range"])
+        return np.array([min(MIN_AMPLITUDE, hi), 20.0]), np.array([hi, dur / 4])
 
     def base_law(self, x):
         return Sinusoidal(float(x[0]), float(x[1]), self.axes[0])
@@ -426,10 +446,10 @@ class SinusoidalFamily(Family):
         return 4 * x[0] / x[1]
 
     def least_demanding(self):
-        ax = self.axes[0]
-        p = self.tt.axis(ax)
+        # every peak grows with the amplitude and the rate: the smallest, slowest
+        # sinusoid of the box is the least demanding on every limit
         lo, hi = self.bounds()
-        A, T = min(J0_ZERO, hi[0], p["angle_range"] / 2), hi[1]
+        A, T = lo[0], hi[1]
         pk = {k: num_max(v) for k, v in self.peaks(np.array([A, T])).items()}
         return pk, {"amplitude": A, "period": T}
 
@@ -455,11 +475,10 @@ class DualSinusoidalFamily(Family):
 
     def default_bounds(self):
         dur = float(self.design.mission.duration)
-        hz = self.tt.axis("z")["angle_range"] / 2
-        hx = self.tt.axis("x")["angle_range"] / 2
-        return (np.array([0.3, 20.0, 0.3, 20.0]),
-                np.array([min(2 * math.pi, max(hz, 0.3)), dur / 4,
-                          min(2 * math.pi, max(hx, 0.3)), dur / 4]))
+        hz = _amplitude_max(self.tt.axis("z")["angle_range"])
+        hx = _amplitude_max(self.tt.axis("x")["angle_range"])
+        return (np.array([min(MIN_AMPLITUDE, hz), 20.0, min(MIN_AMPLITUDE, hx), 20.0]),
+                np.array([hz, dur / 4, hx, dur / 4]))
 
     def base_law(self, x):
         return Sinusoidal(float(x[0]), float(x[1]), "z", float(x[2]), float(x[3]))
@@ -500,7 +519,7 @@ class DualSinusoidalFamily(Family):
 
     def least_demanding(self):
         lo, hi = self.bounds()
-        x = np.array([min(J0_ZERO, hi[0]), hi[1], min(J0_ZERO, hi[2]), hi[3]])
+        x = np.array([lo[0], hi[1], lo[2], hi[3]])
         pk = {k: num_max(v) for k, v in self.peaks(x).items()}
         return pk, {"amplitude": x[0], "period": x[1], "outer_amplitude": x[2],
                     "outer_period": x[3]}
@@ -623,9 +642,13 @@ class TrapezoidalFamily(Family):
         return S / (S / v + v / a)
 
     def least_demanding(self):
+        # the slowest triangular reversal: the widest sweep needs the least torque, the
+        # narrowest the least swing; each limit is tested at its own extreme
         lo, hi = self.bounds()
-        x = np.array([lo[0], 1.0, min(2 * math.pi, hi[2])])
-        pk = {k: num_max(v) for k, v in self.peaks(x).items()}
+        xs = [np.array([lo[0], 1.0, S]) for S in (lo[2], hi[2])]
+        pks = [{k: num_max(v) for k, v in self.peaks(x).items()} for x in xs]
+        pk = {k: min(p[k] for p in pks) for k in pks[0]}
+        x = xs[1]
         v, a, _ = self._vas(x)
         return pk, {"rate": float(v), "acceleration": float(a)}
 
@@ -749,20 +772,6 @@ class DualIndexingFamily(IndexingFamily):
     name = "indexing-dual"
 
 
-_CLASSES = {"sinusoidal": SinusoidalFamily, "sinusoidal-dual": DualSinusoidalFamily,
-            "continuous": ContinuousFamily, "trapezoidal-reversing": TrapezoidalFamily,
-            "indexing": IndexingFamily, "indexing-dual": DualIndexingFamily}
-
-
-def family_name(name: str) -> str:
-    """The family of ``name`` (:data:`FAMILIES`, or an alias), else DesignError."""
-    name = ALIASES.get(name, name)
-    if name not in _CLASSES:
-        raise DesignError(f"unknown law family {name!r}; choose one of "
-                          f"{', '.join(FAMILIES)} (or 'all')", "--family")
-    return name
-
-
 def family_options(name: str) -> tuple:
     """The discrete options of a family (its indexing schemes), or ``(None,)``."""
     return INDEXING_SCHEMES.get(family_name(name), (None,))
@@ -780,7 +789,7 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
     DesignError
         For an unknown family (key ``--family``) or unknown bounded variables.
     """
-    return _CLASSES[family_name(name)](design, tt, motion, bounds, heading, option, step)
+    return _registry.family_class(name)(design, tt, motion, bounds, heading, option, step)
 
 
 def design_family(design) -> tuple[str, str | None]:
@@ -811,3 +820,4 @@ def design_family(design) -> tuple[str, str | None]:
     raise AnalysisUnavailableError(
         f"the design's rotation law {law!r} is not optimised ({why}); choose a family "
         f"with --family NAME (one of {', '.join(FAMILIES)}) or --family all")
+

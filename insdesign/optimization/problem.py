@@ -31,21 +31,26 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..errors import ArgumentError, InfeasibleDesignError
+from ..errors import AnalysisUnavailableError, ArgumentError, InfeasibleDesignError
 from ..objective import NavigationObjective
 from ..presentation.limits import LIMITS
-from ..turntable import Turntable, design_motion, turntable_load
+from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
 from . import result as st
+from .design_law import design_x, table_axes
 from .families import J0_ZERO, Family, design_family, family_name, family_options, \
     make_family, num_max
+from .callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
 from .result import Infeasibility, RotationOptimum
+from .scan import TRUST_CELLS, ZOOM_BASINS, ZOOM_LEVELS, _basins, _spacing, _trust_box, \
+    _zoom  # noqa: F401 (the constants re-exported)
 
 # The objective is sampled on the grid of the error model: smooth in a law's parameters
 # between the instants where a phase boundary crosses a sample, and rippled by the
 # table's phase at the manoeuvres. IPOPT converges to its tolerance in a smooth basin;
 # where the ripple keeps the gradient test from settling, it accepts a feasible point
 # once the objective stops changing (1e-9 relative over 4 iterations).
-_IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+_IPOPT = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0,
+          "ipopt.sb": "yes",
           "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e10,
           "ipopt.acceptable_dual_inf_tol": 1e10, "ipopt.acceptable_obj_change_tol": 1e-7,
           "ipopt.acceptable_constr_viol_tol": 1e-9, "ipopt.acceptable_compl_inf_tol": 1e-6,
@@ -53,116 +58,32 @@ _IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
           "ipopt.bound_relax_factor": 0.0, "ipopt.bound_push": 1e-9,
           "ipopt.bound_frac": 1e-9, "ipopt.mu_init": 1e-6,
           "ipopt.hessian_approximation": "limited-memory"}
-#: Zoom levels of the global stage: around its best basins, local grids of half the
-#: previous cell (5 points a variable for up to two variables, else 3).
-ZOOM_LEVELS = 2
-#: Basins zoomed on at each level.
-ZOOM_BASINS = (2, 1)
-#: Half-width of IPOPT's box around its start, in the family's trust cells: the global
-#: stage picks the basin, IPOPT refines within it (the landscape is multimodal in the
-#: period: the table's phase at each manoeuvre and at the end).
-TRUST_CELLS = 1.5
 #: IPOPT return statuses of a converged solve.
 _CONVERGED = {"Solve_Succeeded": st.OPTIMAL, "Solved_To_Acceptable_Level": st.ACCEPTABLE}
 #: Default relative tolerance of the certificate (the optimum within 0.5% of the grid).
 CERTIFICATE_TOLERANCE = 5e-3
+#: Points of the feasibility search over the whole box when no point of the coarse scan
+#: meets the limits (about this many in all, spread over the free variables).
+FEASIBILITY_BUDGET = 400
 #: IPOPT runs from the best points of the global stage in distinct basins.
 STARTS = 2
-#: Relative step of the central differences of the objective (scaled variables).
-FD_STEP = 1e-5
+#: Options (indexing schemes) other than the best one whose scan comes within this
+#: fraction of the best scan also get IPOPT runs (one each); the others keep their scan's
+#: best point (status BEST_POINT).
+OPTION_MARGIN = 0.02
+#: The work of one IPOPT run, in objective steps (evaluations times the objective's
+#: steps): a run gets ``IPOPT_WORK / steps`` evaluations, between
+#: :data:`IPOPT_EVALUATIONS` (its gradients are batched central differences); a run that
+#: spends them stops at its last iterate (status -1 when that is better than its start,
+#: else -2). Deterministic: it depends on the design, not on the machine. The default
+#: 3-h flight at 1 s gets 200 evaluations a run, the 72-h ship at 3 s 40.
+IPOPT_WORK = 3.5e6
+IPOPT_EVALUATIONS = (40, 200)
+#: Times IPOPT's trust box moves with an optimum on its edge.
+REFINE_MOVES = 1
 #: IPOPT minimises ``OBJECTIVE_GAIN (sigma / sigma_ref - 1)``: the objective varies by a
 #: few 1e-3 relative over a family's box, so the gain keeps it above the barrier terms.
 OBJECTIVE_GAIN = 100.0
-
-
-# ===================================================================== the objective
-
-class _Objective(ca.Callback):
-    """``sigma(z) / sigma_ref`` of the scaled variables ``z``, with a batched central
-    difference gradient (:class:`_Gradient`)."""
-
-    def __init__(self, fn, n: int, lo, hi):
-        ca.Callback.__init__(self)
-        self.fn, self.n = fn, n
-        self.lo, self.hi = np.asarray(lo, float), np.asarray(hi, float)
-        self.cache: dict = {}
-        self.evaluations = 0
-        self._jac = None
-        self.construct("objective", {})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, 1)
-
-    def values(self, zs) -> np.ndarray:
-        """Objective at several points, from the cache or in one batch."""
-        keys = [np.asarray(z, float).tobytes() for z in zs]
-        todo = [i for i, k in enumerate(keys) if k not in self.cache]
-        if todo:
-            vals = self.fn([np.asarray(zs[i], float) for i in todo])
-            self.evaluations += len(todo)
-            for i, v in zip(todo, vals):
-                self.cache[keys[i]] = float(v)
-        if len(self.cache) > 4096:
-            self.cache = {k: self.cache[k] for k in keys}
-        return np.array([self.cache[k] for k in keys])
-
-    def eval(self, arg):
-        return [float(self.values([np.asarray(arg[0], float).ravel()])[0])]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _Gradient(self, name, opts)
-        return self._jac
-
-
-class _Gradient(ca.Callback):
-    """Central differences of :class:`_Objective` (one-sided at a bound), one batch."""
-
-    def __init__(self, parent: _Objective, name, opts):
-        ca.Callback.__init__(self)
-        self.parent = parent
-        self.construct(name, {})
-
-    def get_n_in(self):
-        return 2
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.parent.n, 1) if i == 0 else ca.Sparsity.dense(1, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(1, self.parent.n)
-
-    def eval(self, arg):
-        p = self.parent
-        z = np.asarray(arg[0], float).ravel()
-        pts, steps = [z], []
-        for i in range(p.n):
-            h = FD_STEP * max(1.0, abs(z[i]))
-            up, dn = z.copy(), z.copy()
-            a, b = min(h, max(p.hi[i] - z[i], 0.0)), min(h, max(z[i] - p.lo[i], 0.0))
-            if a + b == 0:
-                a = b = h
-            up[i] += a
-            dn[i] -= b
-            pts += [up, dn]
-            steps.append(a + b)
-        v = p.values(pts)
-        g = np.array([(v[1 + 2 * i] - v[2 + 2 * i]) / steps[i] for i in range(p.n)])
-        return [ca.DM(g).T]
 
 
 # ===================================================================== the problem
@@ -222,6 +143,8 @@ class RotationProblem:
                          for opt in self.options}
         self.law_independent = not self.objective.term_names
         self.axes = next(iter(self.families.values())).axes
+        #: How many axes the turntable has (``turntable.axes``, or the design's law's).
+        self.table_axes = table_axes(design)
 
     @property
     def fam(self) -> Family:
@@ -277,6 +200,17 @@ class RotationProblem:
                                     p["coulomb_friction"], p["max_torque"]).error()
         need, law = fam.least_demanding()
         lim = self.limits(tt, fam)
+        # the vehicle's own angular motion (and the friction) at a table that does not
+        # turn: no law can need less torque than that
+        veh = vehicle_torque_bounds(tt, self.motion, tuple(fam.axes), 0.0, 0.0,
+                                    fam.simultaneous)
+        for ax in fam.axes:
+            floor = float(veh.get(ax, 0.0)) + tt.axis(ax)["coulomb_friction"]
+            L = lim.get(("torque", ax), math.inf)
+            if not fam.isolated and float(veh.get(ax, 0.0)) > 0 \
+                    and floor > L * (1 + 1e-9):
+                raise Infeasibility("vehicle", fam.name, "torque", floor, L,
+                                    {"axis": ax, "vehicle": float(veh[ax])}).error()
         for key, value in need.items():
             if key[0] == "angle_range" and not math.isfinite(value):
                 continue
@@ -285,58 +219,196 @@ class RotationProblem:
                     law = dict(law, axis=key[1])
                 raise Infeasibility("limit", fam.name, key[0], value, lim[key], law).error()
 
+    # ---------------------------------------------------------------- the design's law
+    def own_law(self, tt: Turntable | None = None) -> dict:
+        """The design's own law on the same objective and turntable (a candidate of
+        every solve).
+
+        Returns
+        -------
+        dict
+            ``label`` (the law in words), ``family`` and ``option`` (None for a law no
+            family optimises), ``x`` (its parameters, SI, when it is a law of this
+            problem's family), ``objective`` [m] (NaN when the law cannot be built),
+            ``feasible`` (it meets the limits: the family's closed forms for a law of a
+            family, else the sampled load) and ``why`` (why not, in words).
+        """
+        from ..rotation.base import LAWS
+        from ..rotation.from_design import isolate_heading
+        tt = self.tt if tt is None else tt
+        d = self.design
+        r = d.rotation
+        out = {"label": r.law, "family": None, "option": None, "x": None,
+               "objective": math.nan, "feasible": False, "why": ""}
+        try:
+            law = LAWS[r.law].from_design(d)
+            if getattr(r, "heading_isolation", "off") == "on":
+                law = isolate_heading(law, d)
+        except (KeyError, ValueError) as exc:
+            out["why"] = f"the design's law cannot be built ({exc})"
+            return out
+        out["objective"] = float(self.objective.sigma(law))
+        try:
+            name, option = design_family(d)
+        except AnalysisUnavailableError:
+            name, option = None, None
+        out["family"], out["option"] = name, option
+        fam = None
+        if name is not None:
+            fam = make_family(name, d, tt, self.motion, None, self.heading if
+                              getattr(r, "heading_isolation", "off") == "on" else None,
+                              option, self.step)
+            out["label"] = fam.label
+            x = design_x(fam, d)
+            if x is None:
+                fam = None
+            else:
+                out["x"] = fam.report(x)
+                out["x_vector"] = x
+        if fam is not None:
+            out["feasible"] = bool(fam.feasible(out["x_vector"], self.limits(tt, fam)))
+            if not out["feasible"]:
+                out["why"] = "it exceeds a turntable limit (the optimiser's closed-form " \
+                             "peaks with the vehicle's manoeuvres)"
+        else:
+            load = turntable_load(law, tt, motion=self.motion)
+            bad = [m for m in load.margins if m.margin < -1e-9]
+            out["feasible"] = not bad
+            if bad:
+                out["why"] = "it exceeds " + ", ".join(sorted({m.name for m in bad}))
+        if out["feasible"] and self.table_axes < 2 and "x" in law.axes:
+            out["feasible"] = False
+            out["why"] = "it turns the outer axis of a single-axis turntable"
+        return out
+
+    def _inside(self, x) -> bool:
+        lo, hi = self.fam.bounds()
+        return bool(np.all(x >= lo * (1 - 1e-12)) and np.all(x <= hi * (1 + 1e-12)))
+
+    def _design_result(self, own: dict, tt: Turntable) -> RotationOptimum | None:
+        """The design's own law as a result (:data:`DESIGN_LAW`), when it is a law of a
+        family."""
+        if own.get("x_vector") is None:
+            return None
+        iso = self.heading if getattr(self.design.rotation, "heading_isolation",
+                                      "off") == "on" else None
+        if iso is None and own["family"] and \
+                getattr(self.design.rotation, "heading_isolation", "off") == "on":
+            return None
+        fam = make_family(own["family"], self.design, tt, self.motion, None, iso,
+                          own["option"], self.step)
+        x = own["x_vector"]
+        res = self._result(fam, tt, self.limits(tt, fam), x, own["objective"],
+                           own["objective"], st.DESIGN_LAW, "", {"iter_count": 0}, None,
+                           {}, None)
+        res.x0, res.starts = x, []
+        return res
+
     # ---------------------------------------------------------------- solve
     def solve(self, certify: bool = False, starts=(), tolerance: float =
               CERTIFICATE_TOLERANCE, **turntable_changes) -> RotationOptimum:
-        """The optimum over the family's options; keyword arguments change turntable
-        parameters.
+        """The best law found over the family's options, never worse than the design's
+        own law; keyword arguments change turntable parameters.
 
         Parameters
         ----------
         certify : bool
-            Also scan the family's dense grid and report the gap (``certificate``).
+            Also scan the family's dense grid (``check_grid``): a check at a finer
+            spacing, not a bound; a better grid point starts IPOPT again.
         starts : sequence of array_like
             Extra starts (decision variables, SI), e.g. the optimum of a neighbouring
-            problem (:func:`pareto_curve` passes it).
+            problem (:func:`pareto_curve` passes it). The result is never worse than a
+            feasible start.
         tolerance : float
-            Relative gap above which a grid point is taken as better.
+            Relative gap above which a point of the dense grid is taken as better.
 
         Raises
         ------
         InfeasibleDesignError
-            When no law of any option meets the limits (the message names the limit and
-            by how much it is exceeded).
+            When no law of any option meets the limits and neither does the design's
+            own law (the message names the limit and by how much it is exceeded).
         """
         t0 = time.perf_counter()
         tt = self._turntable(**turntable_changes)
-        results, errors = {}, []
+        self._evaluations = 0
+        results, errors, failures, scans = {}, [], [], {}
         for opt in self.options:
             fam = self._family(opt, tt)
             try:
-                results[opt] = self._solve_family(fam, tt, certify, starts, tolerance)
+                sc = self._scan(fam, tt, starts)
             except InfeasibleDesignError as exc:
                 errors.append(exc)
+                failures.append({"option": opt, "what": fam.label,
+                                 "status": st.INFEASIBLE, "message": str(exc)})
+                continue
+            if isinstance(sc, RotationOptimum):
+                results[opt] = sc
+            else:
+                scans[opt] = sc
+        if scans:
+            # IPOPT where it can matter: the best option's best basins, one run for an
+            # option whose scan comes within OPTION_MARGIN of the best, else the scan's
+            # best point of that option (one run from it)
+            top = min(sc["best"] for sc in scans.values())
+            for opt, sc in scans.items():
+                n = STARTS if sc["best"] <= top else (
+                    1 if sc["best"] <= top * (1 + OPTION_MARGIN) else 0)
+                results[opt] = self._finish(sc, n, certify, tolerance) if n else \
+                    self._scan_best(sc)
+        own = self.own_law(tt)
+        # the design's law competes unless the caller restricted the box and the law is
+        # not inside it (then it is reported beside the result, not returned)
+        # (a law of another family than the one asked for is reported beside, with the
+        # words "keep it" when it is better, but a family's result stays of the family)
+        own_iso = getattr(self.design.rotation, "heading_isolation", "off") == "on"
+        compete = own["feasible"] and own["family"] == self.family and \
+            own_iso == self.isolated and own.get("x_vector") is not None and (
+                not self.bounds or self._inside(own["x_vector"]))
         if not results:
-            raise errors[0]
-        order = sorted(results.values(), key=lambda r: (not r.success, r.objective))
-        best = order[0]
+            res = self._design_result(own, tt) if compete else None
+            if res is None:
+                raise errors[0]
+            best = res
+        else:
+            best = min(results.values(), key=lambda r: r.objective)
+            if compete and own["objective"] < best.objective * (1 - 1e-12):
+                res = self._design_result(own, tt)
+                if res is not None:
+                    res.search, res.global_stage = best.search, best.global_stage
+                    res.check_grid = best.get("check_grid")
+                    res.starts = best.starts
+                    best = res
+        best.options = {}
         if len(self.options) > 1:
             best.options = {opt: {"objective": r.objective, "x": r.x, "status": r.status,
-                                  "success": bool(r.success)}
+                                  "success": bool(r.success), "message": r.message}
                             for opt, r in results.items()}
-            for exc in errors:
-                rec = getattr(exc, "infeasibility", None)
-                if rec is not None and rec.law.get("scheme"):
-                    best.options[rec.law["scheme"]] = {"status": st.INFEASIBLE,
-                                                       "success": False}
+            for f in failures:
+                best.options[f["option"]] = {"status": st.INFEASIBLE, "success": False,
+                                             "message": f["message"]}
+        for opt, r in results.items():
+            for run in r.starts:
+                if run["status"] < 0:
+                    failures.append({"option": opt, "what": r.label, **run})
+        evals = self._evaluations
+        best.design_law = {k: v for k, v in own.items() if k != "x_vector"}
+        best.improvement = (own["objective"] - best.objective
+                            if own["feasible"] else math.nan)
+        best.failures = failures
+        best.search = dict(best.get("search") or {}, evaluations=evals,
+                           options=len(self.options),
+                           ipopt_runs=sum(len(r.starts) for r in results.values()))
+        best.evaluations = evals
         best.solve_time = time.perf_counter() - t0
         return best
-
     def feasible_at(self, optimum: RotationOptimum, **turntable_changes) -> bool:
         """Whether the law of ``optimum`` (of this problem) meets the limits at changed
         turntable parameters."""
         tt = self._turntable(**turntable_changes)
-        fam = self._family(optimum.option, tt)
+        fam = self._family(optimum.option, tt) if optimum.family == self.family else \
+            make_family(optimum.family, self.design, tt, self.motion, None,
+                        self.heading if optimum.isolated else None, optimum.option,
+                        self.step)
         return bool(fam.feasible(optimum.x_vector, self.limits(tt, fam)))
 
     def resolve(self, optimum: RotationOptimum, **turntable_changes) -> RotationOptimum:
@@ -347,38 +419,100 @@ class RotationProblem:
         self.diagnose(fam, tt)
         lim = self.limits(tt, fam)
         x0 = optimum.x_vector
-        if not fam.feasible(x0, lim):
-            sig = float(self.objective.sigma(fam.law(x0)))
-        else:
-            sig = optimum.objective
+        if optimum.family != self.family or not fam.feasible(x0, lim):
+            raise InfeasibleDesignError("the optimum does not meet the changed limits")
+        sig = optimum.objective
         r = self._refine(fam, tt, lim, x0, sig)
-        r.certificate, r.starts = None, [{"x0": fam.report(x0), "start_objective": sig,
-                                          "objective": r.objective, "status": r.status,
-                                          "solver_status": r.solver_status}]
+        r.certificate, r.starts = None, [self._run_record(fam, r)]
         r.global_stage = {"coarse": 0, "points": 0, "starts": 1}
+        if r.status < 0:
+            r.status, r.message = st.BEST_POINT, st.STATUS_MESSAGES[st.BEST_POINT]
+            r.success = True
         return r
 
-    def _solve_family(self, fam: Family, tt: Turntable, certify: bool, starts,
-                      tolerance: float) -> RotationOptimum:
-        self.diagnose(fam, tt)
-        lim = self.limits(tt, fam)
+    def _scan_best(self, state: dict) -> RotationOptimum:
+        """The best point of a scan as the option's result (no IPOPT run: its scan is
+        more than :data:`OPTION_MARGIN` above the best option's)."""
+        fam, tt, lim = state["fam"], state["tt"], state["lim"]
+        k = int(np.argmin(state["vals"]))
+        x, sig = np.asarray(state["pts"][k], float), float(state["vals"][k])
+        res = self._result(fam, tt, lim, x, sig, sig, st.BEST_POINT, "",
+                           {"iter_count": 0}, None, {}, None)
+        res.x0, res.starts, res.certificate, res.check_grid = x, [], None, None
+        res.global_stage = {"coarse": state["n_coarse"], "points": len(state["pts"]),
+                            "starts": 0, "scan": state["scanned"]}
+        res.search = {"scan": state["scanned"], "scan_points": state["n_coarse"],
+                      "points": len(state["pts"]), "ipopt_runs": 0,
+                      "spacing": _spacing(fam, None), "finest": state["finest"]}
+        return res
+
+    def _run_record(self, fam: Family, r: RotationOptimum) -> dict:
+        return {"x0": fam.report(r.x0), "start_objective": float(r.sigma_ref),
+                "objective": float(r.objective), "status": int(r.status),
+                "solver_status": r.solver_status, "message": r.message}
+
+    def _sigmas(self, fam: Family):
         ob = self.objective
-        lo, hi = fam.bounds()
 
         def sigmas(xs):
-            return ob.sigmas([fam.law(x) for x in xs]) if xs else np.zeros(0)
+            if not len(xs):
+                return np.zeros(0)
+            self._evaluations = getattr(self, "_evaluations", 0) + len(xs)
+            return ob.sigmas([fam.law(x) for x in xs])
+        return sigmas
 
-        # ---- global stage: the coarse grid, filtered by the limits
-        pts = [np.clip(p, lo, hi) for p in fam.coarse()]
-        pts += [np.asarray(s, float) for s in starts if s is not None]
-        pts = [p for p in pts if fam.feasible(p, lim)]
-        if not pts:
-            need, law = fam.least_demanding()
-            x = np.array([law[v] if v in law else 0.5 * (lo[i] + hi[i])
-                          for i, v in enumerate(fam.variables)])
-            if fam.feasible(np.clip(x, lo, hi), lim):
-                pts = [np.clip(x, lo, hi)]
+    def _feasible_points(self, fam: Family, lim: dict) -> list[np.ndarray]:
+        """Feasibility over the whole box: a grid of :data:`FEASIBILITY_POINTS` values a
+        variable (log-spaced where the family's scale is), every one of its points kept
+        that meets the limits."""
+        lo, hi = fam.bounds()
+        free = sum(h > l for l, h in zip(lo, hi))
+        n = max(3, int(round(FEASIBILITY_BUDGET ** (1.0 / max(free, 1)))))
+        axes = []
+        for i, v in enumerate(fam.variables):
+            if hi[i] <= lo[i]:
+                axes.append(np.array([lo[i]]))
+            elif lo[i] > 0 and (v in fam.log_scale or hi[i] / lo[i] > 10):
+                axes.append(np.geomspace(lo[i], hi[i], n))
             else:
+                axes.append(np.linspace(lo[i], hi[i], n))
+        mesh = np.meshgrid(*axes, indexing="ij")
+        pts = [np.array(p) for p in np.stack([m.ravel() for m in mesh], 1)]
+        return [p for p in pts if fam.feasible(p, lim)]
+
+    def _solve_family(self, fam: Family, tt: Turntable, certify: bool, starts,
+                      tolerance: float, runs_for=None) -> RotationOptimum:
+        """The scan of one option and IPOPT from its best basins (``runs_for(scan best)``
+        of them, default :data:`STARTS`)."""
+        state = self._scan(fam, tt, starts)
+        if isinstance(state, RotationOptimum):
+            return state
+        n = STARTS if runs_for is None else runs_for(state)
+        return self._finish(state, n, certify, tolerance)
+
+    def _scan(self, fam: Family, tt: Turntable, starts):
+        """The global stage of one option: the coarse scan (or the feasibility search of
+        the whole box), the starts and the design's law, and the zoom."""
+        self.diagnose(fam, tt)
+        lim = self.limits(tt, fam)
+        lo, hi = fam.bounds()
+        sigmas = self._sigmas(fam)
+        # ---- global stage: the coarse grid, filtered by the limits, with the starts
+        # and the design's own law (when it is a law of this family and option)
+        extra = [np.asarray(s, float) for s in starts if s is not None]
+        mine = design_x(fam, self.design)
+        if mine is not None:
+            extra.append(mine)
+        extra = [x for x in extra if x.size == lo.size and np.all(x >= lo * (1 - 1e-12))
+                 and np.all(x <= hi * (1 + 1e-12))]
+        pts = [np.clip(p, lo, hi) for p in fam.coarse()]
+        pts = [p for p in pts + extra if fam.feasible(p, lim)]
+        scanned = "coarse"
+        if not pts:
+            # no point of the coarse scan fits: search the whole box for one that does
+            pts = self._feasible_points(fam, lim)
+            scanned = "feasibility"
+            if not pts:
                 raise Infeasibility("no_start", fam.name, law={
                     k[0] if len(fam.axes) == 1 else f"{k[0]}:{k[1]}": v
                     for k, v in lim.items() if math.isfinite(v)}).error()
@@ -386,33 +520,56 @@ class RotationProblem:
             return self._law_independent(fam, tt, pts)
         vals = sigmas(pts)
         n_coarse = len(pts)
-        pts, vals = _zoom(fam, lim, pts, vals, lo, hi, sigmas)
-        picked = _basins(pts, vals, lo, hi, fam, STARTS)
+        pts, vals, finest = _zoom(fam, lim, pts, vals, lo, hi, sigmas)
+        return {"fam": fam, "tt": tt, "lim": lim, "pts": pts, "vals": vals,
+                "n_coarse": n_coarse, "finest": finest, "scanned": scanned,
+                "best": float(np.min(vals))}
+
+    def _finish(self, state: dict, starts: int, certify: bool, tolerance: float
+                ) -> RotationOptimum:
+        """IPOPT from the ``starts`` best basins of a scan (at least one run: the scan's
+        best point is the result when IPOPT does not improve on it), and the dense
+        check grid with ``certify``."""
+        fam, tt, lim = state["fam"], state["tt"], state["lim"]
+        pts, vals = state["pts"], state["vals"]
+        n_coarse, finest, scanned = state["n_coarse"], state["finest"], state["scanned"]
+        lo, hi = fam.bounds()
+        sigmas = self._sigmas(fam)
+        picked = _basins(pts, vals, lo, hi, fam, max(1, starts))
         runs = [self._refine(fam, tt, lim, pts[i], float(vals[i])) for i in picked]
-        best = min(runs, key=_rank)
-        cert = None
+        check = None
         if certify:
             tc = time.perf_counter()
             dense = [p for p in fam.dense() if fam.feasible(p, lim)]
             dvals = sigmas(dense)
             k = int(np.argmin(dvals)) if dense else -1
-            if dense and dvals[k] < best.objective * (1 - tolerance):
+            cur = min(r.objective for r in runs)
+            if dense and dvals[k] < cur * (1 - tolerance):
                 # a better basin: IPOPT from the grid's best point
                 runs.append(self._refine(fam, tt, lim, dense[k], float(dvals[k])))
-                best = min(runs, key=_rank)
-            cert = {"points": len(fam.dense()), "feasible": len(dense),
-                    "best": float(dvals[k]) if dense else math.nan,
-                    "best_x": fam.report(dense[k]) if dense else {},
-                    "gap": (best.objective / float(dvals[k]) - 1) if dense else math.nan,
-                    "tolerance": tolerance, "time": time.perf_counter() - tc}
-            if best.success and dense and cert["gap"] > tolerance:
-                best.status = st.LOCAL
-                best.message = st.STATUS_MESSAGES[st.LOCAL]
-        best.certificate = cert
-        best.starts = [{"x0": fam.report(r.x0), "start_objective": r.sigma_ref,
-                        "objective": r.objective, "status": r.status,
-                        "solver_status": r.solver_status} for r in runs]
-        best.global_stage = {"coarse": n_coarse, "points": len(pts), "starts": len(picked)}
+            check = {"points": len(fam.dense()), "feasible": len(dense),
+                     "best": float(dvals[k]) if dense else math.nan,
+                     "best_x": fam.report(dense[k]) if dense else {},
+                     "gap": (min(r.objective for r in runs) / float(dvals[k]) - 1)
+                     if dense else math.nan,
+                     "tolerance": tolerance, "time": time.perf_counter() - tc,
+                     "spacing": _spacing(fam, fam.dense_shape)}
+        # every run returns a feasible law (its start when IPOPT did not improve): the
+        # best of them is the best law evaluated, whatever IPOPT's status
+        records = [self._run_record(fam, r) for r in runs]
+        best = min(runs, key=lambda r: r.objective)
+        if best.status < 0:
+            best.status = st.BEST_POINT
+            best.message = st.STATUS_MESSAGES[st.BEST_POINT]
+            best.success = True
+        best.certificate = check
+        best.check_grid = check
+        best.starts = records
+        best.global_stage = {"coarse": n_coarse, "points": len(pts), "starts": len(picked),
+                             "scan": scanned}
+        best.search = {"scan": scanned, "scan_points": n_coarse, "points": len(pts),
+                       "ipopt_runs": len(runs),
+                       "spacing": _spacing(fam, None), "finest": finest}
         return best
 
     def _refine(self, fam: Family, tt: Turntable, lim: dict, x0, sigma0: float
@@ -421,7 +578,7 @@ class RotationProblem:
         optimum lies on an edge of the box that is not a bound of the family."""
         glo, ghi = fam.bounds()
         r = self._ipopt(fam, tt, lim, x0, sigma0)
-        for _ in range(3):
+        for _ in range(REFINE_MOVES):
             if not r.success or r.status == st.NOT_IMPROVED:
                 break
             lo, hi = _trust_box(fam, r.x0, glo, ghi)
@@ -451,7 +608,9 @@ class RotationProblem:
             return OBJECTIVE_GAIN * (ob.sigmas([fam.law(np.asarray(z) * scale)
                                                 for z in zs]) / sref - 1.0)
 
-        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale)
+        steps = max(int(np.size(getattr(ob, "t", ()))), 1)
+        budget = int(np.clip(IPOPT_WORK / steps, *IPOPT_EVALUATIONS))
+        cb = _Objective(fn, len(fam.variables), lo / scale, hi / scale, budget)
         opti = ca.Opti()
         z = opti.variable(len(fam.variables))
         x = z * ca.DM(scale)
@@ -491,9 +650,12 @@ class RotationProblem:
                 def getv(e):
                     return opti.value(e, subs0)
         solver_status = stats.get("return_status", "unknown")
+        if cb.spent:
+            solver_status = "Evaluation_Budget_Spent"
         status = _CONVERGED.get(solver_status, st.NOT_CONVERGED)
         zv = np.atleast_1d(np.asarray(getv(z), float)).ravel()
         xv = np.clip(zv * scale, lo, hi)
+        cb.budget = None                  # the end point is always evaluated
         sigma = (float(cb.values([xv / scale])[0]) / OBJECTIVE_GAIN + 1.0) * sref
         if solver_status == "Search_Direction_Becomes_Too_Small" \
                 and fam.feasible(xv, lim) and sigma <= sigma0 * (1 + 1e-9):
@@ -515,6 +677,7 @@ class RotationProblem:
                            getv, cons, opti)
         res.x0 = np.asarray(x0, float)
         res.evaluations = cb.evaluations
+        self._evaluations = getattr(self, "_evaluations", 0) + cb.evaluations
         return res
 
     def _law_independent(self, fam: Family, tt: Turntable, pts) -> RotationOptimum:
@@ -526,6 +689,9 @@ class RotationProblem:
         res.x0 = x0
         res.certificate = None
         res.starts = []
+        res.search = {"scan": "law-independent", "scan_points": len(pts),
+                      "points": len(pts), "ipopt_runs": 0, "spacing": _spacing(fam, None),
+                      "finest": _spacing(fam, None)}
         return res
 
     def _result(self, fam: Family, tt: Turntable, lim: dict, x, sigma, sref, status,
@@ -591,93 +757,6 @@ class RotationProblem:
             constraint_peaks=pk_num, law=law, load=load, sigma_ref=sref,
             iterations=int(stats.get("iter_count", -1)), paper_amplitude=J0_ZERO,
             options={}, certificate=None, starts=[])
-
-
-def _cells(fam: Family, lo, hi) -> list:
-    """The family's cells (:meth:`~insdesign.optimization.families.Family.cells`)."""
-    return fam.cells()
-
-
-def _around(x0, cells, frac: float, lo, hi, points: int) -> list[np.ndarray]:
-    """A local grid of ``points`` a variable within ``frac`` cells of ``x0``."""
-    axes = []
-    for i, c in enumerate(cells):
-        if c is None:
-            axes.append(np.array([x0[i]]))
-            continue
-        u = np.linspace(-frac, frac, points)
-        vals = x0[i] * c[1] ** u if c[0] == "log" else x0[i] + u * c[1]
-        axes.append(np.unique(np.clip(vals, lo[i], hi[i])))
-    mesh = np.meshgrid(*axes, indexing="ij")
-    return [np.array(p) for p in np.stack([m.ravel() for m in mesh], 1)]
-
-
-def _zoom(fam: Family, lim: dict, pts, vals, lo, hi, sigmas):
-    """The global stage's zoom: around the best points in distinct basins, local grids
-    of half the previous cell, :data:`ZOOM_LEVELS` times."""
-    cells = _cells(fam, lo, hi)
-    free = sum(c is not None for c in cells)
-    n = 5 if free <= 2 else 3
-    pts, vals = list(pts), np.asarray(vals, float)
-    frac = 1.0
-    for level in range(ZOOM_LEVELS):
-        k = ZOOM_BASINS[min(level, len(ZOOM_BASINS) - 1)]
-        new = []
-        for i in _basins(pts, vals, lo, hi, fam, k):
-            new += [p for p in _around(pts[i], cells, frac, lo, hi, n)
-                    if fam.feasible(p, lim)]
-        if not new:
-            break
-        pts += new
-        vals = np.concatenate([vals, sigmas(new)])
-        frac *= 2.0 / (n - 1)
-    return pts, vals
-
-
-def _trust_box(fam: Family, x0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    """The global box cut to :data:`TRUST_CELLS` trust cells around ``x0``
-    (:meth:`~insdesign.optimization.families.Family.trust_cells`: log cells for the family's
-    log-scaled variables)."""
-    a, b = lo.copy(), hi.copy()
-    for i, c in enumerate(fam.trust_cells()):
-        if c is None:
-            continue
-        if c[0] == "log":
-            r = c[1] ** TRUST_CELLS
-            a[i], b[i] = max(lo[i], x0[i] / r), min(hi[i], x0[i] * r)
-        else:
-            r = TRUST_CELLS * c[1]
-            a[i], b[i] = max(lo[i], x0[i] - r), min(hi[i], x0[i] + r)
-    return a, b
-
-
-def _rank(r: RotationOptimum):
-    return (not r.success, r.objective)
-
-
-def _basins(pts, vals, lo, hi, fam: Family, k: int) -> list[int]:
-    """The indices of the ``k`` best points in distinct basins: a point is skipped when
-    it lies within 1.5 grid cells (in the normalised, log where the family's scale is
-    log, coordinates) of a better one already picked."""
-    X = np.array(pts, float)
-    u = np.zeros_like(X)
-    shape = fam.coarse_shape
-    for i, v in enumerate(fam.variables):
-        a, b = lo[i], hi[i]
-        if v in fam.log_scale and a > 0:
-            u[:, i] = np.log(np.maximum(X[:, i], a) / a) / max(math.log(b / a), 1e-12)
-        else:
-            u[:, i] = (X[:, i] - a) / max(b - a, 1e-12)
-        n = shape[i] if i < len(shape) else 2
-        u[:, i] *= max(n - 1, 1)
-    order = np.argsort(vals)
-    picked: list[int] = []
-    for i in order:
-        if all(np.max(np.abs(u[i] - u[j])) > 1.5 for j in picked):
-            picked.append(int(i))
-        if len(picked) == k:
-            break
-    return picked
 
 
 def optimize_rotation(design, family: str | None = None,

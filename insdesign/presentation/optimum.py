@@ -174,27 +174,121 @@ def constraint_rows(opt: Any, relaxed: list | None = None) -> list[dict]:
 
 
 def status_text(opt: Any) -> str:
-    """IPOPT's status and the solver's message: ``"Solve_Succeeded (optimum found)"``."""
-    return f"{opt.solver_status} ({opt.message})" if opt.solver_status else opt.message
+    """The status code, its meaning and IPOPT's own status: ``"status 0, best law found;
+    IPOPT converged there (a local optimum) [IPOPT: Solve_Succeeded]"``."""
+    ipopt = f" [IPOPT: {opt.solver_status}]" if opt.solver_status else ""
+    return f"status {int(opt.status)}, {opt.message}{ipopt}"
+
+
+#: Every status code in words (the JSON's ``status_codes``; the CLI and report explain
+#: the one they show).
+STATUS_WORDS = {
+    0: "a feasible law, the best evaluated; IPOPT converged there (a local optimum)",
+    1: "a feasible law, the best evaluated; IPOPT converged there to its acceptable "
+       "tolerance",
+    2: "a feasible law, the best evaluated; IPOPT stopped there unable to improve",
+    3: "(not returned any more) a point of the check grid is better",
+    4: "the objective does not depend on the law: every feasible law is as good",
+    5: "a feasible law, the best evaluated: a point of the scan that IPOPT, started "
+       "there, did not improve (not a converged optimum)",
+    6: "the design's own law: no law the search evaluated beats it (keep it)",
+    -1: "a sub-solve failed: IPOPT did not converge",
+    -2: "a sub-solve failed: IPOPT did not improve on its start",
+    -3: "a sub-solve failed: the solver's point is not a valid law",
+    -4: "no law of the family (or scheme) meets the turntable limits",
+}
+
+
+def _step_text(rec: dict) -> str:
+    v = rec["variable"]
+    if rec["scale"] == "log":
+        return f"{v} {number(100 * rec['step'], '.2g')} %"
+    unit = VARIABLE_UNITS.get(v, "1")
+    return f"{v} {number(rec['step'], '.2g', unit)}" + ("" if unit == "1" else f" {unit}")
+
+
+def search_text(opt: Any, effort: Any = None) -> str:
+    """What the search evaluated, all it claims: ``"best found in 298 evaluations of
+    the objective (step 1 s): a scan of 240 points at spacing amplitude 0.1 rad,
+    period 3.1 %, zoomed to ...; no bound on the distance to the global optimum"``."""
+    sr = getattr(opt, "search", None) or {}
+    if not sr:
+        return "search: not recorded"
+    step = "" if effort is None else (
+        f" (step {number(effort.step, 'g')} s" + (
+            f", the design's {number(effort.design_step, 'g')} s coarsened so that the "
+            f"mission has at most {effort.to_dict()['max_steps']:,} steps)"
+            if effort.reduced else ")"))
+    spacing = ", ".join(_step_text(r) for r in sr.get("spacing", [])) or "one point"
+    finest = ", ".join(_step_text(r) for r in sr.get("finest", []))
+    what = ("a scan" if sr.get("scan") == "coarse" else
+            "a search of the whole box for feasible laws (no point of the coarse scan met "
+            "the limits)" if sr.get("scan") == "feasibility" else "a scan")
+    opts = sr.get("options", 1)
+    return (f"best found in {sr.get('evaluations', 0)} evaluations of the objective{step}"
+            f"{' over ' + str(opts) + ' schemes' if opts > 1 else ''}: {what} of "
+            f"{sr.get('scan_points', 0)} points at spacing {spacing}"
+            + (f", zoomed to {finest} around the best basins" if finest else "")
+            + f", then IPOPT from {sr.get('ipopt_runs', 0)} of them. No bound on the "
+              f"distance to the global optimum is claimed: a valley of the objective "
+              f"narrower than the spacing can be missed")
+
+
+def design_law_text(opt: Any) -> str:
+    """The design's own law beside the optimum, in words."""
+    own = getattr(opt, "design_law", None)
+    if not own:
+        return "the design's own law: not evaluated"
+    head = f"the design's own law ({own['label']}"
+    head += (", " + _x_text({k: v for k, v in own["x"].items() if k != "scheme"})
+             if own.get("x") else "") + ")"
+    if not math.isfinite(own["objective"]):
+        return f"{head}: {own['why']}"
+    val = f"{number(own['objective'], '.5g')} m on the same objective"
+    if not own["feasible"]:
+        return (f"{head}: {val}, but not a candidate: {own['why']} on this turntable; the "
+                f"optimum is the best law that fits")
+    if int(opt.status) == 6:
+        return f"{head}: {val}; nothing found beats it, so it is the answer: keep it"
+    gain = own["objective"] - opt.objective
+    rel = 100 * gain / own["objective"] if own["objective"] > 0 else 0.0
+    if gain < 0:
+        return (f"{head}: {val}, better by {number(-gain, '.4g')} m than the best "
+                f"{opt.label} law found: keep the design's law")
+    if gain == 0:
+        return f"{head}: {val}; the optimum is the same law"
+    return (f"{head}: {val}; the optimum is better by {number(gain, '.4g')} m "
+            f"({number(rel, '.3g')} %)")
+
+
+def failures_text(opt: Any) -> list[str]:
+    """One line per failed sub-solve, with its status in words."""
+    out = []
+    for f in getattr(opt, "failures", None) or []:
+        code = int(f["status"])
+        what = f.get("what") or f.get("option") or opt.label
+        extra = ""
+        if "start_objective" in f:
+            a, b = f["start_objective"], f["objective"]
+            extra = (f" (from {number(a, '.5g')} m, kept)" if b >= a else
+                     f" (from {number(a, '.5g')} m to {number(b, '.5g')} m)")
+        out.append(f"{what}: status {code}, {STATUS_WORDS.get(code, '')}{extra}; "
+                   f"{f.get('message', '')}")
+    return out
 
 
 def certificate_text(opt: Any) -> str:
-    """The certificate in words: the gap to the dense grid on the same objective."""
+    """The dense check grid in words (``--check-grid``): the gap to its best point."""
     c = getattr(opt, "certificate", None)
     if not c:
-        return "certificate: not computed (--no-certify)"
+        return "dense check grid: not computed (--check-grid computes it)"
     if not c["feasible"]:
-        return "certificate: no point of the dense grid meets the limits"
+        return "dense check grid: no point of it meets the limits"
     gap = 100 * c["gap"]
-    rel = ("below the grid's best" if gap < 0 else "within" if c["gap"] <= c["tolerance"]
-           else "ABOVE the tolerance of")
-    return (f"certificate: dense grid of {c['points']} points ({c['feasible']} feasible), "
-            f"best {number(c['best'], '.5g')} m; the optimum is {number(gap, '+.2f')}% "
-            f"from it ({rel} {number(100 * c['tolerance'], 'g')}%)"
-            if rel.startswith("ABOVE") or rel == "within" else
-            f"certificate: dense grid of {c['points']} points ({c['feasible']} feasible), "
-            f"best {number(c['best'], '.5g')} m; the optimum is {number(gap, '+.2f')}% "
-            f"from it (below the grid's best)")
+    spacing = ", ".join(_step_text(r) for r in c.get("spacing", []))
+    return (f"dense check grid: {c['points']} points ({c['feasible']} feasible) at "
+            f"spacing {spacing}, best {number(c['best'], '.5g')} m; the optimum is "
+            f"{number(gap, '+.2f')}% from it (a check at that spacing, not a bound)")
 
 
 def _x_text(x: dict, sep: str = ", ") -> str:
@@ -231,7 +325,8 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
     lines += [f"  {relaxed_text(r)}" for r in (relaxed or [])]
     lines += [f"  {relaxing_text(n, opt.sensitivity[n])}" for n in opt.active_constraints
               if n in opt.sensitivity and n not in done]
-    lines.append(f"  {certificate_text(opt)}")
+    if getattr(opt, "certificate", None):
+        lines.append(f"  {certificate_text(opt)}")
     if getattr(opt, "options", None):
         parts = []
         for name, o in opt.options.items():
@@ -241,24 +336,26 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
     return lines
 
 
-def optimize_text(opt: Any, paper_amplitude: float, current: float | None,
+def optimize_text(opt: Any, paper_amplitude: float, effort: Any = None,
                   relaxed: list | None = None, objective_settings: dict | None = None,
                   phase_values=None) -> str:
-    """The text of ``insdesign optimize``: the optimum, the paper's amplitude (for the
-    sinusoid) and the design's own law on the same objective (with the objective's
-    alignment and the chosen law's spread across its phases, when given)."""
+    """The text of ``insdesign optimize``: the optimum, the design's own law beside it
+    with the improvement, the failed sub-solves, what the search evaluated, the
+    objective's alignment and the chosen law's spread across its phases (when given), and
+    the paper's amplitude (for the sinusoid)."""
     lines = optimum_text(opt, relaxed)
     if objective_settings is not None:
         lines.append("  " + alignment_text(objective_settings))
         lines.append("  " + phase_text(objective_settings, phase_values))
+    lines.append(f"  {design_law_text(opt)}")
+    fails = failures_text(opt)
+    lines += ["  failed sub-solves (listed, none dropped):"] + [f"    {f}" for f in fails] \
+        if fails else ["  failed sub-solves: none"]
+    lines.append(f"  {search_text(opt, effort)}")
     if "amplitude" in opt.x:
         lines.append(f"  paper amplitude (J0 zero, eq. 13): {fmt(paper_amplitude, 'deg', 5)}; "
                      f"optimum differs by "
                      f"{number(opt.x['amplitude'] - paper_amplitude, '+.2f', 'deg')} deg")
-    if current is not None:
-        diff = 100 * (opt.objective / current - 1) if current > 0 else math.nan
-        lines.append(f"  the design's own law gives {number(current, '.5g')} m on the same "
-                     f"objective (the optimum is {number(diff, '+.2f')}%)")
     return "\n".join(lines)
 
 
@@ -311,7 +408,19 @@ def optimum_units(opt: Any) -> dict:
     if opt.certificate:
         out["certificate"] = {"best": "m", "gap": "1", "tolerance": "1", "time": "s",
                               "points": "1", "feasible": "1",
-                              "best_x": _x_units(opt.certificate.get("best_x", {}))}
+                              "best_x": _x_units(opt.certificate.get("best_x", {})),
+                              "spacing": {"step": "1 (scale log: a ratio's excess over "
+                                                  "1; lin: the record's unit)"}}
+    own = getattr(opt, "design_law", None) or {}
+    out["design_law"] = {"objective": "m", "x": _x_units(own.get("x") or {})}
+    out["improvement"] = {"absolute": "m", "relative": "1"}
+    out["failures"] = {"start_objective": "m", "objective": "m"}
+    out["search"] = {"evaluations": "1", "scan_points": "1", "points": "1",
+                     "ipopt_runs": "1",
+                     "spacing": {"step": "1 (scale log: a ratio's excess over 1; lin: "
+                                         "the record's unit)"},
+                     "finest": {"step": "1 (scale log: a ratio's excess over 1; lin: "
+                                        "the record's unit)"}}
     return out
 
 
@@ -331,24 +440,52 @@ def optimum_json(opt: Any, relaxed: list | None = None) -> dict:
         "buys": relaxing_buys(opt),
         "relaxed": relaxed or [], "relaxed_text": [relaxed_text(r) for r in relaxed or []],
         "certificate": opt.certificate, "options": opt.options, "starts": opt.starts,
+        "status_text": STATUS_WORDS.get(int(opt.status), opt.message),
+        "design_law": _design_law_json(opt), "improvement": _improvement(opt),
+        "design_law_text": design_law_text(opt),
+        "failures": list(getattr(opt, "failures", None) or []),
+        "failures_text": failures_text(opt),
+        "search": getattr(opt, "search", None) or {},
         "units": optimum_units(opt),
     }
 
 
-def optimize_json(opt: Any, paper_amplitude: float, current: float | None,
-                  breakdown: dict, relaxed: list | None = None,
-                  objective_settings: dict | None = None, phase_offsets=None,
-                  phase_values=None) -> dict:
+def _design_law_json(opt: Any) -> dict:
+    own = dict(getattr(opt, "design_law", None) or {})
+    return own
+
+
+def _improvement(opt: Any) -> dict:
+    """The optimum against the design's own law: ``absolute`` [m] (design - optimum)
+    and ``relative`` (of the design's), NaN when the design's law is not feasible."""
+    own = getattr(opt, "design_law", None) or {}
+    d = own.get("objective", math.nan)
+    if not own.get("feasible"):
+        return {"absolute": math.nan, "relative": math.nan}
+    gain = float(d - opt.objective)
+    return {"absolute": gain, "relative": gain / d if d > 0 else math.nan}
+
+
+def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict,
+                  relaxed: list | None = None, objective_settings: dict | None = None,
+                  phase_offsets=None, phase_values=None) -> dict:
     """The body of ``insdesign optimize --json`` for one family (SI, with ``units``; the
-    design's identity is the envelope's, :mod:`.envelope`). ``objective_settings``
+    design's identity is the envelope's, :mod:`.envelope`). ``status_codes`` explains
+    every status code in words. ``objective_settings``
     (:meth:`insdesign.objective.NavigationObjective.settings`) and the chosen law's
     ``phase_values`` [m] at ``phase_offsets`` [s] are recorded when given."""
     out = optimum_json(opt, relaxed)
-    out.update({"paper_amplitude": paper_amplitude, "design_law_objective": current,
+    own = getattr(opt, "design_law", None) or {}
+    out.update({"paper_amplitude": paper_amplitude,
+                "design_law_objective": own.get("objective"),
                 "breakdown": breakdown,
-                "objective_text": objective_text(opt.objective_kind, opt.objective_window)})
+                "objective_text": objective_text(opt.objective_kind, opt.objective_window),
+                "search_text": search_text(opt, effort),
+                "effort": effort.to_dict() if effort is not None else None,
+                "status_codes": {str(k): v for k, v in STATUS_WORDS.items()}})
+    eff_units = (out["effort"] or {}).pop("units", {}) if out["effort"] else {}
     out["units"].update({"paper_amplitude": "rad", "design_law_objective": "m",
-                         "breakdown": {k: "m" for k in breakdown}})
+                         "breakdown": {k: "m" for k in breakdown}, "effort": eff_units})
     if objective_settings is not None:
         st = {k: (v.tolist() if hasattr(v, "tolist") else v)
               for k, v in objective_settings.items()}
@@ -367,39 +504,72 @@ def optimize_json(opt: Any, paper_amplitude: float, current: float | None,
     return out
 
 
+def row_reason(row: Any) -> str:
+    """Why a row is not ranked (or how it stands), in words."""
+    if row.excluded:
+        return row.excluded
+    if row.result is None:
+        if row.infeasibility is not None:
+            return "infeasible: " + infeasibility_message(row.infeasibility)
+        return "not applicable: " + row.unavailable
+    r = row.result
+    if not r.success:
+        return f"failed (status {r.status}): {r.message}"
+    fails = len(getattr(r, "failures", None) or [])
+    return f"status {r.status}: {r.message}" + (
+        f"; {fails} failed sub-solve{'s' if fails > 1 else ''} listed" if fails else "")
+
+
+
+def _reason(r: Any) -> str:
+    return row_reason(r)
+
+
 def _row_cells(r: Any) -> list[str]:
     res = r.result
-    if res is None:
-        why = (infeasibility_message(r.infeasibility) if r.infeasibility is not None
-               else r.unavailable)
-        return [r.label, "-", "-", "-", "-", "-", "-", "infeasible: " + why
-                if r.infeasibility is not None else "n/a: " + why]
-    c = res.certificate
-    gap = number(100 * c["gap"], "+.2f") + "%" if c and c.get("feasible") else "-"
+    if res is None or r.excluded:
+        return [r.label, "-", "-", "-", "-", "-", _reason(r)]
     top = sorted(r.budget.items(), key=lambda kv: -kv[1])[:2]
     budget = ", ".join(f"{k} {number(v, '.3g')}" for k, v in top)
     return [res.label, number(res.objective, ".5g"),
             number(res.peaks["torque"], ".3g"),
             number(res.peaks["rate"], ".3g", "deg/s"),
             number(res.peaks["swing"], ".4g", "deg"),
-            number(100 * res.peaks["margin"], ".3g"), gap,
-            f"{res.status} {'ok' if res.success else 'FAILED'}; {budget}"]
+            number(100 * res.peaks["margin"], ".3g"),
+            f"{_reason(r)}; largest budget terms {budget} m"]
 
 
-def trade_text(table: Any) -> str:
-    """The trade table of ``insdesign optimize --family all``."""
+def trade_text(table: Any, effort: Any = None) -> str:
+    """The trade table of ``insdesign optimize --family all``: every family's best law
+    found, each row saying in words how it stands (or why it failed or was excluded),
+    the design's own law beside them."""
     head = ["family", "sigma [m]", "torque [N*m]", "rate [deg/s]", "swing [deg]",
-            "margin [%]", "gap", "status; largest budget terms [m]"]
+            "margin [%]", "status, in words"]
     rows = [head] + [_row_cells(r) for r in table.rows]
     width = [max(len(row[i]) for row in rows) for i in range(len(head) - 1)]
-    lines = [f"trade table, objective {objective_text(table.objective_kind, table.objective_window)}"]
+    step = "" if effort is None else f"; objective step {number(effort.step, 'g')} s"
+    lines = [f"trade table, objective "
+             f"{objective_text(table.objective_kind, table.objective_window)}",
+             f"  turntable axes: {getattr(table, 'axes', 1)} (turntable.axes); families "
+             f"that need more are listed as not buildable, never ranked{step}"]
     for row in rows:
         lines.append("  " + "  ".join(c.ljust(w) for c, w in zip(row, width)) + "  " + row[-1])
     best = table.best()
+    own = getattr(table, "design_law", None) or {}
     if best is not None:
-        lines.append(f"  best: {best.label}, {number(best.objective, '.5g')} m")
-    if table.design_law_objective is not None:
-        lines.append(f"  the design's own law: {number(table.design_law_objective, '.5g')} m")
+        lines.append(f"  best buildable: {best.label}, {number(best.objective, '.5g')} m")
+    if own:
+        if own.get("feasible"):
+            gain = (own["objective"] - best.objective) if best is not None else math.nan
+            lines.append(f"  the design's own law ({own['label']}): "
+                         f"{number(own['objective'], '.5g')} m"
+                         + (f"; the best row is better by {number(gain, '.4g')} m"
+                            if best is not None and gain > 0 else
+                            "; no row beats it: keep it" if best is not None else ""))
+        elif math.isfinite(own.get("objective", math.nan)):
+            lines.append(f"  the design's own law ({own['label']}): "
+                         f"{number(own['objective'], '.5g')} m, not a candidate: "
+                         f"{own['why']}")
     iso = {r.family: r for r in table.rows if r.isolated and r.result is not None}
     for fam, ri in iso.items():
         plain = next((r for r in table.rows if r.family == fam and not r.isolated
@@ -415,33 +585,41 @@ def trade_text(table: Any) -> str:
     return "\n".join(lines)
 
 
-def trade_json(table: Any) -> dict:
-    """The ``--json`` object of ``insdesign optimize --family all``."""
+def trade_json(table: Any, effort: Any = None) -> dict:
+    """The ``--json`` object of ``insdesign optimize --family all``: each row with its
+    ``reason`` in words and ``excluded`` (not buildable on this turntable)."""
     rows = []
     for r in table.rows:
         row = {"family": r.family, "isolated": r.isolated, "label": r.label,
-               "budget": r.budget, "time": r.time}
+               "budget": r.budget, "time": r.time, "excluded": bool(r.excluded),
+               "reason": _reason(r), "ranked": r.result is not None and
+               bool(r.result.success) and not r.excluded}
         if r.result is not None:
             row.update(optimum_json(r.result))
             row["label"] = r.result.label
         else:
             row.update({"status": _INFEASIBLE if r.infeasibility is not None else None,
-                        "success": False,
-                        "message": (infeasibility_message(r.infeasibility)
-                                    if r.infeasibility is not None else r.unavailable)})
+                        "success": False, "message": _reason(r)})
         rows.append(row)
     best = table.best()
     for row in rows:                       # the units map is the envelope's, once
         row.pop("units", None)
+    eff = effort.to_dict() if effort is not None else None
+    eff_units = eff.pop("units", {}) if eff else {}
     return {"family": "all", "objective_kind": table.objective_kind,
             "objective_window": table.objective_window,
             "objective_text": objective_text(table.objective_kind, table.objective_window),
+            "axes": getattr(table, "axes", 1),
             "rows": rows, "best": None if best is None else best.label,
-            "design_law_objective": table.design_law_objective, "time": table.time,
+            "design_law_objective": table.design_law_objective,
+            "design_law": dict(getattr(table, "design_law", None) or {}),
+            "time": table.time, "effort": eff,
+            "status_codes": {str(k): v for k, v in STATUS_WORDS.items()},
             "units": {"rows": {"objective": "m", "objective_window": "1",
                                "budget": "m", "time": "s", "peaks": dict(_PEAK_SI),
                                "peak_torque": "N*m", "peak_rate": "rad/s"},
-                      "objective_window": "1", "design_law_objective": "m", "time": "s"}}
+                      "objective_window": "1", "design_law_objective": "m", "time": "s",
+                      "design_law": {"objective": "m"}, "effort": eff_units}}
 
 
 def pareto_status_texts(curve: Any) -> list[str]:
