@@ -274,32 +274,35 @@ class Design:
         return self.values["mission.name"]
 
     # ---------------------------------------------------------- presentation
-    def display(self, key: str) -> Any:
-        """The value of ``key`` as a person writes it (a string with units)."""
+    def display(self, key: str, digits: int = 6) -> Any:
+        """The value of ``key`` as a person writes it (a string with units, ``digits``
+        significant digits)."""
         f = SCHEMA[key]
         v = self.values[key]
         if v is None:
             return None
         if f.kind == "quantity":
             def one(x):
-                return "unlimited" if x == math.inf else format_quantity(float(x), f.unit)
+                return "unlimited" if x == math.inf else format_quantity(float(x), f.unit,
+                                                                         digits)
             if f.per_axis:
                 arr = np.asarray(v)
                 return one(arr[0]) if np.all(arr == arr[0]) else [one(x) for x in arr]
             return one(v)
         if f.kind == "quantity_list":
-            return [format_quantity(float(x), f.unit) for x in v]
+            return [format_quantity(float(x), f.unit, digits) for x in v]
         if f.kind == "table_list":
-            return [{k: (format_quantity(x, f.item_schema[k].unit)
+            return [{k: (format_quantity(x, f.item_schema[k].unit, digits)
                          if f.item_schema[k].kind == "quantity" else x)
                      for k, x in row.items()} for row in v]
         return v
 
-    def normalized(self) -> dict[str, dict[str, Any]]:
-        """Nested dict of every set key, with values as strings with units."""
+    def normalized(self, digits: int = 6) -> dict[str, dict[str, Any]]:
+        """Nested dict of every set key, with values as strings with units (``digits``
+        significant digits)."""
         out: dict[str, dict] = {s: {} for s in SECTIONS}
         for key in SCHEMA:
-            shown = self.display(key)
+            shown = self.display(key, digits)
             if shown is None:
                 continue
             node = out
@@ -323,8 +326,9 @@ class Design:
             return v
         return {k: conv(v) for k, v in self.values.items() if v is not None}
 
-    def to_toml(self) -> str:
-        """The normalised design as TOML text (it loads back to the same design)."""
+    def to_toml(self, digits: int = 6) -> str:
+        """The normalised design as TOML text (it loads back to the same design, to
+        ``digits`` significant digits of every quantity)."""
         lines = []
 
         def val(v):
@@ -351,7 +355,7 @@ class Design:
                 else:
                     lines.append(f"{prefix}{k} = {val(v)}")
 
-        for section, body in self.normalized().items():
+        for section, body in self.normalized(digits).items():
             lines.append(f"[{section}]")
             emit("", body)
             lines.append("")

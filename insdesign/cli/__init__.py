@@ -113,8 +113,12 @@ def _parser() -> argparse.ArgumentParser:
         if name == "optimize":
             from ..optimization import FAMILIES
             s.add_argument("--family", metavar="NAME",
-                           help=f"law family: {', '.join(FAMILIES)}, or 'all' for the "
-                                f"trade table (default: the design's own)")
+                           help=f"law family: {', '.join(FAMILIES)}, freeform (the "
+                                f"error-optimal periodic law of the design's axis), or "
+                                f"'all' for the trade table (default: the design's own)")
+            s.add_argument("--write-design", metavar="PATH",
+                           help="also write the design with the optimum's law to PATH "
+                                "(TOML; a free-form law as a tabulated law)")
             s.add_argument("--no-certify", action="store_true",
                            help="skip the certificate (the dense grid on the objective)")
         if name in PARALLEL:

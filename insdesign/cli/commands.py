@@ -120,12 +120,17 @@ def optimize(design, args) -> CommandResult:
     from ..rotation import law_from_design
     family = getattr(args, "family", None)
     certify = not getattr(args, "no_certify", False)
+    out_path = getattr(args, "write_design", None)
     ob = NavigationObjective(design)
     if family == "all":
         table = trade_table(design, certify=certify, objective=ob)
         best = table.best()
-        return CommandResult(popt.trade_json(table), popt.trade_text(table),
-                             0 if best is not None else 1)
+        data, text, files = popt.trade_json(table), popt.trade_text(table), []
+        if out_path and best is not None:
+            files.append(_write_design(design, best.result, out_path, data))
+        return CommandResult(data, text, 0 if best is not None else 1, files=files)
+    if family == "freeform" or (family is None and design.rotation.law == "tabulated"):
+        return _freeform(design, ob, out_path)
     prob = RotationProblem(design, family, ob)
     res = prob.solve(certify=certify)
     relaxed = []
@@ -140,10 +145,38 @@ def optimize(design, args) -> CommandResult:
     except (AnalysisUnavailableError, DesignError):
         current = None
     breakdown = ob.breakdown(res.law) if res.law else {}
-    return CommandResult(
-        popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed),
-        popt.optimize_text(res, res.paper_amplitude, current, relaxed),
-        0 if res.success else 1)
+    data = popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed)
+    files = [_write_design(design, res, out_path, data)] if out_path and res.success else []
+    return CommandResult(data, popt.optimize_text(res, res.paper_amplitude, current, relaxed),
+                         0 if res.success else 1, files=files)
+
+
+def _freeform(design, ob, out_path) -> CommandResult:
+    """``insdesign optimize --family freeform``: the error-optimal free-form law
+    (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid."""
+    from ..optimization.freeform import freeform_optimum
+    from ..rotation import law_from_design
+    res = freeform_optimum(design, ob)
+    try:
+        current = ob.sigma(law_from_design(design))
+    except (AnalysisUnavailableError, DesignError):
+        current = None
+    data = popt.optimize_json(res, res.paper_amplitude, current, ob.breakdown(res.law))
+    extra = popt.freeform_json(res)
+    data["units"].update(extra.pop("units"))
+    data.update(extra)
+    files = [_write_design(design, res, out_path, data)] if out_path and res.success else []
+    return CommandResult(data, popt.optimize_text(res, res.paper_amplitude, current) + "\n"
+                         + popt.freeform_text(res), 0 if res.success else 1, files=files)
+
+
+def _write_design(design, res, path, data: dict) -> str:
+    """Write the design with the optimum's law (``--write-design``); records the path
+    in ``data["written_design"]``."""
+    from ..optimization.export import write_design
+    write_design(design, res, path)
+    data["written_design"] = str(path)
+    return str(path)
 
 
 def report(design, args) -> CommandResult:

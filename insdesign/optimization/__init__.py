@@ -34,12 +34,13 @@ Modules: :mod:`~insdesign.optimization.families` (the parametrisations),
 :mod:`~insdesign.optimization.problem` (:class:`RotationProblem`, :func:`optimize_rotation`),
 :mod:`~insdesign.optimization.trade` (:func:`trade_table`),
 :mod:`~insdesign.optimization.pareto` (:func:`pareto_curve`, :func:`pareto_curves`),
-:mod:`~insdesign.optimization.freeform` (:func:`freeform_law`, a direct collocation of a
-periodic ``phi(t)``), :mod:`~insdesign.optimization.result` (result types and status codes).
+:mod:`~insdesign.optimization.freeform` (:func:`freeform_law`, the error-optimal free-form
+periodic law, a direct transcription in CasADi on
+:mod:`~insdesign.optimization.freeform_ocp`), :mod:`~insdesign.optimization.result` (result types and status codes).
 """
 
 from .families import FAMILIES, J0_ZERO, design_family, family_options, make_family
-from .freeform import FreeformResult, freeform_law, shortest_sinusoid
+from .freeform import FreeformResult, freeform_law
 from .pareto import PARAMETERS, ParetoCurve, pareto_curve, pareto_curves
 from .problem import CERTIFICATE_TOLERANCE, RotationProblem, optimize_rotation, \
     relaxed_solve
@@ -51,7 +52,7 @@ from .trade import TradeRow, TradeTable, trade_table
 __all__ = ["optimize_rotation", "RotationProblem", "RotationOptimum", "relaxed_solve",
            "trade_table", "TradeTable", "TradeRow", "pareto_curve", "pareto_curves",
            "ParetoCurve", "PARAMETERS", "freeform_law", "FreeformResult",
-           "shortest_sinusoid", "Infeasibility", "make_family", "design_family",
+           "Infeasibility", "make_family", "design_family",
            "family_options", "FAMILIES", "J0_ZERO", "CERTIFICATE_TOLERANCE",
            "STATUS_MESSAGES", "OPTIMAL", "ACCEPTABLE", "STALLED", "LOCAL",
            "LAW_INDEPENDENT", "NOT_CONVERGED", "NOT_IMPROVED", "INVALID_LAW",

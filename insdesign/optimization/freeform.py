@@ -1,5 +1,36 @@
-"""A free-form periodic law by direct collocation (CasADi Opti + IPOPT), against the
-shortest sinusoid at the J0 zero on the same turntable."""
+"""The error-optimal free-form periodic law: a direct transcription in CasADi + IPOPT.
+
+The law is a periodic cubic spline through ``N`` knot angles ``a_i`` at ``t_i = i T / N``
+on the design's rotation axis (single axis), written as a
+:class:`~insdesign.rotation.Tabulated` law of those knots. For a period ``T`` it solves::
+
+    minimise    sigma^2(a) / sigma_0^2          (the navigation objective, eq. 8,
+                                                 :mod:`~insdesign.optimization.freeform_ocp`)
+    subject to  |J alpha'' + b alpha'| + T_c + tau_vehicle <= T_max      (torque)
+                |alpha'| <= rate limit
+                (J alpha'' + b alpha') alpha' + (T_c + tau_vehicle) |alpha'| <= P_max
+                c - R / 2 <= alpha <= c + R / 2   (swing, R = turntable.angle_range)
+
+at 8 points per knot interval (``alpha = B0 a`` etc.: the constraints are linear in the
+knots but for the power), with ``tau_vehicle`` the bound of the vehicle's and the
+coupling terms over the mission (:func:`insdesign.turntable.vehicle_torque_bounds`, the
+one :mod:`~insdesign.optimization.families` adds), ``c`` a free centre and ``sigma_0`` the
+objective at the start. IPOPT gets the exact gradient (reverse-mode AD of the CasADi
+graph) and a limited-memory Hessian.
+
+The start is the best sinusoid on the same limits (:class:`RotationProblem`, family
+``sinusoidal``), sampled at the knots; the spline through them is the sinusoid to about
+1e-6 rad, so the free-form law contains it and can only do better. The period is that
+sinusoid's, and optionally a few others (``periods``). The returned law is never worse
+than the sinusoid on :meth:`insdesign.objective.NavigationObjective.sigma` (the final
+value always comes from there): if the solve does not improve on it, the result says so
+(``gain`` 0, the sinusoid's knots).
+
+Verification (in the result): the turntable check of :func:`insdesign.turntable.
+turntable_load` with the vehicle's manoeuvres on 16 samples per knot interval (a law it
+rejects is scaled about its centre until it fits, and never called an optimum otherwise),
+and the objective on a grid of half the step (``mesh``).
+"""
 
 from __future__ import annotations
 
@@ -10,18 +41,43 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import OptimizeResult
 
-from ..errors import ArgumentError, DesignError
+from ..errors import ArgumentError
 from ..objective import NavigationObjective
 from ..rotation import Sinusoidal, Tabulated
-from ..turntable import Turntable, sinusoid_peaks
+from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
 from . import result as st
-from .families import J0_ZERO
+from .freeform_ocp import FreeformObjective, InitialState, spline_basis
 from .result import Infeasibility
 
-#: IPOPT settings of the collocation (an exact Hessian: the NLP is small and sparse).
+#: IPOPT settings (limited-memory Hessian: the objective's exact Hessian is dense in the
+#: knots and costs N reverse sweeps).
+#: The objective is flat near the optimum (the variance moves by a few 1e-3 over the
+#: whole search), so IPOPT accepts a point once it changes by less than 1e-7 relative
+#: over 3 iterations (a few mm of sigma).
 _IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-          "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-7, "ipopt.max_iter": 200,
-          "ipopt.constr_viol_tol": 1e-10}
+          "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 3,
+          "ipopt.acceptable_obj_change_tol": 1e-7, "ipopt.max_iter": 200,
+          "ipopt.hessian_approximation": "limited-memory",
+          "ipopt.constr_viol_tol": 1e-9, "ipopt.mu_strategy": "adaptive"}
+#: Constraint points per knot interval.
+CONSTRAINT_POINTS = 8
+#: Samples over the period of the turntable check: those of ``insdesign check --strict``
+#: (:func:`insdesign.turntable.check_feasible`), and four times as many for the refined
+#: check in ``mesh``.
+CHECK_SAMPLES = 4000
+#: Default knots of the spline.
+KNOTS = 24
+#: Largest step [s] of the NLP's objective grid (the referee, the design's
+#: ``NavigationObjective``, keeps its own step): the NLP on a 4-s grid costs a quarter
+#: of the 1-s one; the sinusoid's objective moves by 2.3e-4 relative between the two on
+#: the default design, against a gain of about 2.6e-3.
+OCP_STEP = 4.0
+#: Relative back-off of every limit in the NLP (the check on the refined mesh then has
+#: room for the spline between constraint points).
+BACKOFF = 1e-4
+#: Outer (fixed-point) iterations when the objective has an initial-state term that
+#: depends on the law (``NavigationObjective.initial_state_terms``).
+OUTER_ITERATIONS = 3
 
 
 class FreeformResult(OptimizeResult):
@@ -30,175 +86,340 @@ class FreeformResult(OptimizeResult):
     Attributes
     ----------
     law : insdesign.rotation.Tabulated
-        The collocated law as a periodic spline through its nodes.
+        The optimal law: the periodic cubic spline through ``knot_angles``.
     period : float
         [s]
-    times, angles, rates, torques : ndarray
-        Node values [s, rad, rad/s, N*m].
-    peak_torque, peak_rate, mean_rate, swing : float
-        [N*m, rad/s, rad/s, rad]
-    objective : float or None
-        Horizontal position sigma at mission end [m] of the tabulated law.
+    knot_times, knot_angles : ndarray (N,)
+        [s], [rad]: the law's ``rotation.sample_times`` and ``rotation.sample_angles``.
+    objective : float
+        :meth:`insdesign.objective.NavigationObjective.sigma` of the law [m].
     sinusoid : dict
-        The shortest-period sinusoid at the J0 zero on the same turntable: period,
-        peak torque, mean rate, objective.
+        The best sinusoid on the same limits: ``amplitude`` [rad], ``period`` [s],
+        ``objective`` [m], ``status``.
+    gain : float
+        ``sinusoid objective - objective`` [m] (>= 0).
+    candidates : list of dict
+        Each period solved: ``period`` [s], ``objective`` [m], ``solver_status``,
+        ``iterations``.
+    mesh : dict
+        The refined-mesh check: ``objective_half_step`` [m] (the law on a grid of half
+        the step), ``sinusoid_half_step`` [m], ``peak_torque_nlp`` (the largest torque
+        at the NLP's constraint points, with the vehicle bound), ``peak_torque_check``
+        [N*m] (the turntable check on ``check_samples`` samples over the period and the
+        manoeuvres, the one ``insdesign check --strict`` runs), ``peak_torque_refined``
+        and ``feasible_refined`` (the same on four times as many samples).
+    load : insdesign.turntable.TurntableLoad
+        The turntable check of the law (margins with the vehicle's manoeuvres).
+    peaks : dict
+        ``torque`` [N*m], ``rate`` [rad/s], ``power`` [W], ``swing`` [rad], ``margin`` (1).
+    scale : float
+        The factor the law was scaled by about its centre to pass the check (1: none).
     status : int
-        :data:`~insdesign.optimization.OPTIMAL`, or :data:`~insdesign.optimization.NOT_CONVERGED`
-        (the values are IPOPT's last iterate), or
-        :data:`~insdesign.optimization.INVALID_LAW` when the collocated nodes do not make a
-        valid tabulated law (``law`` is then None).
-    success : bool
-        ``status >= 0``.
-    message : str
-        The solver's account of ``status``.
-    solver_status : str
-        IPOPT's return status.
+        :data:`~insdesign.optimization.OPTIMAL` (or ``ACCEPTABLE``) when IPOPT converged
+        and the law passes the turntable check; ``NOT_IMPROVED`` when it does not beat
+        the sinusoid (the sinusoid's knots are returned); ``NOT_CONVERGED`` otherwise.
+    success, message, solver_status, iterations, solve_time
+        As :class:`~insdesign.optimization.RotationOptimum`.
     """
 
 
-def shortest_sinusoid(tt: Turntable, axis: str = "z", amplitude: float = J0_ZERO) -> float:
-    """Shortest period [s] of ``amplitude sin(2 pi t / T)`` within the torque, rate and
-    power limits of ``tt`` (closed form for torque and rate, bisection for power)."""
+def _limits(design, tt: Turntable, axis: str, motion) -> dict:
     p = tt.axis(axis)
-    J, b, Tc = p["inertia"], p["viscous_friction"], p["coulomb_friction"]
-    if Tc >= p["max_torque"]:
-        raise Infeasibility("friction", "sinusoidal", "coulomb_friction", Tc,
-                            p["max_torque"]).error()
-    # torque: A w sqrt(b^2 + J^2 w^2) = Tmax - Tc  ->  quadratic in w^2
-    r = (p["max_torque"] - Tc) / amplitude
-    w2 = (-b * b + math.sqrt(b ** 4 + 4 * J * J * r * r)) / (2 * J * J)
-    w = min(math.sqrt(w2), p["max_rate"] / amplitude)
-    if math.isfinite(p["max_power"]):
-        th = np.linspace(-math.pi / 2, math.pi / 2, 201)
-
-        def pw(w):
-            return np.max((-J * amplitude * w * w * np.sin(th) + b * amplitude * w * np.cos(th)
-                           + Tc) * amplitude * w * np.cos(th))
-        lo, hi = 0.0, w
-        if pw(hi) > p["max_power"]:
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if pw(mid) <= p["max_power"] else (lo, mid)
-            w = lo
-    return 2 * math.pi / w
+    veh = float(vehicle_torque_bounds(tt, motion, (axis,))[axis])
+    return {"J": p["inertia"], "b": p["viscous_friction"], "Tc": p["coulomb_friction"],
+            "torque": p["max_torque"], "rate": p["max_rate"], "power": p["max_power"],
+            "range": p["angle_range"], "vehicle": veh}
 
 
-def freeform_law(design, intervals: int = 100, objective: NavigationObjective | None = None,
-                 evaluate: bool = True) -> FreeformResult:
-    """Shortest-period periodic law that cancels the mean projection of horizontal biases.
+def _start(design, objective, tt, motion, sinusoid=None):
+    """The best sinusoid on the design's limits (family ``sinusoidal``)."""
+    if sinusoid is not None:
+        return sinusoid
+    from .problem import RotationProblem
+    prob = RotationProblem(design, "sinusoidal", objective, isolated=False, motion=motion)
+    return prob.solve()
 
-    Direct (trapezoidal) collocation of ``phi(tau)``, ``tau = t / T`` in [0, 1], on
-    ``intervals`` intervals, with states ``phi, omega`` and the acceleration ``u``
-    piecewise linear::
 
-        minimise T  subject to  dphi/dtau = T omega,  domega/dtau = T u,  periodic,
-        mean cos(phi) = mean sin(phi) = 0                      (eq. 11 for both axes)
-        |J u + b omega| + T_c <= T_max,  |omega| <= rate limit,
-        |J u + b omega| |omega| + T_c |omega| <= P_max  (if set),
-        |phi| <= angle_range / 2.
-
-    The result is compared with the shortest sinusoid at the J0 zero on the same
-    turntable (:func:`shortest_sinusoid`). (Coulomb friction is counted in full at
-    every node, which is conservative by ``T_c`` at the rate reversals.)
-    """
-    t0 = time.perf_counter()
-    tt = Turntable.from_design(design)
-    axis = design.rotation.axis
-    p = tt.axis(axis)
-    J, b, Tc = p["inertia"], p["viscous_friction"], p["coulomb_friction"]
-    Tmax, Rmax, Pmax = p["max_torque"], p["max_rate"], p["max_power"]
-    half = min(p["angle_range"] / 2, 2 * math.pi)
-    T_sin = shortest_sinusoid(tt, axis)
-    if half < J0_ZERO * 0.5:
-        raise Infeasibility("swing", "free-form", "angle_range", 2 * J0_ZERO,
-                            p["angle_range"]).error()
-    N = int(intervals)
-    if N < 20:
-        raise ArgumentError(f"intervals must be at least 20, got {N}")
-    Tref = T_sin
+def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
+                initial: InitialState | None = None, backoff: float = BACKOFF
+                ) -> tuple[np.ndarray, dict]:
+    """One IPOPT solve of the knots at a fixed period from ``a0``; returns the knots
+    [rad] and IPOPT's stats."""
+    N = a0.size
+    B0, B1, _ = fo.basis(period, N)
+    tc = np.arange(N * CONSTRAINT_POINTS) * (period / (N * CONSTRAINT_POINTS))
+    C0, C1, C2 = spline_basis(period, N, tc)
     opti = ca.Opti()
-    T = Tref * opti.variable()
-    ph = opti.variable(N + 1)
-    om = Rmax * opti.variable(N + 1)
-    u = (Tmax / J) * opti.variable(N + 1)
-    h = 1.0 / N
-    # ---- objective: the shortest period
-    opti.minimize(T / Tref)
-    # ---- dynamic constraints (trapezoidal collocation, time-normalised)
-    opti.subject_to(ph[1:] - ph[:-1] == h * T / 2 * (om[1:] + om[:-1]))
-    opti.subject_to(om[1:] - om[:-1] == h * T / 2 * (u[1:] + u[:-1]))
-    # ---- periodicity
-    opti.subject_to(ph[N] == ph[0])
-    opti.subject_to(om[N] == om[0])
-    opti.subject_to(u[N] == u[0])
-    # ---- mean projection of the horizontal biases (trapezoid = exact rule on a period)
-    opti.subject_to(ca.sum1(ca.cos(ph[:N])) / N == 0)
-    opti.subject_to(ca.sum1(ca.sin(ph[:N])) / N == 0)
-    # ---- turntable limits
-    tq = J * u + b * om
-    opti.subject_to(opti.bounded(-(Tmax - Tc) / Tmax, tq / Tmax, (Tmax - Tc) / Tmax))
-    opti.subject_to(opti.bounded(-1, om / Rmax, 1))
-    if math.isfinite(Pmax):
-        opti.subject_to(ca.fabs(tq * om) / Pmax + Tc * ca.fabs(om) / Pmax <= 1)
-    opti.subject_to(opti.bounded(-half, ph, half))
-    opti.subject_to(opti.bounded(0.05, T / Tref, 10))
-    # symmetry: start at the centre of the swing, moving up
-    opti.subject_to(ph[0] == 0)
-    opti.subject_to(om[0] >= 0)
-    # ---- initial guess: the shortest sinusoid
-    tau = np.linspace(0, 1, N + 1)
-    w = 2 * math.pi / T_sin
-    opti.set_initial(T, T_sin)
-    opti.set_initial(ph, J0_ZERO * np.sin(2 * math.pi * tau))
-    opti.set_initial(om, J0_ZERO * w * np.cos(2 * math.pi * tau))
-    opti.set_initial(u, -J0_ZERO * w * w * np.sin(2 * math.pi * tau))
+    a = opti.variable(N)
+    alpha = ca.mtimes(ca.DM(B0), a)
+    dalpha = ca.mtimes(ca.DM(B1), a)
+    var = fo.total(alpha, dalpha, initial)
+    v0 = float(ca.Function("v0", [a], [var])(a0))
+    # ---- objective: the navigation objective's variance, scaled to 1 at the start
+    opti.minimize(var / v0)
+    # ---- turntable limits at the constraint points, as value / limit <= 1
+    k = 1.0 - backoff
+    rate = ca.mtimes(ca.DM(C1), a)
+    tq = lim["J"] * ca.mtimes(ca.DM(C2), a) + lim["b"] * rate
+    fixed = lim["Tc"] + lim["vehicle"]
+    if lim["torque"] <= fixed:
+        raise Infeasibility("friction", "freeform", "max_torque", fixed,
+                            lim["torque"]).error()
+    room = (lim["torque"] - fixed) * k
+    opti.subject_to(opti.bounded(-1.0, tq / room, 1.0))
+    opti.subject_to(opti.bounded(-1.0, rate / (lim["rate"] * k), 1.0))
+    if math.isfinite(lim["power"]):
+        pw = tq * rate + fixed * ca.sqrt(rate * rate + 1e-12)
+        opti.subject_to(pw / (lim["power"] * k) <= 1.0)
+    if math.isfinite(lim["range"]):
+        c = opti.variable()
+        ang = ca.mtimes(ca.DM(C0), a)
+        half = lim["range"] / 2 * k
+        opti.subject_to(opti.bounded(-1.0, (ang - c) / half, 1.0))
+        opti.set_initial(c, 0.5 * (float(np.max(C0 @ a0)) + float(np.min(C0 @ a0))))
+    opti.set_initial(a, a0)
     opti.solver("ipopt", dict(_IPOPT))
     try:
         sol = opti.solve()
-        getv, stats = sol.value, sol.stats()
+        av, stats = np.asarray(sol.value(a), float).ravel(), sol.stats()
     except RuntimeError:
-        getv, stats = opti.debug.value, opti.stats()
+        av, stats = np.asarray(opti.debug.value(a), float).ravel(), opti.stats()
+    return av, stats
+
+
+def knot_law(period: float, knots: np.ndarray, axis: str) -> Tabulated:
+    """The :class:`~insdesign.rotation.Tabulated` law of ``knots`` [rad] at
+    ``i * period / N``."""
+    N = len(knots)
+    return Tabulated(np.arange(N) * (period / N), np.asarray(knots, float), period=period,
+                     axes=(axis,))
+
+
+def _check(law, tt, motion, samples):
+    return turntable_load(law, tt, samples=samples, motion=motion)
+
+
+def _repair(period, knots, axis, tt, motion, samples):
+    """Scale the law about its centre until the turntable check passes: the swing, rate
+    and the law's own torque all shrink with the scale. Returns (knots, scale, load)."""
+    kn = np.asarray(knots, float)
+    law = knot_law(period, kn, axis)
+    load = _check(law, tt, motion, samples)
+    if load.feasible:
+        return kn, 1.0, load
+    c = 0.5 * (kn.max() + kn.min())
+    s = 1.0
+    for m in load.violations:
+        if m.name == "angle_range":
+            sw = law.swing()[0]
+            s = min(s, m.limit / (sw[1] - sw[0]))
+        elif m.limit > 0 and math.isfinite(m.limit):
+            s = min(s, m.limit / m.peak)
+    for _ in range(20):
+        s *= 1.0 - 1e-6
+        kk = c + s * (kn - c)
+        law = knot_law(period, kk, axis)
+        load = _check(law, tt, motion, samples)
+        if load.feasible:
+            return kk, s, load
+        s *= 0.999
+    return kn, 1.0, _check(knot_law(period, kn, axis), tt, motion, samples)
+
+
+def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective | None = None,
+                 evaluate: bool = True, periods=None, sinusoid=None,
+                 motion=None) -> FreeformResult:
+    """The free-form periodic law that minimises the navigation objective under every
+    turntable limit (see the module docstring).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+    intervals : int
+        Knots of the periodic spline (one knot interval each), at least 12.
+    objective : NavigationObjective, optional
+        The referee of the final value (built from the design when omitted).
+    evaluate : bool
+        Also evaluate the refined-mesh objective check (``mesh``).
+    periods : sequence of float, optional
+        Periods [s] to solve at; default the best sinusoid's period alone.
+    sinusoid : RotationOptimum, optional
+        The best sinusoid, when already solved.
+    motion : VehicleMotion, optional
+        The vehicle's manoeuvres (default from the design).
+
+    Returns
+    -------
+    FreeformResult
+
+    Raises
+    ------
+    ArgumentError
+        For fewer than 12 knots.
+    InfeasibleDesignError
+        When no sinusoid meets the limits (there is no start).
+    """
+    t0 = time.perf_counter()
+    N = int(intervals)
+    if N < 12:
+        raise ArgumentError(f"intervals must be at least 12 knots, got {N}")
+    axis = design.rotation.axis
+    tt = Turntable.from_design(design)
+    motion = design_motion(design) if motion is None else motion
+    ob = objective or NavigationObjective(design)
+    lim = _limits(design, tt, axis, motion)
+    best_sin = _start(design, ob, tt, motion, sinusoid)
+    A0, T0 = float(best_sin.x["amplitude"]), float(best_sin.x["period"])
+    sig_sin = float(ob.sigma(Sinusoidal(A0, T0, axis)))
+    fo = FreeformObjective(design, dt=max(ob.dt, min(OCP_STEP, T0 / 100)), axis=axis)
+    cand_periods = [T0] + [float(T) for T in (periods or ()) if abs(T - T0) > 1e-9 * T0]
+    hook = getattr(ob, "initial_state_terms", None)
+    candidates, best = [], None
+    for T in cand_periods:
+        tk = np.arange(N) * (T / N)
+        a = A0 * np.sin(2 * math.pi * tk / T)
+        start_law = knot_law(T, a, axis)
+        if not _check(start_law, tt, motion, CHECK_SAMPLES).feasible:
+            # the J0 sinusoid at this period does not fit: start from a smaller swing
+            a = a * 0.5
+        stats, its = {}, 0
+        for outer in range(OUTER_ITERATIONS if callable(hook) else 1):
+            init = hook(knot_law(T, a, axis)) if callable(hook) else None
+            a, stats = solve_knots(fo, T, a, lim, init if isinstance(init, InitialState)
+                                   else None)
+            its += int(stats.get("iter_count", 0))
+        kn, scale, load = _repair(T, a, axis, tt, motion, CHECK_SAMPLES)
+        law = knot_law(T, kn, axis)
+        sig = float(ob.sigma(law)) if load.feasible else math.inf
+        rec = {"period": T, "objective": sig, "solver_status": stats.get("return_status",
+                                                                          "unknown"),
+               "iterations": its, "scale": scale, "feasible": bool(load.feasible)}
+        candidates.append(rec)
+        if best is None or sig < best[0]:
+            best = (sig, T, kn, law, load, stats, scale)
+    sig, T, kn, law, load, stats, scale = best
     solver_status = stats.get("return_status", "unknown")
-    status = st.OPTIMAL if stats.get("success", False) else st.NOT_CONVERGED
-    Tv = float(getv(T))
-    phv, omv, uv = (np.asarray(getv(v), float).ravel() for v in (ph, om, u))
-    times = tau * Tv
-    torques = J * uv + b * omv + Tc * np.sign(omv)
+    status = {"Solve_Succeeded": st.OPTIMAL,
+              "Solved_To_Acceptable_Level": st.ACCEPTABLE}.get(solver_status,
+                                                                st.NOT_CONVERGED)
+    if not (sig <= sig_sin):
+        # no improvement on the sinusoid (or no feasible free-form law): the sinusoid's
+        # knots, the start, are returned
+        T = T0
+        kn = A0 * np.sin(2 * math.pi * np.arange(N) * (T / N) / T)
+        kn, scale, load = _repair(T, kn, axis, tt, motion, CHECK_SAMPLES)
+        law = knot_law(T, kn, axis)
+        sig = float(ob.sigma(law))
+        status = st.NOT_IMPROVED
+    if not load.feasible:
+        status = st.NOT_CONVERGED
+    message = st.STATUS_MESSAGES[status]
+    if status == st.NOT_IMPROVED:
+        message = ("the free-form solve did not improve on the best sinusoid, whose knots "
+                   "are returned")
+    tc = np.arange(N * CONSTRAINT_POINTS) * (T / (N * CONSTRAINT_POINTS))
+    _, C1, C2 = spline_basis(T, N, tc)
+    nlp_tq = float(np.max(np.abs(lim["J"] * (C2 @ kn) + lim["b"] * (C1 @ kn)))) \
+        + lim["Tc"] + lim["vehicle"]
     res = FreeformResult(
-        period=Tv, times=times, angles=phv, rates=omv, torques=torques,
-        peak_torque=float(np.max(np.abs(torques))), peak_rate=float(np.max(np.abs(omv))),
-        mean_rate=float(np.mean(np.abs(omv[:N]))), swing=float(np.ptp(phv)),
-        mean_cos=float(np.mean(np.cos(phv[:N]))), mean_sin=float(np.mean(np.sin(phv[:N]))),
-        status=status, success=status >= 0, solver_status=solver_status,
-        iterations=int(stats.get("iter_count", -1)), message=st.STATUS_MESSAGES[status])
+        law=law, period=float(T), knot_times=np.arange(N) * (T / N), knot_angles=kn,
+        objective=sig, sinusoid={"amplitude": A0, "period": T0, "objective": sig_sin,
+                                 "status": int(best_sin.status)},
+        gain=sig_sin - sig, candidates=candidates, load=load, scale=scale,
+        peaks={"torque": load.margin("torque").peak, "rate": load.margin("rate").peak,
+               "power": load.margin("power").peak,
+               "swing": load.margin("angle_range").peak,
+               "margin": min(m.margin for m in load.margins)},
+        status=status, success=status >= 0 and load.feasible, message=message,
+        solver_status=solver_status, iterations=int(stats.get("iter_count", -1)),
+        axis=axis, knots=N, vehicle_torque=lim["vehicle"],
+        mesh={"peak_torque_nlp": nlp_tq, "peak_torque_check": load.margin("torque").peak,
+              "check_samples": CHECK_SAMPLES})
+    fine_load = _check(law, tt, motion, 4 * CHECK_SAMPLES)
+    res.mesh.update(peak_torque_refined=fine_load.margin("torque").peak,
+                    feasible_refined=bool(fine_load.feasible),
+                    refined_samples=4 * CHECK_SAMPLES)
+    if evaluate:
+        fine = NavigationObjective(design, dt=ob.dt / 2)
+        res.mesh["objective_half_step"] = float(fine.sigma(law))
+        res.mesh["sinusoid_half_step"] = float(fine.sigma(Sinusoidal(A0, T0, axis)))
+        res.mesh["step"] = ob.dt / 2
     res.solve_time = time.perf_counter() - t0
-    try:
-        # resample by integrating the piecewise-linear acceleration exactly: a C2 angle
-        # whose rate equals the collocated one at the nodes and which closes after one
-        # period (the Simpson corrections sum to (u_N - u_0) dt^2 / 12 = 0)
-        m = 8
-        dt_i = Tv / N
-        sg = dt_i * np.arange(m) / m
-        du = uv[1:] - uv[:N]
-        ph_start = phv[0] + np.concatenate([[0.0], np.cumsum(
-            dt_i * (omv[:N] + omv[1:]) / 2 - dt_i ** 2 * du / 12)[:-1]])
-        dense = (ph_start[:, None] + np.outer(omv[:N], sg) + np.outer(uv[:N], sg ** 2 / 2)
-                 + np.outer(du / dt_i, sg ** 3 / 6)).ravel()
-        dense_t = (times[:N, None] + sg[None, :]).ravel()
-        res.law = Tabulated(dense_t, dense, period=Tv, axes=(axis,))
-    except DesignError as exc:
-        res.law = None
-        res.update(status=st.INVALID_LAW, success=False,
-                   message=f"{st.STATUS_MESSAGES[st.INVALID_LAW]} ({exc})")
-    sp = sinusoid_peaks(J0_ZERO, T_sin, J, b, Tc)
-    res.sinusoid = {"amplitude": J0_ZERO, "period": T_sin, "peak_torque": sp["torque"],
-                    "peak_rate": sp["rate"], "mean_rate": sp["mean_rate"], "objective": None}
-    res.objective = None
-    if evaluate and res.law is not None:
-        ob = objective or NavigationObjective(
-            design, dt=min(float(design.analysis.covariance_step), Tv / 40, T_sin / 40))
-        res.objective = ob.sigma(res.law)
-        res.sinusoid["objective"] = ob.sigma(Sinusoidal(J0_ZERO, T_sin, axis))
-    res.units = {"period": "s", "peak_torque": "N*m", "peak_rate": "rad/s",
-                 "mean_rate": "rad/s", "swing": "rad", "objective": "m"}
+    res.units = {"period": "s", "knot_times": "s", "knot_angles": "rad", "objective": "m",
+                 "gain": "m", "vehicle_torque": "N*m",
+                 "peaks": {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
+                           "margin": "1"}}
     return res
+
+
+def law_keys(res: FreeformResult) -> dict:
+    """The ``[rotation]`` keys (values with units) of a free-form result's tabulated law."""
+    times = ", ".join(f'"{t!r} s"' for t in res.knot_times)
+    angles = ", ".join(f'"{a!r} rad"' for a in res.knot_angles)
+    return {"law": "tabulated", "axis": res.axis, "period": f'"{float(res.period)!r} s"',
+            "sample_times": f"[{times}]", "sample_angles": f"[{angles}]",
+            "heading_isolation": "off"}
+
+
+def freeform_optimum(design, objective: NavigationObjective | None = None,
+                     sinusoid=None, motion=None, **kw):
+    """:func:`freeform_law` as a :class:`~insdesign.optimization.RotationOptimum` (family
+    ``"freeform"``), the result type of every family, for the CLI, the trade table and the
+    report; the free-form details are its ``freeform`` dict (knots, the best sinusoid,
+    the gain, the mesh check, the candidates)."""
+    from .families import J0_ZERO
+    from .result import RotationOptimum
+    ob = objective or NavigationObjective(design)
+    r = freeform_law(design, objective=ob, sinusoid=sinusoid, motion=motion, **kw)
+    load, ax = r.load, r.axis
+    per_axis = {ax: {k: load.margin(k, ax).peak
+                     for k in ("torque", "rate", "power", "angle_range")}}
+    rate = load.rate[ax]
+    peaks = dict(r.peaks, mean_rate=float(np.mean(np.abs(rate))), per_axis=per_axis)
+    active = [m.name for m in load.margins if math.isfinite(m.limit) and m.margin < 1e-3]
+    opt = RotationOptimum(
+        family="freeform", option=None, isolated=False, label="freeform", axes=(ax,),
+        x={"period": r.period, "knots": float(r.knots)}, objective=r.objective,
+        objective_unit="m", objective_kind=ob.kind, objective_window=ob.window,
+        objective_name=f"horizontal position sigma, {ob.kind}", status=r.status,
+        success=bool(r.success), message=r.message, solver_status=r.solver_status,
+        x_vector=np.r_[r.period, r.knot_angles], active_constraints=active,
+        multipliers={}, sensitivity={}, peaks=peaks,
+        constraint_peaks={"torque": r.mesh["peak_torque_nlp"]}, law=r.law, load=load,
+        sigma_ref=r.sinusoid["objective"], iterations=r.iterations,
+        paper_amplitude=J0_ZERO, options={}, certificate=None,
+        starts=[{"x0": {"amplitude": r.sinusoid["amplitude"],
+                        "period": r.sinusoid["period"]},
+                 "start_objective": r.sinusoid["objective"], "objective": r.objective,
+                 "status": int(r.status)}])
+    opt.freeform = freeform_record(r)
+    opt.solve_time = r.solve_time
+    return opt
+
+
+def freeform_record(r: FreeformResult) -> dict:
+    """The JSON-ready free-form details (SI) with their ``units``."""
+    return {"axis": r.axis, "period": r.period, "knots": int(r.knots),
+            "knot_times": [float(t) for t in r.knot_times],
+            "knot_angles": [float(a) for a in r.knot_angles],
+            "objective": r.objective, "sinusoid": dict(r.sinusoid), "gain": r.gain,
+            "gain_fraction": r.gain / r.sinusoid["objective"]
+            if r.sinusoid["objective"] > 0 else 0.0,
+            "vehicle_torque": r.vehicle_torque, "scale": r.scale, "mesh": dict(r.mesh),
+            "candidates": list(r.candidates), "solve_time": r.solve_time,
+            "margins": [{"name": m.name, "axis": m.axis, "peak": m.peak,
+                         "limit": m.limit, "margin": m.margin} for m in r.load.margins],
+            "units": {"period": "s", "knot_times": "s", "knot_angles": "rad",
+                      "objective": "m", "gain": "m", "gain_fraction": "1",
+                      "vehicle_torque": "N*m", "scale": "1", "solve_time": "s",
+                      "sinusoid": {"amplitude": "rad", "period": "s", "objective": "m"},
+                      "mesh": {"objective_half_step": "m", "sinusoid_half_step": "m",
+                               "peak_torque_nlp": "N*m", "peak_torque_check": "N*m",
+                               "peak_torque_refined": "N*m", "step": "s"},
+                      "candidates": {"period": "s", "objective": "m"},
+                      "margins": {"peak": "SI of the limit (N*m, rad/s, W, rad)",
+                                  "limit": "SI of the limit", "margin": "1"}}}
+
+
+__all__ = ["FreeformResult", "freeform_law", "freeform_optimum", "freeform_record",
+           "solve_knots", "knot_law", "law_keys"]

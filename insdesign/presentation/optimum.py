@@ -139,6 +139,9 @@ def status_text(opt: Any) -> str:
 def certificate_text(opt: Any) -> str:
     """The certificate in words: the gap to the dense grid on the same objective."""
     c = getattr(opt, "certificate", None)
+    if not c and getattr(opt, "family", "") == "freeform":
+        return ("certificate: none (a local optimum of the free-form NLP, started from the "
+                "best sinusoid, which it never does worse than)")
     if not c:
         return "certificate: not computed (--no-certify)"
     if not c["feasible"]:
@@ -374,3 +377,37 @@ def pareto_status_texts(curve: Any) -> list[str]:
         else:
             out.append(solver or "not run")
     return out
+
+
+def freeform_json(opt: Any) -> dict:
+    """The free-form keys of ``insdesign optimize --family freeform --json``: the knots,
+    the best sinusoid's objective beside the free-form one, the gain, the mesh check and
+    the margins (SI; ``units`` to merge into the envelope's)."""
+    rec = dict(opt.freeform)
+    units = rec.pop("units")
+    return {"freeform": rec, "best_sinusoid_objective": rec["sinusoid"]["objective"],
+            "gain": rec["gain"],
+            "units": {"freeform": units, "best_sinusoid_objective": "m", "gain": "m"}}
+
+
+def freeform_text(opt: Any) -> str:
+    """The free-form law against the best sinusoid, and its checks, in words."""
+    f = opt.freeform
+    s, m = f["sinusoid"], f["mesh"]
+    lines = [f"  free-form law: {f['knots']} knots of a periodic cubic spline on axis "
+             f"{f['axis']}, period {number(f['period'], '.6g')} s",
+             f"  best sinusoid on the same limits: amplitude "
+             f"{number(s['amplitude'], '.5g', 'deg')} deg, period {number(s['period'], '.5g')} "
+             f"s, {number(s['objective'], '.6g')} m; the free-form law gains "
+             f"{number(f['gain'], '.4g')} m ({number(100 * f['gain_fraction'], '.3g')}%)"]
+    if "objective_half_step" in m:
+        lines.append(f"  refined mesh (objective step {number(m['step'], 'g')} s): free-form "
+                     f"{number(m['objective_half_step'], '.6g')} m, sinusoid "
+                     f"{number(m['sinusoid_half_step'], '.6g')} m")
+    lines.append(f"  peak torque: {number(m['peak_torque_nlp'], '.4g')} N*m at the NLP's "
+                 f"points, {number(m['peak_torque_check'], '.4g')} N*m on "
+                 f"{m['check_samples']} samples and the manoeuvres, "
+                 f"{number(m['peak_torque_refined'], '.4g')} N*m on {m['refined_samples']} "
+                 f"({'feasible' if m['feasible_refined'] else 'INFEASIBLE'} on the refined "
+                 f"mesh)")
+    return "\n".join(lines)
