@@ -15,13 +15,13 @@ from insdesign.errors import (AnalysisUnavailableError, ArgumentError, DesignErr
                               InfeasibleDesignError)
 from insdesign.objective import NavigationObjective
 from insdesign.optimization import (FAMILIES, J0_ZERO, RotationProblem, design_family,
-                                freeform_law, make_family, optimize_rotation, pareto_curve,
-                                relaxed_solve, shortest_sinusoid, trade_table)
+                                make_family, optimize_rotation, pareto_curve,
+                                relaxed_solve, trade_table)
 from insdesign.optimization.families import num_max
 from insdesign.presentation.limits import load_verdict
 from insdesign.presentation.optimum import (constraint_rows, pareto_status_texts,
                                             relaxed_text, relaxing_buys)
-from insdesign.rotation import NoRotation, Sinusoidal, Tabulated, law_from_design
+from insdesign.rotation import NoRotation, Sinusoidal, law_from_design
 from insdesign.turntable import Turntable, design_motion, sinusoid_peaks, turntable_load
 
 DEG = math.pi / 180
@@ -397,23 +397,6 @@ def test_a_pareto_point_keeps_the_previous_optimum_when_its_solve_ends_worse(
     assert pareto_status_texts(curve)[1].startswith("kept")
 
 
-def test_freeform_law_beats_the_shortest_sinusoid():
-    d = load_design(overrides=TORQUE_LIMITED)
-    res = freeform_law(d, intervals=80, evaluate=False)
-    assert res.success, res.message
-    tt = Turntable.from_design(d)
-    T_sin = shortest_sinusoid(tt)
-    assert res.sinusoid["period"] == pytest.approx(T_sin)
-    assert res.period < T_sin
-    assert isinstance(res.law, Tabulated)
-    t = np.linspace(0, res.period, 20000, endpoint=False)
-    phi = res.law.angles(t)[0]
-    assert abs(np.mean(np.cos(phi))) < 5e-3 and abs(np.mean(np.sin(phi))) < 5e-3
-    load = turntable_load(res.law, tt, samples=20000)
-    assert load.margin("torque").peak <= 1.03 * 0.05
-    assert res.peak_torque <= 0.05 * (1 + 1e-6)
-
-
 # ===================================================================== trade table, CLI
 
 def test_the_trade_table_has_every_family_and_the_isolated_variants():
@@ -478,8 +461,6 @@ def test_bad_arguments_are_typed_errors_that_name_them(rate_problem):
         RotationProblem(d, "sinusoidal", ob, bounds={"periode": 60.0})
     with pytest.raises(ArgumentError, match="unknown turntable parameter 'max_torqe'"):
         rate_problem.solve(max_torqe=0.3)
-    with pytest.raises(ArgumentError, match="intervals must be at least 20, got 5"):
-        freeform_law(d, intervals=5, evaluate=False)
 
 
 # ===================================================================== slow checks

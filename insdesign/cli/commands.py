@@ -123,7 +123,7 @@ def optimize(design, args) -> CommandResult:
     out_path = getattr(args, "write_design", None)
     ob = NavigationObjective(design)
     if family == "all":
-        table = trade_table(design, certify=certify, objective=ob)
+        table = trade_table(design, certify=certify, objective=ob, freeform=True)
         best = table.best()
         data, text, files = popt.trade_json(table), popt.trade_text(table), []
         if out_path and best is not None:

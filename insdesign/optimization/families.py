@@ -58,6 +58,9 @@ VARIANTS = {"sinusoidal": ("sinusoidal", "sinusoidal-dual"), "continuous": ("con
 #: The families the optimiser knows: the variants of the registered laws declared
 #: ``optimizable`` (:func:`insdesign.rotation.optimizable_laws`), the default law's first.
 FAMILIES = tuple(f for law in optimizable_laws() for f in VARIANTS.get(law, (law,)))
+#: The free-form law (``--family freeform``): not a parametric family but its own NLP
+#: (:func:`insdesign.optimization.freeform.freeform_optimum`), so not in :data:`FAMILIES`.
+FREEFORM = "freeform"
 #: Accepted other names of families.
 ALIASES = {"reversing": "trapezoidal-reversing"}
 #: Indexing schemes of each indexing family.
@@ -752,9 +755,9 @@ _CLASSES = {"sinusoidal": SinusoidalFamily, "sinusoidal-dual": DualSinusoidalFam
 def family_name(name: str) -> str:
     """The family of ``name`` (:data:`FAMILIES`, or an alias), else DesignError."""
     name = ALIASES.get(name, name)
-    if name not in _CLASSES:
+    if name not in _CLASSES and name != FREEFORM:
         raise DesignError(f"unknown law family {name!r}; choose one of "
-                          f"{', '.join(FAMILIES)} (or 'all')", "--family")
+                          f"{', '.join(FAMILIES)}, {FREEFORM} (or 'all')", "--family")
     return name
 
 
@@ -775,7 +778,13 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
     DesignError
         For an unknown family (key ``--family``) or unknown bounded variables.
     """
-    return _CLASSES[family_name(name)](design, tt, motion, bounds, heading, option, step)
+    name = family_name(name)
+    if name == FREEFORM:
+        raise AnalysisUnavailableError(
+            "the free-form law is not a parametric family: it is solved by "
+            "insdesign.optimization.freeform.freeform_optimum (insdesign optimize "
+            "--family freeform)")
+    return _CLASSES[name](design, tt, motion, bounds, heading, option, step)
 
 
 def design_family(design) -> tuple[str, str | None]:

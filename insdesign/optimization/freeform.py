@@ -271,7 +271,9 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
     best_sin = _start(design, ob, tt, motion, sinusoid)
     A0, T0 = float(best_sin.x["amplitude"]), float(best_sin.x["period"])
     sig_sin = float(ob.sigma(Sinusoidal(A0, T0, axis)))
-    fo = FreeformObjective(design, dt=max(ob.dt, min(OCP_STEP, T0 / 100)), axis=axis)
+    fo = FreeformObjective(design, dt=max(ob.dt, min(OCP_STEP, T0 / 100)), axis=axis,
+                           abs_smoothing=ob.abs_smoothing, kind=ob.kind, window=ob.window,
+                           sources=ob.sources)
     cand_periods = [T0] + [float(T) for T in (periods or ()) if abs(T - T0) > 1e-9 * T0]
     hook = getattr(ob, "initial_state_terms", None)
     candidates, best = [], None

@@ -104,6 +104,10 @@ class FreeformObjective:
         The turntable axis the law turns (default ``rotation.axis``).
     abs_smoothing : float
         ``eps`` [rad/s] of the rounded ``|omega|`` of the asymmetry term (the objective's).
+    kind, window, sources : optional
+        The statistic, its window and the error sources, as
+        :class:`~insdesign.objective.NavigationObjective` takes them (default the
+        design's and every source).
 
     Attributes
     ----------
@@ -114,7 +118,8 @@ class FreeformObjective:
     """
 
     def __init__(self, design, dt: float | None = None, axis: str | None = None,
-                 abs_smoothing: float = 2e-4):
+                 abs_smoothing: float = 2e-4, kind: str | None = None,
+                 window: float | None = None, sources=None):
         a = design.analysis
         dt = float(a.covariance_step if dt is None else dt)
         self.axis = axis or design.rotation.axis
@@ -123,8 +128,9 @@ class FreeformObjective:
         self.spec = ImuSpec.from_design(design)
         self.path = reference_path(design, dt)
         self.t, self.dt = self.path.t, self.path.dt
-        kind = getattr(a, "objective", None) or OBJECTIVES[0]
-        win = getattr(a, "objective_window", None)
+        kind = kind or getattr(a, "objective", None) or OBJECTIVES[0]
+        win = window if window is not None else getattr(a, "objective_window", None)
+        self.sources = tuple(SOURCES if sources is None else sources)
         self.ends = end_times(kind, self.t.size, self.dt,
                               DEFAULT_WINDOW if win is None else win)
         F = error_dynamics(self.path, a.vertical_channel)
@@ -184,7 +190,7 @@ class FreeformObjective:
                         rows.append((f"{triad}.misalignment", (i, j), tri.misalignment[i],
                                      sig[j]))
             for name, where, sigma, u in rows:
-                if sigma <= 0:
+                if sigma <= 0 or name not in self.sources:
                     continue
                 dp = 0.0
                 for m in range(3):
@@ -198,9 +204,10 @@ class FreeformObjective:
                 unit[(name,) + where] = dp
                 terms[name] = _add(terms.get(name, 0.0), sigma ** 2 * ca.sumsqr(dp))
             noise = "gyro.arw" if triad == "gyro" else "accel.vrw"
-            if np.any(tri.noise_density > 0):
+            if np.any(tri.noise_density > 0) and noise in self.sources:
                 terms[noise] = self._white(D, C, tri.noise_density)
-            if np.any(tri.bias_instability > 0):
+            if np.any(tri.bias_instability > 0) \
+                    and f"{triad}.bias_instability" in self.sources:
                 terms[f"{triad}.bias_instability"] = self._gauss_markov(triad, D, C, tri)
         if initial is not None:
             terms["initial"] = self._initial(initial, unit)
@@ -326,6 +333,3 @@ def _add(a, b):
 def _is_zero(a) -> bool:
     return isinstance(a, float) and a == 0.0
 
-
-#: The sources the builder covers (every one of the objective's).
-COVERED = SOURCES

@@ -89,7 +89,7 @@ class TradeTable:
 
 def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool = True,
                 objective: NavigationObjective | None = None,
-                budget: Callable | None = None) -> TradeTable:
+                budget: Callable | None = None, freeform: bool = False) -> TradeTable:
     """The optimum of every family on ``design`` (``insdesign optimize --family all``).
 
     Parameters
@@ -106,6 +106,10 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
     budget : callable, optional
         ``budget(design, law) -> dict`` (error source -> sigma [m]); default the
         objective's breakdown.
+    freeform : bool
+        Also the free-form law on the design's rotation axis
+        (:func:`~insdesign.optimization.freeform.freeform_optimum`, started from the
+        sinusoidal row's optimum; about 10-15 s more on the default design).
     """
     t0 = time.perf_counter()
     ob = objective or NavigationObjective(design)
@@ -136,6 +140,8 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
                 b = budget(design, res.law) if budget else ob.breakdown(res.law)
             rows.append(TradeRow(fam, iso, res.label, res, b,
                                  time=time.perf_counter() - t1))
+    if freeform:
+        rows.append(_freeform_row(design, ob, motion, rows, budget))
     try:
         from ..rotation import law_from_design
         own = ob.sigma(law_from_design(design))
@@ -153,3 +159,19 @@ def _turns(design) -> bool:
     h = HeadingHistory(build_trajectory(design))
     t = np.linspace(0.0, h.duration, 2000)
     return bool(np.ptp(h(t)[0]) > 1e-6)
+
+
+def _freeform_row(design, ob, motion, rows, budget) -> TradeRow:
+    """The free-form law's row, started from the sinusoidal row's optimum."""
+    from .freeform import freeform_optimum
+    t1 = time.perf_counter()
+    sin = next((r.result for r in rows if r.family == "sinusoidal" and not r.isolated
+                and r.result is not None and r.result.success), None)
+    try:
+        res = freeform_optimum(design, ob, sinusoid=sin, motion=motion)
+    except InfeasibleDesignError as exc:
+        return TradeRow("freeform", False, "freeform",
+                        infeasibility=getattr(exc, "infeasibility", None),
+                        unavailable=str(exc), time=time.perf_counter() - t1)
+    b = budget(design, res.law) if budget else ob.breakdown(res.law)
+    return TradeRow("freeform", False, "freeform", res, b, time=time.perf_counter() - t1)

@@ -313,6 +313,8 @@ def optimum(ctx: ReportContext) -> dict:
     ``status`` is IPOPT's status, ``code`` the optimiser's integer status, ``relaxed``
     the :func:`insdesign.optimization.relaxed_solve` records.
     """
+    if ctx.design.rotation.law == "tabulated":
+        return _freeform_optimum(ctx)
     prob = ctx.get("rotation_problem")
     r = prob.solve(certify=True)
     relaxed = []
@@ -326,28 +328,53 @@ def optimum(ctx: ReportContext) -> dict:
                 relaxed.append(relaxed_solve(prob, r, name,
                                              _relax_step(value, lim.step * lim.scale)))
     fam = prob.families[r.option]
-    curves = None
-    if r.law is not None:
-        # the optimum law over up to two periods: angle, rate, torque on a still vehicle
-        # and the bound of the vehicle's terms (the constraint the optimiser holds)
-        T = r.law.period
-        span = 2 * T if math.isfinite(T) else 600.0
-        t = np.linspace(0.0, span, 2001)
-        ang, rate, acc = r.law.evaluate(t)
-        z = np.zeros(t.size)
-        h = {ax: (ang[i], rate[i], acc[i]) for i, ax in enumerate(r.law.axes)}
-        tq = dict(zip(("z", "x"), prob.tt.gimbal_torques(*h.get("z", (z, z, z)),
-                                                          *h.get("x", (z, z, z)))))
-        bound = vehicle_torque_bounds(prob.tt, prob.motion, tuple(r.law.axes),
-                                      r.peaks["per_axis"].get("z", {}).get("rate", 0.0),
-                                      r.peaks["per_axis"].get("x", {}).get("rate", 0.0),
-                                      fam.simultaneous)
-        curves = {"t": t, "angle": ang, "rate": rate,
-                  "torque": np.array([tq[a] for a in r.law.axes]),
-                  "band": [float(bound[a]) for a in r.law.axes], "axes": list(r.law.axes)}
+    curves = _law_curves(r, prob.tt, prob.motion, fam.simultaneous)
+    return _optimum_record(r, curves, fam.overrides(r.x_vector), relaxed)
+
+
+def _law_curves(r, tt, motion, simultaneous: bool = True) -> dict | None:
+    """The optimum law over up to two periods: angle, rate, torque on a still vehicle and
+    the bound of the vehicle's terms (the constraint the optimiser holds)."""
+    if r.law is None:
+        return None
+    T = r.law.period
+    span = 2 * T if math.isfinite(T) else 600.0
+    t = np.linspace(0.0, span, 2001)
+    ang, rate, acc = r.law.evaluate(t)
+    z = np.zeros(t.size)
+    h = {ax: (ang[i], rate[i], acc[i]) for i, ax in enumerate(r.law.axes)}
+    tq = dict(zip(("z", "x"), tt.gimbal_torques(*h.get("z", (z, z, z)),
+                                                *h.get("x", (z, z, z)))))
+    bound = vehicle_torque_bounds(tt, motion, tuple(r.law.axes),
+                                  r.peaks["per_axis"].get("z", {}).get("rate", 0.0),
+                                  r.peaks["per_axis"].get("x", {}).get("rate", 0.0),
+                                  simultaneous)
+    return {"t": t, "angle": ang, "rate": rate,
+            "torque": np.array([tq[a] for a in r.law.axes]),
+            "band": [float(bound[a]) for a in r.law.axes], "axes": list(r.law.axes)}
+
+
+def _freeform_optimum(ctx: ReportContext) -> dict:
+    """The optimum of a design whose law is tabulated: the error-optimal free-form law
+    (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid,
+    on the report's objective step."""
+    from ..optimization.export import optimum_overrides
+    from ..optimization.freeform import freeform_optimum
+    d = ctx.design
+    eff = ctx.get("effort")
+    ob = NavigationObjective(d, dt=eff.objective_step) if "objective_step" in eff.reduced \
+        else NavigationObjective(d)
+    r = freeform_optimum(d, ob, motion=ctx.get("motion"))
+    curves = _law_curves(r, Turntable.from_design(d), ctx.get("motion"))
+    out = _optimum_record(r, curves, optimum_overrides(d, r), [])
+    out["freeform"] = r.freeform
+    return out
+
+
+def _optimum_record(r, curves, overrides, relaxed) -> dict:
     return {"x": dict(r.x), "label": r.label, "family": r.family, "option": r.option,
             "curves": curves,
-            "isolated": bool(r.isolated), "overrides": fam.overrides(r.x_vector),
+            "isolated": bool(r.isolated), "overrides": overrides,
             "objective": r.objective, "objective_unit": r.objective_unit,
             "objective_kind": r.objective_kind, "objective_window": r.objective_window,
             "objective_label": r.objective_name, "peak_torque": r.peaks["torque"],

@@ -119,6 +119,9 @@ def optimization_section(design, ctx) -> Section:
                               caption=f"The optimum of the {opt['label']} law on this "
                                       f"turntable.", align=["l", "r", "l"]))
         s.blocks.append(Paragraph(certificate_text(res), size=8.5))
+        ff = opt.get("freeform")
+        if ff is not None:
+            _freeform_blocks(s, ff, unit)
         cv = opt["curves"]
         if cv is not None:
             idx = [0 if a == "z" else 1 for a in cv["axes"]]
@@ -202,3 +205,28 @@ def optimization_section(design, ctx) -> Section:
             s.blocks.append(Paragraph(f"torque limit {fmt(t, 'N*m')}: {st}", size=8,
                                       color=FAIL_COLOR))
     return s
+
+
+def _freeform_blocks(s: Section, ff: dict, unit: str) -> None:
+    """The free-form law beside the best sinusoid on the same limits, and its checks."""
+    sin, mesh = ff["sinusoid"], ff["mesh"]
+    s.put("freeform_objective", float(ff["objective"]), unit)
+    s.put("freeform_sinusoid_objective", float(sin["objective"]), unit)
+    s.put("freeform_gain", float(ff["gain"]), unit)
+    s.put("freeform_period", float(ff["period"]), "s")
+    s.put("freeform_knot_angles", np.asarray(ff["knot_angles"], float), "rad")
+    text = (f"The law is free-form: the periodic cubic spline through {ff['knots']} knot "
+            f"angles on axis {ff['axis']} (rotation.sample_angles) that minimises the "
+            f"objective itself, by IPOPT on the error model with exact (automatic) "
+            f"derivatives, under the same limits, started from the best sinusoid "
+            f"(amplitude {fmt(sin['amplitude'], 'deg')}, period {fmt(sin['period'], 's')}, "
+            f"{fmt(sin['objective'], unit)}). It gains {fmt(ff['gain'], unit)} "
+            f"({fmt_pct(ff['gain_fraction'], 2)}) over that sinusoid.")
+    if "objective_half_step" in mesh:
+        text += (f" On a grid of half the step ({fmt(mesh['step'], 's')}) the free-form law "
+                 f"gives {fmt(mesh['objective_half_step'], unit)} and the sinusoid "
+                 f"{fmt(mesh['sinusoid_half_step'], unit)}.")
+    text += (f" Its peak torque is {fmt(mesh['peak_torque_check'], 'N*m')} on "
+             f"{mesh['check_samples']} samples of the period and the manoeuvres, and "
+             f"{fmt(mesh['peak_torque_refined'], 'N*m')} on {mesh['refined_samples']}.")
+    s.blocks.append(Paragraph(text))
