@@ -2,7 +2,8 @@
 
 Targets: the default optimum cold (objective, global stage, IPOPT), within its
 certificate (the gap to the dense grid at most 0.5%), in at most 1 s; ``--family all``
-in at most 10 s; a 20-point Pareto curve in at most 5 s. Run it when the machine is
+in at most 10 s; a 20-point Pareto curve in at most 5 s; the free-form law (issue 20) in
+at most 30 s. Run it when the machine is
 quiet (``uptime``); the load is printed with the figures.
 
     python benchmarks/bench_optimize.py [--repeats N] [--quick]
@@ -100,6 +101,16 @@ def main(argv=None):
     for r in tab.rows:
         print(f"    {r.label:<50} {r.time:6.2f} s  "
               + (f"{r.objective:9.1f} m" if r.result is not None else "infeasible"))
+    # the free-form law (issue 20, target 30 s): a separate case, cold (its own best
+    # sinusoid, NLP, checks), wall and CPU
+    from insdesign.optimization.freeform import freeform_optimum
+    c0, w0 = time.process_time(), time.perf_counter()
+    ff = freeform_optimum(d, ob)
+    print(f"free-form law (best sinusoid, NLP on {ff.freeform['knots']} knots, turntable "
+          f"and half-step checks): {time.perf_counter() - w0:.1f} s wall, "
+          f"{time.process_time() - c0:.1f} s CPU   [target 30 s]  "
+          f"{ff.objective:.2f} m against the sinusoid's "
+          f"{ff.freeform['sinusoid']['objective']:.2f} m, status {ff.status}")
     if not args.quick:
         slip = load_design(overrides=["turntable.angle_range=unlimited"])
         tab, t_allc, _ = timed(lambda: trade_table(slip, certify=True), 1)

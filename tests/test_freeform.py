@@ -228,3 +228,30 @@ def test_default_design_freeform_not_above_the_sinusoid_and_feasible(tmp_path, c
         out["objective"], rel=1e-10)
     assert math.isfinite(out["freeform"]["mesh"]["objective_half_step"])
     assert knot_law  # the knots' law is the Tabulated law of the file
+
+
+def test_the_report_optimisation_section_of_a_tabulated_design_is_the_freeform_law(
+        tmp_path):
+    """A design whose law is tabulated (as --write-design writes a free-form optimum):
+    the report's optimisation section solves the free-form law, states its gain over
+    the best sinusoid and plots the law, its rate and torque against the limits."""
+    from insdesign.reporting.analyses import register_all
+    from insdesign.reporting.context import ReportContext
+    from insdesign.reporting.document import FigureBlock, Paragraph
+    from insdesign.reporting.sections import optimization_section
+    d = load_design(overrides=['mission.duration=30 min', 'mission.segments=[]',
+                               'alignment.mode=perfect', 'rotation.law=tabulated',
+                               'rotation.sample_times=["0 s", "60 s", "120 s"]',
+                               'rotation.sample_angles=["0 deg", "100 deg", "-100 deg"]',
+                               'rotation.period="180 s"'])
+    ctx = ReportContext(d)
+    register_all(ctx)
+    ctx.register("comparison", lambda c: [])         # not this test's subject
+    s = optimization_section(d, ctx)
+    assert s.numbers["optimum_family"] == "freeform"
+    gain = s.numbers["freeform_gain"]
+    gain = gain["value"] if isinstance(gain, dict) else gain
+    assert gain >= 0
+    text = " ".join(b.text for b in s.blocks if isinstance(b, Paragraph))
+    assert "The law is free-form" in text and "gains" in text
+    assert any(isinstance(b, FigureBlock) for b in s.blocks)
