@@ -8,7 +8,7 @@ inertia: one Pareto curve per family, which can only improve as the limit is rel
 Two designs are swept: the built-in heavy-block example (a torque-limited indexing
 design) and the default design. The study also tabulates how the optimum amplitude
 leaves the J0 zero as the period grows (constant horizontal biases only), and compares
-the free-form collocated law with the shortest sinusoid.
+the error-optimal free-form law with the best sinusoid on the same limits.
 
 Writes ``turntable_sizing.json`` and ``turntable_sizing.png`` under ``reports/studies/``.
 
@@ -111,14 +111,14 @@ def main(argv=None) -> int:
                                 digest=d.digest(), objective=NavigationObjective(d).kind,
                                 sources=src or "all")
                            for d, label, src in designs]}
-    ff = freeform_law(load_design(overrides=short + slip), intervals=40 if fast else 120)
-    results["freeform"] = {k: ff[k] for k in ("period", "peak_torque", "peak_rate",
-                                              "mean_rate", "swing", "objective", "status",
-                                              "sinusoid", "mean_cos", "mean_sin")}
+    ff = freeform_law(load_design(overrides=short + slip), evaluate=False)
+    results["freeform"] = {k: ff[k] for k in ("period", "peaks", "objective", "status",
+                                              "sinusoid", "gain", "knot_angles")}
     results["elapsed_s"] = time.perf_counter() - t0
     results["units"] = {"values": "N*m (torque) or kg*m^2 (inertia)", "objective": "m",
                         "period": "s", "amplitude": "rad", "shift_deg": "deg",
-                        "peak_torque": "N*m", "mean_rate": "rad/s"}
+                        "peak_torque": "N*m", "mean_rate": "rad/s", "gain": "m",
+                        "knot_angles": "rad", "peaks": "N*m, rad/s, W, rad (margin 1)"}
     path = output("turntable_sizing.json")
     write_text_atomic(path, json.dumps(to_jsonable(results), indent=1))
     _figure(results, output("turntable_sizing.png"))
@@ -148,12 +148,11 @@ def main(argv=None) -> int:
                 vals = " ".join(f"{x:.3g}:{y:.0f}" for x, y in zip(c["values"], c["objective"]))
                 print(f"    vs {what} [{c['units']['values']}: m] {vals}")
     f = results["freeform"]
-    print(f"free-form shortest law with zero mean projection: T = {f['period']:.2f} s, "
-          f"peak torque {f['peak_torque']:.3g} N*m, mean rate {f['mean_rate'] / DEG:.3g} "
-          f"deg/s, sigma {f['objective']:.1f} m; shortest sinusoid T = "
-          f"{f['sinusoid']['period']:.2f} s, mean rate "
-          f"{f['sinusoid']['mean_rate'] / DEG:.3g} deg/s, sigma "
-          f"{f['sinusoid']['objective']:.1f} m")
+    print(f"error-optimal free-form law: T = {f['period']:.2f} s, peak torque "
+          f"{f['peaks']['torque']:.3g} N*m, sigma {f['objective']:.1f} m; best sinusoid "
+          f"(amplitude {np.degrees(f['sinusoid']['amplitude']):.2f} deg, T = "
+          f"{f['sinusoid']['period']:.2f} s) sigma {f['sinusoid']['objective']:.1f} m; "
+          f"gain {f['gain']:.1f} m")
     return 0
 
 

@@ -255,3 +255,32 @@ def test_the_report_optimisation_section_of_a_tabulated_design_is_the_freeform_l
     text = " ".join(b.text for b in s.blocks if isinstance(b, Paragraph))
     assert "The law is free-form" in text and "gains" in text
     assert any(isinstance(b, FigureBlock) for b in s.blocks)
+
+
+def test_the_initial_state_term_is_the_joint_gaussian_variance(short):
+    """The hook for an objective that starts from the alignment: ``tr(A P_nn A^T) + 2 A
+    P_nz g`` with ``g`` the law's response to a unit sensor error, against ``g`` built
+    here from :func:`insdesign.objective.horizontal_kernel` directly (the vertical gyro's
+    bias under a z table: ``C_bs[:, 2] = e3`` at every angle)."""
+    from insdesign.objective import end_times, error_dynamics, horizontal_kernel, \
+        reference_path
+    from insdesign.optimization.freeform_ocp import InitialState
+    fo = FreeformObjective(short, dt=4.0)
+    path = reference_path(short, 4.0)
+    ends = end_times(short.analysis.objective, path.t.size, path.dt)
+    Wg, _ = horizontal_kernel(path, error_dynamics(path, short.analysis.vertical_channel),
+                              ends.index)
+    g = (Wg[..., 2] * np.sqrt(ends.weights)[None, :, None]).sum(0).ravel()
+    rng = np.random.default_rng(7)
+    R = 2 * ends.index.size
+    A = rng.standard_normal((R, 9))
+    L = rng.standard_normal((9, 9))
+    P = L @ L.T
+    col = rng.standard_normal(9) * 1e-6
+    init = InitialState(A, P, {("gyro.bias", 2): col})
+    T, N = 250.0, 12
+    a = _knots(N, T, rng)
+    B0, B1, _ = fo.basis(T, N)
+    term = fo.variance(ca.DM(B0 @ a), ca.DM(B1 @ a), init)["initial"]
+    ref = np.trace(A @ P @ A.T) + 2 * (A @ col) @ g
+    assert float(term) == pytest.approx(ref, rel=1e-10)

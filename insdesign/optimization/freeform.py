@@ -20,8 +20,14 @@ graph) and a limited-memory Hessian.
 
 The start is the best sinusoid on the same limits (:class:`RotationProblem`, family
 ``sinusoidal``), sampled at the knots; the spline through them is the sinusoid to about
-1e-6 rad, so the free-form law contains it and can only do better. The period is that
-sinusoid's, and optionally a few others (``periods``). The returned law is never worse
+1e-6 rad, so the free-form law contains it and can only do better (a solve that ends
+worse than its start keeps the start). The period is that sinusoid's; its multiples
+(``multiples``, each started from the free-form law at the sinusoid's period repeated,
+which they contain) and other periods (``periods``) can be added. The NLP's objective
+runs on a grid of at most :data:`OCP_STEP`; the referee keeps the design's step. When
+the turntable check on :data:`CHECK_SAMPLES` finds a limit exceeded between the NLP's
+constraint points, that limit is tightened by its overshoot and the NLP re-solved (at
+most :data:`TIGHTEN` times), and only then is the law scaled about its centre. The returned law is never worse
 than the sinusoid on :meth:`insdesign.objective.NavigationObjective.sigma` (the final
 value always comes from there): if the solve does not improve on it, the result says so
 (``gain`` 0, the sinusoid's knots).
@@ -52,11 +58,12 @@ from .result import Infeasibility
 #: IPOPT settings (limited-memory Hessian: the objective's exact Hessian is dense in the
 #: knots and costs N reverse sweeps).
 #: The objective is flat near the optimum (the variance moves by a few 1e-3 over the
-#: whole search), so IPOPT accepts a point once it changes by less than 1e-7 relative
-#: over 3 iterations (a few mm of sigma).
+#: whole search), so IPOPT accepts a point once the variance (scaled to 1 at the start)
+#: changes by less than 1e-5 over 3 iterations (5e-6 of sigma: about 2 cm on the
+#: default design).
 _IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
           "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 3,
-          "ipopt.acceptable_obj_change_tol": 1e-7, "ipopt.max_iter": 200,
+          "ipopt.acceptable_obj_change_tol": 1e-5, "ipopt.max_iter": 150,
           "ipopt.hessian_approximation": "limited-memory",
           "ipopt.constr_viol_tol": 1e-9, "ipopt.mu_strategy": "adaptive"}
 #: Constraint points per knot interval.
@@ -75,6 +82,13 @@ OCP_STEP = 4.0
 #: Relative back-off of every limit in the NLP (the check on the refined mesh then has
 #: room for the spline between constraint points).
 BACKOFF = 1e-4
+#: Multiples of the best sinusoid's period the free-form law is solved at by default:
+#: the period alone, for time (on the default design ``(1, 2)`` gives 4413.3 m instead of
+#: 4420.7 m, against the sinusoid's 4431.9 m, at 73 s CPU instead of about 20 s).
+MULTIPLES = (1,)
+#: Solves with tightened limits when the turntable check finds a limit exceeded between
+#: the NLP's constraint points (after them the law is scaled about its centre).
+TIGHTEN = 3
 #: Outer (fixed-point) iterations when the objective has an initial-state term that
 #: depends on the law (``NavigationObjective.initial_state_terms``).
 OUTER_ITERATIONS = 3
@@ -141,10 +155,12 @@ def _start(design, objective, tt, motion, sinusoid=None):
 
 
 def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
-                initial: InitialState | None = None, backoff: float = BACKOFF
-                ) -> tuple[np.ndarray, dict]:
+                initial: InitialState | None = None, backoff: float = BACKOFF,
+                factors: dict | None = None) -> tuple[np.ndarray, dict]:
     """One IPOPT solve of the knots at a fixed period from ``a0``; returns the knots
-    [rad] and IPOPT's stats."""
+    [rad] and IPOPT's stats. ``factors`` (``torque``, ``rate``, ``power``, ``range``)
+    scale the limits the NLP holds (the tightening after a failed turntable check)."""
+    f = {"torque": 1.0, "rate": 1.0, "power": 1.0, "range": 1.0, **(factors or {})}
     N = a0.size
     B0, B1, _ = fo.basis(period, N)
     tc = np.arange(N * CONSTRAINT_POINTS) * (period / (N * CONSTRAINT_POINTS))
@@ -165,16 +181,16 @@ def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
     if lim["torque"] <= fixed:
         raise Infeasibility("friction", "freeform", "max_torque", fixed,
                             lim["torque"]).error()
-    room = (lim["torque"] - fixed) * k
+    room = (lim["torque"] - fixed) * k * f["torque"]
     opti.subject_to(opti.bounded(-1.0, tq / room, 1.0))
-    opti.subject_to(opti.bounded(-1.0, rate / (lim["rate"] * k), 1.0))
+    opti.subject_to(opti.bounded(-1.0, rate / (lim["rate"] * k * f["rate"]), 1.0))
     if math.isfinite(lim["power"]):
         pw = tq * rate + fixed * ca.sqrt(rate * rate + 1e-12)
-        opti.subject_to(pw / (lim["power"] * k) <= 1.0)
+        opti.subject_to(pw / (lim["power"] * k * f["power"]) <= 1.0)
     if math.isfinite(lim["range"]):
         c = opti.variable()
         ang = ca.mtimes(ca.DM(C0), a)
-        half = lim["range"] / 2 * k
+        half = lim["range"] / 2 * k * f["range"]
         opti.subject_to(opti.bounded(-1.0, (ang - c) / half, 1.0))
         opti.set_initial(c, 0.5 * (float(np.max(C0 @ a0)) + float(np.min(C0 @ a0))))
     opti.set_initial(a, a0)
@@ -185,6 +201,31 @@ def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
     except RuntimeError:
         av, stats = np.asarray(opti.debug.value(a), float).ravel(), opti.stats()
     return av, stats
+
+
+def _tighten(factors: dict, violations, lim: dict) -> dict:
+    """Tighter NLP limits after a turntable check found ``violations`` between the
+    constraint points: each violated limit by its overshoot (the torque's by the excess
+    over the room the law's own torque has), with 1e-4 to spare."""
+    f = dict(factors)
+    for m in violations:
+        key = {"angle_range": "range"}.get(m.name, m.name)
+        if m.name == "torque":
+            room = lim["torque"] - lim["Tc"] - lim["vehicle"]
+            cut = (m.peak - m.limit) / room
+            f[key] = f.get(key, 1.0) * max(0.5, 1.0 - cut - 1e-4)
+        else:
+            f[key] = f.get(key, 1.0) * max(0.5, m.limit / m.peak * (1.0 - 1e-4))
+    return f
+
+
+def _initial_state(terms) -> InitialState | None:
+    """The objective's initial-state terms at a law (``initial_state_terms(law)``: an
+    :class:`InitialState`, a mapping of its fields, or None for a perfect alignment)."""
+    if terms is None or isinstance(terms, InitialState):
+        return terms
+    return InitialState(np.asarray(terms["A"], float), np.asarray(terms["P_nn"], float),
+                        dict(terms.get("P_nz", {})))
 
 
 def knot_law(period: float, knots: np.ndarray, axis: str) -> Tabulated:
@@ -228,7 +269,7 @@ def _repair(period, knots, axis, tt, motion, samples):
 
 def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective | None = None,
                  evaluate: bool = True, periods=None, sinusoid=None,
-                 motion=None) -> FreeformResult:
+                 motion=None, multiples=MULTIPLES) -> FreeformResult:
     """The free-form periodic law that minimises the navigation objective under every
     turntable limit (see the module docstring).
 
@@ -242,7 +283,11 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
     evaluate : bool
         Also evaluate the refined-mesh objective check (``mesh``).
     periods : sequence of float, optional
-        Periods [s] to solve at; default the best sinusoid's period alone.
+        Other periods [s] to solve at (each from a sinusoid at that period).
+    multiples : sequence of int
+        Multiples of the best sinusoid's period to solve at, each started from the
+        free-form law at that period repeated (so never worse); default
+        :data:`MULTIPLES`.
     sinusoid : RotationOptimum, optional
         The best sinusoid, when already solved.
     motion : VehicleMotion, optional
@@ -274,26 +319,46 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
     fo = FreeformObjective(design, dt=max(ob.dt, min(OCP_STEP, T0 / 100)), axis=axis,
                            abs_smoothing=ob.abs_smoothing, kind=ob.kind, window=ob.window,
                            sources=ob.sources)
-    cand_periods = [T0] + [float(T) for T in (periods or ()) if abs(T - T0) > 1e-9 * T0]
+    # the candidates: the sinusoid's period, its multiples (started from the free-form
+    # law at T0 repeated, which they contain), and any other periods asked for (started
+    # from a sinusoid of the J0-zero amplitude at that period)
+    cand = [(T0, 1)] + [(m * T0, int(m)) for m in multiples if int(m) > 1] \
+        + [(float(T), 0) for T in (periods or ()) if abs(T - T0) > 1e-9 * T0]
     hook = getattr(ob, "initial_state_terms", None)
     candidates, best = [], None
-    for T in cand_periods:
-        tk = np.arange(N) * (T / N)
-        a = A0 * np.sin(2 * math.pi * tk / T)
-        start_law = knot_law(T, a, axis)
-        if not _check(start_law, tt, motion, CHECK_SAMPLES).feasible:
-            # the J0 sinusoid at this period does not fit: start from a smaller swing
-            a = a * 0.5
+    base = None
+    for T, m in cand:
+        if m > 1 and base is not None:
+            a = np.tile(base, m)
+        else:
+            n_t = N * max(m, 1) if m else max(N, int(round(N * T / T0)))
+            a = A0 * np.sin(2 * math.pi * np.arange(n_t) * (T / n_t) / (T0 if m else T))
+            if not _check(knot_law(T, a, axis), tt, motion, CHECK_SAMPLES).feasible:
+                a = a * 0.5     # the J0 sinusoid at this period does not fit
+        a_start = a.copy()
         stats, its = {}, 0
+        factors = {}
         for outer in range(OUTER_ITERATIONS if callable(hook) else 1):
-            init = hook(knot_law(T, a, axis)) if callable(hook) else None
-            a, stats = solve_knots(fo, T, a, lim, init if isinstance(init, InitialState)
-                                   else None)
-            its += int(stats.get("iter_count", 0))
+            init = _initial_state(hook(knot_law(T, a, axis))) if callable(hook) else None
+            for _ in range(TIGHTEN):
+                a, stats = solve_knots(fo, T, a, lim, init, factors=factors)
+                its += int(stats.get("iter_count", 0))
+                load = _check(knot_law(T, a, axis), tt, motion, CHECK_SAMPLES)
+                if load.feasible:
+                    break
+                factors = _tighten(factors, load.violations, lim)
         kn, scale, load = _repair(T, a, axis, tt, motion, CHECK_SAMPLES)
         law = knot_law(T, kn, axis)
         sig = float(ob.sigma(law)) if load.feasible else math.inf
-        rec = {"period": T, "objective": sig, "solver_status": stats.get("return_status",
+        start_law = knot_law(T, a_start, axis)
+        start_load = _check(start_law, tt, motion, CHECK_SAMPLES)
+        if start_load.feasible:
+            s0 = float(ob.sigma(start_law))
+            if s0 < sig:        # IPOPT ended worse than its start: keep the start
+                kn, scale, load, law, sig = a_start, 1.0, start_load, start_law, s0
+        if m == 1:
+            base = kn
+        rec = {"period": T, "knots": int(kn.size), "objective": sig, "solver_status": stats.get("return_status",
                                                                           "unknown"),
                "iterations": its, "scale": scale, "feasible": bool(load.feasible)}
         candidates.append(rec)
@@ -308,7 +373,7 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
         # no improvement on the sinusoid (or no feasible free-form law): the sinusoid's
         # knots, the start, are returned
         T = T0
-        kn = A0 * np.sin(2 * math.pi * np.arange(N) * (T / N) / T)
+        kn = A0 * np.sin(2 * math.pi * np.arange(N) / N)
         kn, scale, load = _repair(T, kn, axis, tt, motion, CHECK_SAMPLES)
         law = knot_law(T, kn, axis)
         sig = float(ob.sigma(law))
@@ -319,6 +384,7 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
     if status == st.NOT_IMPROVED:
         message = ("the free-form solve did not improve on the best sinusoid, whose knots "
                    "are returned")
+    N = kn.size
     tc = np.arange(N * CONSTRAINT_POINTS) * (T / (N * CONSTRAINT_POINTS))
     _, C1, C2 = spline_basis(T, N, tc)
     nlp_tq = float(np.max(np.abs(lim["J"] * (C2 @ kn) + lim["b"] * (C1 @ kn)))) \
