@@ -27,15 +27,23 @@ which they contain) and other periods (``periods``) can be added. The NLP's obje
 runs on a grid of at most :data:`OCP_STEP`; the referee keeps the design's step. When
 the turntable check on :data:`CHECK_SAMPLES` finds a limit exceeded between the NLP's
 constraint points, that limit is tightened by its overshoot and the NLP re-solved (at
-most :data:`TIGHTEN` times), and only then is the law scaled about its centre. The returned law is never worse
-than the sinusoid on :meth:`insdesign.objective.NavigationObjective.sigma` (the final
-value always comes from there): if the solve does not improve on it, the result says so
-(``gain`` 0, the sinusoid's knots).
+most :data:`TIGHTEN` times), and only then is the law scaled about its centre.
+
+The final value always comes from :meth:`insdesign.objective.NavigationObjective.sigma`
+(whatever objective the package has, so the comparison with the sinusoid is on the same
+terms). If no candidate beats the sinusoid, the sinusoid's knots are returned with status
+``NOT_IMPROVED`` (``success`` false: nothing better than the sinusoid was found).
+
+The initial state (an objective that starts from the design's alignment): when the
+objective has ``initial_state_terms(law)`` (an
+:class:`~insdesign.optimization.freeform_ocp.InitialState` or a mapping of its fields),
+the terms are held fixed in one IPOPT solve and updated at the new law between
+:data:`OUTER_ITERATIONS` solves (a fixed-point loop).
 
 Verification (in the result): the turntable check of :func:`insdesign.turntable.
-turntable_load` with the vehicle's manoeuvres on 16 samples per knot interval (a law it
-rejects is scaled about its centre until it fits, and never called an optimum otherwise),
-and the objective on a grid of half the step (``mesh``).
+turntable_load` with the vehicle's manoeuvres on the samples of ``insdesign check
+--strict`` and on four times as many, and the objective on a grid of half the step
+(``mesh``). A law the check rejects is never called an optimum.
 """
 
 from __future__ import annotations
@@ -56,8 +64,7 @@ from .freeform_ocp import FreeformObjective, InitialState, spline_basis
 from .result import Infeasibility
 
 #: IPOPT settings (limited-memory Hessian: the objective's exact Hessian is dense in the
-#: knots and costs N reverse sweeps).
-#: The objective is flat near the optimum (the variance moves by a few 1e-3 over the
+#: knots and costs N reverse sweeps). The objective is flat near the optimum (the variance moves by a few 1e-3 over the
 #: whole search), so IPOPT accepts a point once the variance (scaled to 1 at the start)
 #: changes by less than 1e-5 over 3 iterations (5e-6 of sigma: about 2 cm on the
 #: default design).
