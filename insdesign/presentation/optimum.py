@@ -342,6 +342,9 @@ def trade_json(table: Any) -> dict:
         if r.result is not None:
             row.update(optimum_json(r.result))
             row["label"] = r.result.label
+            ff = getattr(r.result, "freeform", None)
+            if ff is not None:          # the free-form row: its knots, gain and checks
+                row["freeform"] = {k: v for k, v in ff.items() if k != "units"}
         else:
             row.update({"status": _INFEASIBLE if r.infeasibility is not None else None,
                         "success": False,
@@ -358,7 +361,10 @@ def trade_json(table: Any) -> dict:
             "design_law_objective": table.design_law_objective, "time": table.time,
             "units": {"rows": {"objective": "m", "objective_window": "1",
                                "budget": "m", "time": "s", "peaks": dict(_PEAK_SI),
-                               "peak_torque": "N*m", "peak_rate": "rad/s"},
+                               "peak_torque": "N*m", "peak_rate": "rad/s",
+                               "freeform": {"period": "s", "knot_times": "s",
+                                            "knot_angles": "rad", "objective": "m",
+                                            "gain": "m"}},
                       "objective_window": "1", "design_law_objective": "m", "time": "s"}}
 
 
