@@ -284,3 +284,23 @@ def test_the_initial_state_term_is_the_joint_gaussian_variance(short):
     term = fo.variance(ca.DM(B0 @ a), ca.DM(B1 @ a), init)["initial"]
     ref = np.trace(A @ P @ A.T) + 2 * (A @ col) @ g
     assert float(term) == pytest.approx(ref, rel=1e-10)
+
+
+@pytest.mark.slow
+def test_the_trade_table_has_a_freeform_row_started_from_the_sinusoidal_row(short):
+    from insdesign.optimization import trade_table
+    from insdesign.presentation.optimum import trade_json, trade_text
+    ob = NavigationObjective(short)
+    tab = trade_table(short, families=("sinusoidal",), isolation=False, certify=False,
+                      objective=ob, freeform=True)
+    rows = {r.family: r for r in tab.rows}
+    sin, ff = rows["sinusoidal"], rows["freeform"]
+    assert ff.result.success
+    assert ff.result.freeform["sinusoid"]["objective"] == pytest.approx(sin.objective,
+                                                                       rel=1e-12)
+    assert ff.objective <= sin.objective
+    assert tab.best().family == "freeform"
+    data = trade_json(tab)
+    row = next(r for r in data["rows"] if r["family"] == "freeform")
+    assert len(row["freeform"]["knot_angles"]) == row["freeform"]["knots"]
+    assert "freeform" in trade_text(tab)
