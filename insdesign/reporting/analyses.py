@@ -329,7 +329,8 @@ def optimum(ctx: ReportContext) -> dict:
                                              _relax_step(value, lim.step * lim.scale)))
     fam = prob.families[r.option]
     curves = _law_curves(r, prob.tt, prob.motion, fam.simultaneous)
-    return _optimum_record(r, curves, fam.overrides(r.x_vector), relaxed)
+    return _optimum_record(r, curves, fam.overrides(r.x_vector), relaxed,
+                           prob.objective.ends)
 
 
 def _law_curves(r, tt, motion, simultaneous: bool = True) -> dict | None:
@@ -366,13 +367,15 @@ def _freeform_optimum(ctx: ReportContext) -> dict:
         else NavigationObjective(d)
     r = freeform_optimum(d, ob, motion=ctx.get("motion"))
     curves = _law_curves(r, Turntable.from_design(d), ctx.get("motion"))
-    out = _optimum_record(r, curves, optimum_overrides(d, r), [])
+    out = _optimum_record(r, curves, optimum_overrides(d, r), [], ob.ends)
     out["freeform"] = r.freeform
     return out
 
 
-def _optimum_record(r, curves, overrides, relaxed) -> dict:
+def _optimum_record(r, curves, overrides, relaxed, ends) -> dict:
+    """The optimum's record; ``ends`` are its objective's end times and weights."""
     return {"x": dict(r.x), "label": r.label, "family": r.family, "option": r.option,
+            "ends": ends,
             "curves": curves,
             "isolated": bool(r.isolated), "overrides": overrides,
             "objective": r.objective, "objective_unit": r.objective_unit,
@@ -762,7 +765,7 @@ def comparison(ctx: ReportContext) -> list[dict]:
                 if name == "optimum" and hist is not None:
                     # the optimiser's statistic of the same law (its objective assumes a
                     # perfect alignment)
-                    ends = ctx.get("rotation_problem").objective.ends
+                    ends = opt["ends"]
                     sig = np.interp(ends.times, hist[0], hist[1])
                     row["objective_statistic"] = float(np.sqrt(ends.weights @ sig ** 2))
         except Unavailable as exc:

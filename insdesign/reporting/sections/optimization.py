@@ -35,7 +35,16 @@ def optimization_section(design, ctx) -> Section:
         unit = opt["objective_unit"]
         eff, _ = ctx.try_get("effort")
         notes = [] if eff is None else effort_sentences(eff, "optimisation")
-        s.blocks.append(Paragraph(" ".join([
+        intro = ([f"The free-form periodic law of this design's rotation axis that "
+                  f"minimises the objective (from the error model (5)-(8) with this IMU's "
+                  f"errors), subject to the turntable's torque, rate, power and "
+                  f"angle-range limits with the vehicle's manoeuvres in the torque, by "
+                  f"IPOPT (CasADi) from the best sinusoid on the same limits; a local "
+                  f"optimum, with no certificate. The objective assumes a perfect initial "
+                  f"alignment (it starts the error model from zero); 'The initial "
+                  f"alignment' shows what the design's alignment adds."]
+                 if res.family == "freeform" else None)
+        s.blocks.append(Paragraph(" ".join(intro + notes) if intro else " ".join([
             f"The parameters of this design's own law family, {opt['label']}, that "
             f"minimise the objective (from the error model (5)-(8) with this IMU's "
             f"errors: biases, Gauss-Markov instability, noise, scale factor and its "
@@ -223,9 +232,16 @@ def _freeform_blocks(s: Section, ff: dict, unit: str) -> None:
             f"{fmt(sin['objective'], unit)}). It gains {fmt(ff['gain'], unit)} "
             f"({fmt_pct(ff['gain_fraction'], 2)}) over that sinusoid.")
     if "objective_half_step" in mesh:
+        half_gain = mesh["sinusoid_half_step"] - mesh["objective_half_step"]
+        s.put("freeform_gain_half_step", float(half_gain), unit)
         text += (f" On a grid of half the step ({fmt(mesh['step'], 's')}) the free-form law "
                  f"gives {fmt(mesh['objective_half_step'], unit)} and the sinusoid "
-                 f"{fmt(mesh['sinusoid_half_step'], unit)}.")
+                 f"{fmt(mesh['sinusoid_half_step'], unit)}, a gain of "
+                 f"{fmt(half_gain, unit)}")
+        rel = mesh["objective_half_step"] / ff["objective"] - 1 if ff["objective"] else 0.0
+        text += (f": the objective's step resolves this law to {fmt_pct(abs(rel), 2)}, so "
+                 f"the gain is uncertain by about that much (a finer "
+                 f"analysis.covariance_step resolves it)." if abs(rel) > 1e-3 else ".")
     text += (f" Its peak torque is {fmt(mesh['peak_torque_check'], 'N*m')} on "
              f"{mesh['check_samples']} samples of the period and the manoeuvres, and "
              f"{fmt(mesh['peak_torque_refined'], 'N*m')} on {mesh['refined_samples']}.")
