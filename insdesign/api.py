@@ -369,8 +369,10 @@ def optimize(design: Design | str | os.PathLike | None = None,
     overrides : sequence of str
         ``KEY=VALUE`` strings applied on top.
     family : str, optional
-        The law family (:data:`insdesign.optimization.FAMILIES`); default the design's own
-        (a law no family optimises is refused).
+        The law family (:data:`insdesign.optimization.FAMILIES`), or ``"freeform"`` (the
+        error-optimal free-form law, :func:`insdesign.optimization.freeform.
+        freeform_optimum`, whose ``options`` are its own); default the design's own (a
+        law no family optimises is refused).
     **options
         ``objective``, ``bounds``, ``certify``, ``scheme``, ``isolated`` and turntable
         changes (``max_torque=0.2``) of :func:`insdesign.optimization.optimize_rotation`.
@@ -397,8 +399,12 @@ def optimize(design: Design | str | os.PathLike | None = None,
     >>> sorted(opt.x)
     ['amplitude', 'period']
     """
+    d = as_design(design, overrides)
+    if family == "freeform":        # the error-optimal free-form law, its own NLP
+        from .optimization.freeform import freeform_optimum
+        return freeform_optimum(d, **options)
     from .optimization import optimize_rotation
-    return optimize_rotation(as_design(design, overrides), family, **options)
+    return optimize_rotation(d, family, **options)
 
 
 def report(design: Design | str | os.PathLike | None = None,
