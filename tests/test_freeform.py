@@ -53,7 +53,7 @@ def _knots(N, T, rng):
 @pytest.mark.parametrize("axis", ["z", "x"])
 def test_the_casadi_objective_is_the_navigation_objective_term_by_term(short, axis):
     """Every variance term of the CasADi graph equals NavigationObjective's on the same
-    tabulated law (measured 5e-14 relative on the default flight)."""
+    tabulated law (measured below 5e-14 relative, here and on the default flight)."""
     d = short.with_overrides([f"rotation.axis={axis}"])
     fo = FreeformObjective(d)
     ob = NavigationObjective(d)
@@ -93,8 +93,8 @@ def test_the_ad_gradient_matches_central_differences(short):
     h = 1e-5
     fd = np.array([(float(f(a + h * e)[0]) - float(f(a - h * e)[0])) / (2 * h)
                    for e in np.eye(N)])
-    # measured 2e-9 relative to the largest component
-    assert np.max(np.abs(g - fd)) <= 1e-6 * np.max(np.abs(fd))
+    # measured 2.8e-10 relative to the largest component (the differences' own error)
+    assert np.max(np.abs(g - fd)) <= 1e-8 * np.max(np.abs(fd))
 
 
 def test_freeform_is_never_worse_than_the_best_sinusoid_and_fits_the_turntable(
@@ -121,24 +121,30 @@ def test_freeform_is_never_worse_than_the_best_sinusoid_and_fits_the_turntable(
 
 
 def test_the_torque_converges_with_the_mesh():
-    """Heavy block, weak motor: the torque limit binds. 12 and 24 knots give peak torques
-    that agree to 1% (measured 0.1%), and the NLP's constraint points agree with the
-    refined check to 2% (measured 0.6%; the NLP counts the vehicle's bound and the
-    Coulomb friction in full at every point)."""
+    """Heavy block, weak motor: the free-form law uses the torque limit (the best sinusoid,
+    0.0275 N*m, does not). 12 and 24 knots give peak torques that agree to 1% (measured
+    0.70%; 24 against 48 knots 0.30%) and objectives to 0.5% (measured 0.24%; 1284.8,
+    1281.7, 1280.8 m at 12, 24, 48 knots); the NLP's constraint points agree with the
+    refined check to 1% (measured 0.41%: the NLP counts the vehicle's bound and the
+    Coulomb friction in full at every point), the check of ``check --strict`` with the
+    4x refined one to 1e-3 (measured 2e-4)."""
     d = load_design(overrides=HEAVY)
     ob = NavigationObjective(d, dt=4.0)
     sin = RotationProblem(d, "sinusoidal", ob).solve()
-    peaks = []
+    peaks, objectives = [], []
     for n in (12, 24):
         r = freeform_law(d, intervals=n, objective=ob, sinusoid=sin, evaluate=False)
         assert r.load.feasible and r.mesh["feasible_refined"]
         assert r.objective <= r.sinusoid["objective"]
+        assert "torque" in [m.name for m in r.load.margins if m.margin < 1e-2]
         peaks.append(r.mesh["peak_torque_refined"])
+        objectives.append(r.objective)
         assert r.mesh["peak_torque_check"] == pytest.approx(r.mesh["peak_torque_refined"],
                                                             rel=1e-3)
         assert r.mesh["peak_torque_nlp"] == pytest.approx(r.mesh["peak_torque_refined"],
-                                                          rel=2e-2)
+                                                          rel=1e-2)
     assert peaks[0] == pytest.approx(peaks[1], rel=1e-2)
+    assert objectives[0] == pytest.approx(objectives[1], rel=5e-3)
 
 
 def test_freeform_is_not_a_parametric_family(short):
@@ -167,7 +173,7 @@ def test_the_written_design_is_the_optimisers_law(short, short_result, tmp_path)
 def test_cli_freeform_write_check_strict_and_covariance(tmp_path, capsys):
     """``optimize --family freeform --json --write-design``, then ``check --strict`` and
     ``covariance --json`` of the written file: the covariance's final sigma is the
-    optimiser's final-statistic objective to 5e-4 (measured 1.3e-4 here, 1.2e-5 on the
+    optimiser's final-statistic objective to 5e-4 (measured 1.2e-4 here, 1.2e-5 on the
     default 3-h flight; the best sinusoid on this 1-h flight agrees to 5.0e-4: the
     objective's own agreement with the covariance path at one instant after the
     turns)."""
