@@ -16,7 +16,7 @@ from insdesign.errors import AnalysisUnavailableError, ArgumentError
 from insdesign.objective import NavigationObjective
 from insdesign.optimization import RotationProblem, make_family
 from insdesign.optimization.export import optimum_overrides, write_design
-from insdesign.optimization.freeform import freeform_law, freeform_optimum, knot_law
+from insdesign.optimization.freeform import freeform_law, freeform_optimum
 from insdesign.optimization.freeform_ocp import FreeformObjective, spline_basis
 from insdesign.rotation import Sinusoidal, Tabulated, law_from_design
 from insdesign.turntable import Turntable, check_feasible, turntable_load
@@ -233,7 +233,6 @@ def test_default_design_freeform_not_above_the_sinusoid_and_feasible(tmp_path, c
     assert NavigationObjective(d2).sigma(law_from_design(d2)) == pytest.approx(
         out["objective"], rel=1e-10)
     assert math.isfinite(out["freeform"]["mesh"]["objective_half_step"])
-    assert knot_law  # the knots' law is the Tabulated law of the file
 
 
 def test_the_report_optimisation_section_of_a_tabulated_design_is_the_freeform_law(
