@@ -146,7 +146,7 @@ def optimize(design, args) -> CommandResult:
         current = None
     breakdown = ob.breakdown(res.law) if res.law else {}
     data = popt.optimize_json(res, res.paper_amplitude, current, breakdown, relaxed)
-    files = [_write_design(design, res, out_path, data)] if out_path and res.success else []
+    files = _write_if(design, res, out_path, data)
     return CommandResult(data, popt.optimize_text(res, res.paper_amplitude, current, relaxed),
                          0 if res.success else 1, files=files)
 
@@ -165,9 +165,20 @@ def _freeform(design, ob, out_path) -> CommandResult:
     extra = popt.freeform_json(res)
     data["units"].update(extra.pop("units"))
     data.update(extra)
-    files = [_write_design(design, res, out_path, data)] if out_path and res.success else []
+    files = _write_if(design, res, out_path, data)
     return CommandResult(data, popt.optimize_text(res, res.paper_amplitude, current) + "\n"
                          + popt.freeform_text(res), 0 if res.success else 1, files=files)
+
+
+def _write_if(design, res, path, data: dict) -> list[str]:
+    """``--write-design``: the design with the optimum's law, only for a success
+    (``written_design`` is None otherwise: nothing is written)."""
+    if not path:
+        return []
+    if not res.success:
+        data["written_design"] = None
+        return []
+    return [_write_design(design, res, path, data)]
 
 
 def _write_design(design, res, path, data: dict) -> str:
