@@ -11,6 +11,7 @@ default optimize                       3 s
 ``--family all`` on the default        30 s
 the ship example (``optimize ship``)   60 s
 ``--family all`` on the 72-h ship      120 s
+free-form law (in process)             30 s
 =====================================  ========
 
 The machine is shared, so absolute times are noisy: the load average is printed before
@@ -35,6 +36,23 @@ import sys
 import time
 
 import numpy as np
+
+def freeform() -> None:
+    """The free-form law (issue 20, target 30 s), in this process: its own best sinusoid,
+    the NLP and its checks, wall and CPU."""
+    from insdesign import load_design
+    from insdesign.optimization.freeform import freeform_optimum
+    from insdesign.optimization.trade import _objective
+    d = load_design()
+    ob = _objective(d)
+    c0, w0 = time.process_time(), time.perf_counter()
+    ff = freeform_optimum(d, ob)
+    print(f"free-form law (best sinusoid, NLP on {ff.freeform['knots']} knots, turntable "
+          f"and half-step checks): {time.perf_counter() - w0:.1f} s wall, "
+          f"{time.process_time() - c0:.1f} s CPU   [target 30 s]  "
+          f"{ff.objective:.2f} m against the sinusoid's "
+          f"{ff.freeform['sinusoid']['objective']:.2f} m, status {ff.status}")
+
 
 CASES = (
     ("default optimize", ["optimize", "-q"], 3.0, True),
@@ -139,6 +157,8 @@ def main(argv=None):
         codes = sorted({r[2] for r in runs})
         print(f"{name:<32} CPU {cpu:7.2f} s  wall {wall:7.2f} s  (target {target:g} s; "
               f"{cpu / base:6.1f} x baseline CPU; exit {codes})")
+    if not args.quick:
+        freeform()
     if args.profile:
         profile()
     print(f"load average at the end {load()}")

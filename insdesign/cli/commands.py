@@ -124,24 +124,76 @@ def optimize(design, args) -> CommandResult:
     from ..optimization import optimize_design, search_effort, trade_table
     family = getattr(args, "family", None)
     check = bool(getattr(args, "check_grid", False))
+    out_path = getattr(args, "write_design", None)
     if family == "all":
-        table = trade_table(design, certify=check, executor=_executor(design, args))
+        table = trade_table(design, certify=check, executor=_executor(design, args),
+                            freeform=True)
         best = table.best()
-        return CommandResult(popt.trade_json(table, search_effort(design)),
-                             popt.trade_text(table, search_effort(design)),
-                             0 if best is not None else 1)
+        data = popt.trade_json(table, search_effort(design))
+        files = []
+        if out_path and best is not None:
+            files.append(_write_design(design, best.result, out_path, data))
+        return CommandResult(data, popt.trade_text(table, search_effort(design)),
+                             0 if best is not None else 1, files=files)
+    if family == "freeform" or (family is None and design.rotation.law == "tabulated"):
+        from ..optimization.trade import _objective
+        return _freeform(design, _objective(design), out_path)
     out = optimize_design(design, family, check_grid=check)
     res = out.result
     ob = out.problem.objective
     breakdown = ob.breakdown(res.law) if res.law else {}
     phases = (ob.phase_offsets(res.law), ob.phase_values(res.law)) if res.law else (None,
                                                                                     None)
+    data = popt.optimize_json(res, res.paper_amplitude, out.effort, breakdown, out.relaxed,
+                              ob.settings(), *phases)
+    files = _write_if(design, res, out_path, data)
     return CommandResult(
-        popt.optimize_json(res, res.paper_amplitude, out.effort, breakdown, out.relaxed,
-                           ob.settings(), *phases),
+        data,
         popt.optimize_text(res, res.paper_amplitude, out.effort, out.relaxed, ob.settings(),
                            phases[1]),
-        0 if res.success else 1)
+        0 if res.success else 1, files=files)
+
+
+def _freeform(design, ob, out_path) -> CommandResult:
+    """``insdesign optimize --family freeform``: the error-optimal free-form law
+    (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid."""
+    from ..optimization.freeform import freeform_optimum
+    from ..rotation import law_from_design
+    res = freeform_optimum(design, ob)
+    try:
+        current = ob.sigma(law_from_design(design))
+    except (AnalysisUnavailableError, DesignError):
+        current = None
+    data = popt.optimize_json(res, res.paper_amplitude, None, ob.breakdown(res.law),
+                              None, ob.settings())
+    data["design_law_objective"] = current
+    extra = popt.freeform_json(res)
+    data["units"].update(extra.pop("units"))
+    data.update(extra)
+    files = _write_if(design, res, out_path, data)
+    return CommandResult(data, popt.optimize_text(res, res.paper_amplitude, None, None,
+                                                  ob.settings()) + "\n"
+                         + popt.freeform_text(res), 0 if res.success else 1, files=files)
+
+
+def _write_if(design, res, path, data: dict) -> list[str]:
+    """``--write-design``: the design with the optimum's law, only for a success
+    (``written_design`` is None otherwise: nothing is written)."""
+    if not path:
+        return []
+    if not res.success:
+        data["written_design"] = None
+        return []
+    return [_write_design(design, res, path, data)]
+
+
+def _write_design(design, res, path, data: dict) -> str:
+    """Write the design with the optimum's law (``--write-design``); records the path
+    in ``data["written_design"]``."""
+    from ..optimization.export import write_design
+    write_design(design, res, path)
+    data["written_design"] = str(path)
+    return str(path)
 
 
 def _executor(design, args):

@@ -34,8 +34,10 @@ Modules: :mod:`~insdesign.optimization.families` (the parametrisations),
 :mod:`~insdesign.optimization.problem` (:class:`RotationProblem`, :func:`optimize_rotation`),
 :mod:`~insdesign.optimization.trade` (:func:`trade_table`),
 :mod:`~insdesign.optimization.pareto` (:func:`pareto_curve`, :func:`pareto_curves`),
-:mod:`~insdesign.optimization.freeform` (:func:`freeform_law`, a direct collocation of a
-periodic ``phi(t)``), :mod:`~insdesign.optimization.result` (result types and status codes).
+:mod:`~insdesign.optimization.freeform` (:func:`freeform_law`, the error-optimal free-form
+periodic law, a direct transcription in CasADi on
+:mod:`~insdesign.optimization.freeform_ocp`), :mod:`~insdesign.optimization.result` (result
+types and status codes).
 """
 
 import importlib
@@ -46,8 +48,9 @@ _EXPORTS = {
     **dict.fromkeys(("J0_ZERO", "design_family", "family_options", "make_family"),
                     "families"),
     **dict.fromkeys(("table_axes", "design_x"), "design_law"),
-    **dict.fromkeys(("FAMILIES", "REGISTRY", "family_axes", "family_name"), "registry"),
-    **dict.fromkeys(("FreeformResult", "freeform_law", "shortest_sinusoid"), "freeform"),
+    **dict.fromkeys(("FAMILIES", "FREEFORM", "REGISTRY", "family_axes", "family_name"),
+                    "registry"),
+    **dict.fromkeys(("FreeformResult", "freeform_law", "freeform_optimum"), "freeform"),
     **dict.fromkeys(("PARAMETERS", "ParetoCurve", "pareto_curve", "pareto_curves"),
                     "pareto"),
     **dict.fromkeys(("CERTIFICATE_TOLERANCE", "RotationProblem", "optimize_rotation",

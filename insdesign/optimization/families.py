@@ -77,6 +77,7 @@ def _amplitude_max(angle_range: float) -> float:
     return float(min(2 * math.pi, angle_range / 2))
 
 
+from .registry import FREEFORM  # noqa: F401 (re-exported)
 #: Accepted other names of families.
 ALIASES = _registry.ALIASES
 #: Axes of each indexing family.

@@ -30,6 +30,9 @@ REGISTRY: dict[str, tuple[str, str]] = {
 FAMILY_AXES: dict[str, int] = {"sinusoidal-dual": 2, "indexing-dual": 2, "indexing": 1}
 #: Accepted other names of families.
 ALIASES = {"reversing": "trapezoidal-reversing"}
+#: The free-form law (``--family freeform``): not a parametric family but its own NLP
+#: (:func:`insdesign.optimization.freeform.freeform_optimum`), so not in :data:`FAMILIES`.
+FREEFORM = "freeform"
 
 
 def families() -> tuple[str, ...]:
@@ -45,15 +48,22 @@ def family_name(name: str) -> str:
     """The family of ``name`` (a key of :data:`REGISTRY`, or an alias), else
     DesignError naming ``--family``."""
     name = ALIASES.get(name, name)
-    if name not in REGISTRY:
+    if name not in REGISTRY and name != FREEFORM:
         raise DesignError(f"unknown law family {name!r}; choose one of "
-                          f"{', '.join(REGISTRY)} (or 'all')", "--family")
+                          f"{', '.join(REGISTRY)}, {FREEFORM} (or 'all')", "--family")
     return name
 
 
 def family_class(name: str):
     """The :class:`~insdesign.optimization.families.Family` subclass of ``name``."""
-    module, cls = REGISTRY[family_name(name)]
+    name = family_name(name)
+    if name == FREEFORM:
+        from ..errors import AnalysisUnavailableError
+        raise AnalysisUnavailableError(
+            "the free-form law is not a parametric family: it is solved by "
+            "insdesign.optimization.freeform.freeform_optimum (insdesign optimize "
+            "--family freeform)")
+    module, cls = REGISTRY[name]
     return getattr(importlib.import_module(f".{module}", __package__), cls)
 
 

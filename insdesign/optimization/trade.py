@@ -155,7 +155,8 @@ def _motion(design):
 
 def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool = False,
                 objective: NavigationObjective | None = None,
-                budget: Callable | None = None, executor=None) -> TradeTable:
+                budget: Callable | None = None, executor=None,
+                freeform: bool = False) -> TradeTable:
     """The optimum of every family on ``design`` (``insdesign optimize --family all``).
 
     Parameters
@@ -180,6 +181,10 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
     1, or the design's single-axis law implies 1) is listed as excluded, not ranked;
     every row that is not a success says why in words
     (:func:`insdesign.presentation.optimum.row_reason`).
+    freeform : bool
+        Also the free-form law on the design's rotation axis
+        (:func:`~insdesign.optimization.freeform.freeform_optimum`, started from the
+        sinusoidal row's optimum; about 10-15 s more on the default design).
     """
     t0 = time.perf_counter()
     if objective is not None:
@@ -199,6 +204,8 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
         for r in rows:
             if r.result is not None and r.result.law is not None:
                 r.budget = budget(design, r.result.law)
+    if freeform:
+        rows.append(_freeform_row(design, ob, _motion(design), rows, budget))
     own = RotationProblem(design, None if _own_family(design) else FAMILIES[0], ob,
                           motion=_motion(design)).own_law()
     own.pop("x_vector", None)
@@ -224,3 +231,19 @@ def _turns(design) -> bool:
     h = HeadingHistory(build_trajectory(design))
     t = np.linspace(0.0, h.duration, 2000)
     return bool(np.ptp(h(t)[0]) > 1e-6)
+
+
+def _freeform_row(design, ob, motion, rows, budget) -> TradeRow:
+    """The free-form law's row, started from the sinusoidal row's optimum."""
+    from .freeform import freeform_optimum
+    t1 = time.perf_counter()
+    sin = next((r.result for r in rows if r.family == "sinusoidal" and not r.isolated
+                and r.result is not None and r.result.success), None)
+    try:
+        res = freeform_optimum(design, ob, sinusoid=sin, motion=motion)
+    except InfeasibleDesignError as exc:
+        return TradeRow("freeform", False, "freeform",
+                        infeasibility=getattr(exc, "infeasibility", None),
+                        unavailable=str(exc), time=time.perf_counter() - t1)
+    b = budget(design, res.law) if budget else ob.breakdown(res.law)
+    return TradeRow("freeform", False, "freeform", res, b, time=time.perf_counter() - t1)

@@ -280,6 +280,9 @@ def failures_text(opt: Any) -> list[str]:
 def certificate_text(opt: Any) -> str:
     """The dense check grid in words (``--check-grid``): the gap to its best point."""
     c = getattr(opt, "certificate", None)
+    if not c and getattr(opt, "family", "") == "freeform":
+        return ("certificate: none (a local optimum of the free-form NLP, started from the "
+                "best sinusoid, which it never does worse than)")
     if not c:
         return "dense check grid: not computed (--check-grid computes it)"
     if not c["feasible"]:
@@ -597,6 +600,9 @@ def trade_json(table: Any, effort: Any = None) -> dict:
         if r.result is not None:
             row.update(optimum_json(r.result))
             row["label"] = r.result.label
+            ff = getattr(r.result, "freeform", None)
+            if ff is not None:          # the free-form row: its knots, gain and checks
+                row["freeform"] = {k: v for k, v in ff.items() if k != "units"}
         else:
             row.update({"status": _INFEASIBLE if r.infeasibility is not None else None,
                         "success": False, "message": _reason(r)})
@@ -617,7 +623,10 @@ def trade_json(table: Any, effort: Any = None) -> dict:
             "status_codes": {str(k): v for k, v in STATUS_WORDS.items()},
             "units": {"rows": {"objective": "m", "objective_window": "1",
                                "budget": "m", "time": "s", "peaks": dict(_PEAK_SI),
-                               "peak_torque": "N*m", "peak_rate": "rad/s"},
+                               "peak_torque": "N*m", "peak_rate": "rad/s",
+                               "freeform": {"period": "s", "knot_times": "s",
+                                            "knot_angles": "rad", "objective": "m",
+                                            "gain": "m"}},
                       "objective_window": "1", "design_law_objective": "m", "time": "s",
                       "design_law": {"objective": "m"}, "effort": eff_units}}
 
@@ -637,3 +646,37 @@ def pareto_status_texts(curve: Any) -> list[str]:
         else:
             out.append(solver or "not run")
     return out
+
+
+def freeform_json(opt: Any) -> dict:
+    """The free-form keys of ``insdesign optimize --family freeform --json``: the knots,
+    the best sinusoid's objective beside the free-form one, the gain, the mesh check and
+    the margins (SI; ``units`` to merge into the envelope's)."""
+    rec = dict(opt.freeform)
+    units = rec.pop("units")
+    return {"freeform": rec, "best_sinusoid_objective": rec["sinusoid"]["objective"],
+            "gain": rec["gain"],
+            "units": {"freeform": units, "best_sinusoid_objective": "m", "gain": "m"}}
+
+
+def freeform_text(opt: Any) -> str:
+    """The free-form law against the best sinusoid, and its checks, in words."""
+    f = opt.freeform
+    s, m = f["sinusoid"], f["mesh"]
+    lines = [f"  free-form law: {f['knots']} knots of a periodic cubic spline on axis "
+             f"{f['axis']}, period {number(f['period'], '.6g')} s",
+             f"  best sinusoid on the same limits: amplitude "
+             f"{number(s['amplitude'], '.5g', 'deg')} deg, period {number(s['period'], '.5g')} "
+             f"s, {number(s['objective'], '.6g')} m; the free-form law gains "
+             f"{number(f['gain'], '.4g')} m ({number(100 * f['gain_fraction'], '.3g')}%)"]
+    if "objective_half_step" in m:
+        lines.append(f"  refined mesh (objective step {number(m['step'], 'g')} s): free-form "
+                     f"{number(m['objective_half_step'], '.6g')} m, sinusoid "
+                     f"{number(m['sinusoid_half_step'], '.6g')} m")
+    lines.append(f"  peak torque: {number(m['peak_torque_nlp'], '.4g')} N*m at the NLP's "
+                 f"points, {number(m['peak_torque_check'], '.4g')} N*m on "
+                 f"{m['check_samples']} samples and the manoeuvres, "
+                 f"{number(m['peak_torque_refined'], '.4g')} N*m on {m['refined_samples']} "
+                 f"({'feasible' if m['feasible_refined'] else 'INFEASIBLE'} on the refined "
+                 f"mesh)")
+    return "\n".join(lines)

@@ -30,8 +30,7 @@ from ..executor import SerialExecutor
 from ..modulation import J0_ZERO, analyze, modulation_metrics
 from ..montecarlo import monte_carlo, nonlinear_monte_carlo
 from ..objective import NavigationObjective
-from ..optimization import RotationProblem, pareto_curve, relaxed_solve
-from ..presentation.limits import LIMITS
+from ..optimization import pareto_curve
 from ..rotation import Sinusoidal, law_from_design
 from ..simulation import simulate
 from ..trajectory import build_trajectory
@@ -297,38 +296,74 @@ def optimum(ctx: ReportContext) -> dict:
     ``status`` is IPOPT's status, ``code`` the optimiser's integer status, ``relaxed``
     the :func:`insdesign.optimization.relaxed_solve` records.
     """
+    if ctx.design.rotation.law == "tabulated":
+        return _freeform_optimum(ctx)
     from ..optimization import optimize_design
     prob = ctx.get("rotation_problem")
     out = optimize_design(ctx.design, problem=prob)
     r, relaxed = out.result, out.relaxed
-    ctx_effort = out.effort
     fam = prob.families.get(r.option) if r.family == prob.family else None
     if fam is None:
         from ..optimization import make_family
         fam = make_family(r.family, ctx.design, prob.tt, prob.motion, None, None, r.option,
                           prob.step)
-    curves = None
-    if r.law is not None:
-        # the optimum law over up to two periods: angle, rate, torque on a still vehicle
-        # and the bound of the vehicle's terms (the constraint the optimiser holds)
-        T = r.law.period
-        span = 2 * T if math.isfinite(T) else 600.0
-        t = np.linspace(0.0, span, 2001)
-        ang, rate, acc = r.law.evaluate(t)
-        z = np.zeros(t.size)
-        h = {ax: (ang[i], rate[i], acc[i]) for i, ax in enumerate(r.law.axes)}
-        tq = dict(zip(("z", "x"), prob.tt.gimbal_torques(*h.get("z", (z, z, z)),
-                                                          *h.get("x", (z, z, z)))))
-        bound = vehicle_torque_bounds(prob.tt, prob.motion, tuple(r.law.axes),
-                                      r.peaks["per_axis"].get("z", {}).get("rate", 0.0),
-                                      r.peaks["per_axis"].get("x", {}).get("rate", 0.0),
-                                      fam.simultaneous)
-        curves = {"t": t, "angle": ang, "rate": rate,
-                  "torque": np.array([tq[a] for a in r.law.axes]),
-                  "band": [float(bound[a]) for a in r.law.axes], "axes": list(r.law.axes)}
+    curves = _law_curves(r, prob.tt, prob.motion, fam.simultaneous)
+    rec = _optimum_record(r, curves, fam.overrides(r.x_vector), relaxed, prob.objective.ends)
+    ob = prob.objective
+    rec.update({"objective_settings": ob.settings(),
+                "phase_offsets": (ob.phase_offsets(r.law) if r.law is not None
+                                  else np.zeros(0)),
+                "phase_values": (ob.phase_values(r.law) if r.law is not None
+                                 else np.zeros(0)),
+                "effort": out.effort})
+    return rec
+
+
+def _law_curves(r, tt, motion, simultaneous: bool = True) -> dict | None:
+    """The optimum law over up to two periods: angle, rate, torque on a still vehicle and
+    the bound of the vehicle's terms (the constraint the optimiser holds)."""
+    if r.law is None:
+        return None
+    T = r.law.period
+    span = 2 * T if math.isfinite(T) else 600.0
+    t = np.linspace(0.0, span, 2001)
+    ang, rate, acc = r.law.evaluate(t)
+    z = np.zeros(t.size)
+    h = {ax: (ang[i], rate[i], acc[i]) for i, ax in enumerate(r.law.axes)}
+    tq = dict(zip(("z", "x"), tt.gimbal_torques(*h.get("z", (z, z, z)),
+                                                *h.get("x", (z, z, z)))))
+    bound = vehicle_torque_bounds(tt, motion, tuple(r.law.axes),
+                                  r.peaks["per_axis"].get("z", {}).get("rate", 0.0),
+                                  r.peaks["per_axis"].get("x", {}).get("rate", 0.0),
+                                  simultaneous)
+    return {"t": t, "angle": ang, "rate": rate,
+            "torque": np.array([tq[a] for a in r.law.axes]),
+            "band": [float(bound[a]) for a in r.law.axes], "axes": list(r.law.axes)}
+
+
+def _freeform_optimum(ctx: ReportContext) -> dict:
+    """The optimum of a design whose law is tabulated: the error-optimal free-form law
+    (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid,
+    on the report's objective step."""
+    from ..optimization.export import optimum_overrides
+    from ..optimization.freeform import freeform_optimum
+    d = ctx.design
+    eff = ctx.get("effort")
+    ob = NavigationObjective(d, dt=eff.objective_step) if "objective_step" in eff.reduced \
+        else NavigationObjective(d)
+    r = freeform_optimum(d, ob, motion=ctx.get("motion"))
+    curves = _law_curves(r, Turntable.from_design(d), ctx.get("motion"))
+    out = _optimum_record(r, curves, optimum_overrides(d, r), [], ob.ends)
+    out["freeform"] = r.freeform
+    return out
+
+
+def _optimum_record(r, curves, overrides, relaxed, ends) -> dict:
+    """The optimum's record; ``ends`` are its objective's end times and weights."""
     return {"x": dict(r.x), "label": r.label, "family": r.family, "option": r.option,
+            "ends": ends,
             "curves": curves,
-            "isolated": bool(r.isolated), "overrides": fam.overrides(r.x_vector),
+            "isolated": bool(r.isolated), "overrides": overrides,
             "objective": r.objective, "objective_unit": r.objective_unit,
             "objective_kind": r.objective_kind, "objective_window": r.objective_window,
             "objective_label": r.objective_name, "peak_torque": r.peaks["torque"],
@@ -337,13 +372,7 @@ def optimum(ctx: ReportContext) -> dict:
             "status": r.solver_status, "code": int(r.status), "success": bool(r.success),
             "message": r.message, "active_constraints": list(r.active_constraints),
             "iterations": r.iterations, "certificate": r.certificate,
-            "options": dict(r.options), "relaxed": relaxed, "result": r,
-            "objective_settings": prob.objective.settings(),
-            "phase_offsets": (prob.objective.phase_offsets(r.law) if r.law is not None
-                              else np.zeros(0)),
-            "phase_values": (prob.objective.phase_values(r.law) if r.law is not None
-                             else np.zeros(0)),
-            "effort": ctx_effort}
+            "options": dict(r.options), "relaxed": relaxed, "result": r}
 
 
 #: Number of torque limits on the error-against-torque-limit curve.
@@ -728,11 +757,12 @@ def comparison(ctx: ReportContext) -> list[dict]:
                     # the optimiser's statistic of the same law at phase 0, from the
                     # design's alignment (the objective's own mission)
                     ob = ctx.get("rotation_problem").objective
-                    sig = np.interp(ob.ends.times, hist[0], hist[1])
+                    ends = opt.get("ends") or ob.ends
+                    sig = np.interp(ends.times, hist[0], hist[1])
                     row["objective_statistic"] = (
                         float(np.max(sig)) if ob.kind == "peak" else
                         float(cov["cep"]) if ob.kind == "final-cep" else
-                        float(np.sqrt(ob.ends.weights @ sig ** 2)))
+                        float(np.sqrt(ends.weights @ sig ** 2)))
         except Unavailable as exc:
             row["why_error"] = str(exc)
         rows.append(row)
