@@ -47,12 +47,13 @@ import multiprocessing as mp
 import os
 import signal
 import threading
-from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterable
 
 import numpy as np
 
 from .errors import ArgumentError
+from .interrupt import worker_init
 from .output import Progress
 
 __all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "get_executor",
@@ -170,25 +171,19 @@ class SerialExecutor(Executor):
         return f
 
 
-def _ignore_sigint() -> None:  # pragma: no cover - runs in the worker processes
-    """Workers leave Ctrl-C to the parent, which stops the pool (no worker tracebacks).
-
-    The parent starts workers with SIGINT blocked (:func:`_sigint_blocked`), so there is
-    no window between the fork and this initializer in which Ctrl-C reaches a worker.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 class _sigint_blocked:
-    """Block SIGINT in this thread while workers are started (they inherit the mask)."""
+    """Block SIGINT and SIGTERM in this thread while workers are started (they inherit
+    the mask, and unblock both in :func:`insdesign.interrupt.worker_init` once SIGINT is
+    ignored and SIGTERM is at its default): no signal reaches a worker in between."""
 
     def __enter__(self):
         self._ok = hasattr(signal, "pthread_sigmask") and \
             threading.current_thread() is threading.main_thread()
         if self._ok:
-            self._old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            self._old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
 
     def __exit__(self, *exc):
         if self._ok:
@@ -196,14 +191,18 @@ class _sigint_blocked:
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel what has not started and end the running workers."""
-    procs = list(getattr(pool, "_processes", {}).values())
+    """Stop a pool now: cancel what has not started, end the running workers (SIGTERM,
+    then SIGKILL for one still alive after 0.5 s) and reap them."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
             p.terminate()
     for p in procs:
-        p.join(5)
+        p.join(0.5)
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
     pool.shutdown(wait=True)
 
 
@@ -239,15 +238,16 @@ class LocalExecutor(Executor):
         n = min(self.workers, len(items))
         out: list = [None] * len(items)
         pool = ProcessPoolExecutor(max_workers=n, mp_context=_context(),
-                                   initializer=_ignore_sigint)
+                                   initializer=worker_init)
         try:
             with Progress(len(items), label, quiet) as prog:
                 with _sigint_blocked():   # the workers start at the submits
                     futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
                 pending = set(futures)
                 while pending:
-                    done, pending = wait(pending, return_when=FIRST_EXCEPTION)
-                    for f in done:
+                    # each completed item moves the bar; the first error stops the rest
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in sorted(done, key=futures.get):
                         out[futures[f]] = f.result()   # re-raises an item's exception
                         prog.update()
         except BaseException:        # an item's error, or Ctrl-C: stop at once
@@ -259,7 +259,7 @@ class LocalExecutor(Executor):
     def submit(self, fn, *args):
         if getattr(self, "_pool", None) is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(),
-                                             initializer=_ignore_sigint)
+                                             initializer=worker_init)
         with _sigint_blocked():
             return self._pool.submit(fn, *args)
 

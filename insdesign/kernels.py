@@ -29,6 +29,13 @@ The objective's pass over the grid (:func:`objective_sums`) and its backward swe
 the transition matrices (:func:`segment_sweep`), for
 :class:`insdesign.objective.NavigationObjective`.
 
+Interrupts
+----------
+The loops are called through :func:`interruptible`: a signal received under the command
+line's policy (:mod:`insdesign.interrupt`) stops the next call before it starts, and the
+``SystemError`` that numba's dispatcher raises when a ``KeyboardInterrupt`` arrives while
+it prepares a call is the interrupt again, never an analysis failure.
+
 numba's on-disk cache of a loop does not notice a change of an inlined function in
 another file: after editing a formula in ``earth`` or ``frames``, delete the ``*.nbi`` /
 ``*.nbc`` files in ``insdesign/__pycache__``.
@@ -36,6 +43,7 @@ another file: after editing a formula in ``earth`` or ``frames``, delete the ``*
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Callable
 
@@ -464,3 +472,25 @@ def objective_sums(Z, P, seg_end, Q, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha
                     x += dp[t, n, q, r] * dp[t, n, q, r]
                 sq[t, n, q % 3, q // 3] = x
     return sq, white, gm
+
+
+def interruptible(kernel):
+    """``kernel`` (a compiled loop) behind a Python call that honours interrupts (see
+    the module docstring): :func:`insdesign.interrupt.check` before the call, and after
+    a ``SystemError`` of the dispatcher. The compiled dispatcher is ``.compiled``."""
+    from . import interrupt
+
+    @functools.wraps(kernel.py_func)
+    def call(*args):
+        interrupt.check()
+        try:
+            return kernel(*args)
+        except SystemError as exc:
+            interrupt.check(exc)
+            raise
+    call.compiled = kernel
+    return call
+
+
+segment_sweep = interruptible(segment_sweep)
+objective_sums = interruptible(objective_sums)

@@ -59,7 +59,8 @@ def dumps(obj: Any, **kw) -> str:
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it into place only on success.
 
-    A failure inside the block removes the temporary file, so ``path`` is either
+    A failure inside the block (``KeyboardInterrupt`` too) removes the temporary file,
+    and so does the forced exit of :mod:`insdesign.interrupt`, so ``path`` is either
     written whole or left as it was. The file gets the mode that the umask gives a new
     file (0644 under the usual umask 022), as ``open`` would, not ``mkstemp``'s 0600.
     """
@@ -75,6 +76,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     else:
         raise FileExistsError(errno.EEXIST, "no unused temporary name", str(tmp))
     os.close(fd)
+    from .interrupt import track, untrack
+    track(tmp)      # removed by a forced exit on a signal (insdesign.interrupt)
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -82,6 +85,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    finally:
+        untrack(tmp)
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:

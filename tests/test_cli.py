@@ -30,7 +30,7 @@ def run(*argv):
 # ------------------------------------------------------------------ exit codes, errors
 
 def test_exit_codes_are_documented_and_the_commands_listed():
-    assert set(cli.EXIT_CODES) == {0, 1, 2, 3, 130}
+    assert set(cli.EXIT_CODES) == {0, 1, 2, 3, 130, 143}
     assert list(cli.COMMANDS) == ["check", "modulation", "covariance", "simulate",
                                   "budget", "montecarlo", "optimize", "report"]
     code, out, _ = run()
@@ -80,7 +80,8 @@ def test_interrupted_exits_130(monkeypatch):
     def interrupted(design, args):
         raise KeyboardInterrupt
     monkeypatch.setitem(cli.COMMANDS, "modulation", (interrupted, "modulation"))
-    assert run("modulation") == (130, "", "insdesign: error: interrupted")
+    assert run("modulation") == (130, "", "insdesign: error: interrupted (SIGINT); no "
+                                          "output file was written or changed")
 
 
 def test_an_import_bug_in_insdesign_is_a_bug_not_a_notice(monkeypatch):

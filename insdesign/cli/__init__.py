@@ -13,7 +13,8 @@ failed or an analysis could not finish; 2 an invalid design or command line, or 
 ``--strict`` a rotation law the turntable cannot carry (a one-paragraph message, never a
 traceback); 3 an analysis that does not handle this design
 (:class:`~insdesign.errors.AnalysisUnavailableError`, e.g. the optimiser on a two-axis
-scheme); 130 interrupted.
+scheme); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: the work stops within 2 s,
+every worker process is ended and no partial file is left (:mod:`insdesign.interrupt`).
 
 A rotation law the turntable cannot carry (:func:`insdesign.api.law_problem`):
 ``check``, ``modulation``, ``covariance`` and ``simulate`` are kinematic or what-if
@@ -61,7 +62,8 @@ EXIT_CODES = {0: "success",
               1: "a --strict requirement failed or an analysis could not finish",
               2: "an invalid design or command line, or an infeasible law under --strict",
               3: "an analysis that does not handle this design",
-              130: "interrupted"}
+              130: "interrupted by SIGINT (Ctrl-C)",
+              143: "terminated by SIGTERM"}
 
 #: Commands that compute on any law (kinematic or what-if): an infeasible law is a
 #: warning, and an error with --strict.
@@ -181,7 +183,40 @@ def _check_scheduler(address: str) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (:data:`EXIT_CODES`)."""
+    """Run the CLI; returns the exit code (:data:`EXIT_CODES`).
+
+    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.interrupt`
+    (exit 130 / 143, every worker process ended, no partial file). Run as the program
+    (``argv`` None), an interrupted command ends the process at once
+    (:func:`insdesign.interrupt.leave`), without the interpreter's finalisation."""
+    from .. import interrupt
+    with interrupt.handling():
+        try:
+            return _main(argv)
+        except KeyboardInterrupt:
+            code = _interrupted()
+        except Exception:
+            if interrupt.received() is None:
+                raise          # a bug: shown as one
+            code = _interrupted()   # the error an interrupted kernel left behind
+        if argv is None:
+            interrupt.leave(code)
+        return code
+
+
+def _interrupted() -> int:
+    """Say so, end every descendant process still alive, and give the exit code."""
+    import signal as _signal
+
+    from .. import interrupt
+    sig = interrupt.received()
+    interrupt.kill_descendants()
+    name = _signal.Signals(sig).name if sig is not None else "SIGINT"
+    return _error(f"interrupted ({name}); no output file was written or changed",
+                  interrupt.exit_code(130))
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -225,8 +260,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         key = getattr(exc, "key", None) or ""
         what = "invalid command line" if key.startswith("--") else "invalid design"
         return _error(f"{what}: {exc}", 2)
-    except KeyboardInterrupt:
-        return _error("interrupted", 130)
     try:
         if args.json:
             data = envelope(args.command, design, result.data, notes, version=__version__)

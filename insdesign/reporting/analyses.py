@@ -25,6 +25,7 @@ from ..alignment import align
 from ..error_budget import error_budget
 from ..covariance_analysis import covariance_analysis
 from ..errors import InsDesignError
+from ..interrupt import check as check_interrupt, worker_init
 from ..modal import gyro_bias_frequency_response, modal_analysis
 from ..executor import SerialExecutor
 from ..modulation import J0_ZERO, analyze, modulation_metrics
@@ -510,18 +511,6 @@ class _Job:
         return self.future.done()
 
 
-def _worker_init() -> None:
-    """In the worker: leave Ctrl-C to the main process, which stops the worker itself.
-
-    SIGINT reaches every process of the terminal's foreground group; the worker ignores
-    it, so that it never prints a ``KeyboardInterrupt`` traceback of its own. The
-    worker starts with SIGINT blocked (see :func:`start_background`) and unblocks it
-    only once it is ignored.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-
-
 def _timed(fn, *args) -> Timed:
     """``fn(*args)`` with its wall time, for a job on the executor's cluster."""
     t0 = time.perf_counter()
@@ -564,8 +553,8 @@ def start_background(ctx: ReportContext) -> None:
 
     The local workers are forked at the submits with SIGINT blocked in the forking
     thread, so that a Ctrl-C in that instant cannot reach one before
-    :func:`_worker_init` has made it ignore SIGINT; in the main process the signal is
-    delivered once unblocked.
+    :func:`insdesign.interrupt.worker_init` has made it ignore SIGINT (SIGTERM alike); in
+    the main process the signal is delivered once unblocked.
     """
     if os.environ.get("INSDESIGN_REPORT_SERIAL"):
         return
@@ -583,7 +572,7 @@ def start_background(ctx: ReportContext) -> None:
     try:
         pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=mp.get_context("fork"),
-                                   initializer=_worker_init)
+                                   initializer=worker_init)
     except OSError:   # no semaphores here (e.g. no /dev/shm): compute serially
         return
     global _FORKED_CTX
@@ -594,7 +583,7 @@ def start_background(ctx: ReportContext) -> None:
              for name, ov in _law_overrides(ctx.design).items()]
     global _SKIP
     _SKIP = mmap.mmap(-1, len(jobs))     # anonymous and shared: the workers see it
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
         for i, (key, fn, args) in enumerate(jobs):
             ctx.background[key] = _Job(pool.submit(_in_worker, i, fn, *args), i)
@@ -651,15 +640,23 @@ def stop_background(ctx: ReportContext) -> None:
 
 
 def _terminate_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes now (SIGTERM); the pool then breaks and
-    its manager thread ends. Python 3.14 has ``ProcessPoolExecutor.terminate_workers``
-    for this; before it, the processes are the pool's ``_processes``."""
+    """Terminate the pool's worker processes now (SIGTERM, SIGKILL for one still alive
+    after 0.5 s); the pool then breaks and its manager thread ends. A worker's own pool
+    (the nonlinear Monte Carlo's) dies with it (:func:`insdesign.interrupt.worker_init`).
+    Python 3.14 has ``ProcessPoolExecutor.terminate_workers`` for this; before it, the
+    processes are the pool's ``_processes``."""
+    procs = list((pool._processes or {}).values())
     terminate = getattr(pool, "terminate_workers", None)
     if terminate is not None:
         terminate()
-        return
-    for proc in list((pool._processes or {}).values()):
-        proc.terminate()
+    else:
+        for proc in procs:
+            proc.terminate()
+    for proc in procs:
+        proc.join(0.5)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(1.0)
 
 
 def _covariance_of_row(ctx, name, design, overrides) -> dict | None:
@@ -746,6 +743,21 @@ def comparison(ctx: ReportContext) -> list[dict]:
 
 # ------------------------------------------------------------------ registration
 
+def _guarded(fn):
+    """``fn`` such that an error left by an interrupt (a ``KeyboardInterrupt`` caught on
+    the way, numba's ``SystemError`` of an interrupted kernel) is the interrupt again,
+    never an analysis failure (:func:`insdesign.interrupt.check`)."""
+    def provider(ctx):
+        try:
+            return fn(ctx)
+        except Exception as exc:
+            check_interrupt(exc)
+            raise
+    provider.__name__ = getattr(fn, "__name__", "provider")
+    provider.__doc__ = fn.__doc__
+    return provider
+
+
 def register_all(ctx: ReportContext) -> None:
     """Register every provider on ``ctx``."""
     for name, fn in {"law": law, "effort": effort, "motion": motion, "metrics": metrics,
@@ -757,4 +769,4 @@ def register_all(ctx: ReportContext) -> None:
                      "alignment": alignment,
                      "rotation_problem": rotation_problem,
                      "pareto": pareto}.items():
-        ctx.register(name, fn)
+        ctx.register(name, _guarded(fn))

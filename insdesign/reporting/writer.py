@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import DesignError
+from ..interrupt import check as check_interrupt
 from ..output import Progress, atomic_path, dumps
 from ..presentation.format import fmt
 from . import analyses, sections as S
@@ -219,32 +220,38 @@ def write_report(design, path: str | Path | None = None, quiet: bool = False,
 
 
 class _InterruptsHeld:
-    """Hold off Ctrl-C (SIGINT) from the moment the report files go into place to the end.
+    """Hold off SIGINT and SIGTERM from the moment the report files go into place to the
+    end.
 
     Before :meth:`hold`, an interrupt stops the report and nothing is written (the
     temporary files and the folders made for them are removed). From :meth:`hold` on -
     the two renames that put the PDF and the JSON in place, and the shutdown of the
-    worker process - SIGINT is ignored: the files are complete, so the run finishes and
-    says what it wrote, rather than saying "interrupted" beside a complete report.
-    Outside the main thread there is no SIGINT to hold off, and this does nothing.
+    worker process - both signals are ignored: the files are complete, so the run
+    finishes and says what it wrote, rather than saying "interrupted" beside a complete
+    report (or leaving the PDF renamed and not its JSON). Outside the main thread there
+    is no signal to hold off, and this does nothing.
     """
+
+    _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self):
         self._held = False
-        self._previous = None
+        self._previous = {}
 
     def __enter__(self) -> "_InterruptsHeld":
         return self
 
     def hold(self) -> None:
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            self._previous = {s: signal.signal(s, signal.SIG_IGN) for s in self._SIGNALS}
             self._held = True
+            check_interrupt()    # one that came before (and was swallowed) still counts
 
     def __exit__(self, *exc) -> None:
         if self._held:   # a handler not set from Python (None) cannot be put back
-            signal.signal(signal.SIGINT, self._previous if self._previous is not None
-                          else signal.default_int_handler)
+            for s, h in self._previous.items():
+                signal.signal(s, h if h is not None else (
+                    signal.default_int_handler if s == signal.SIGINT else signal.SIG_DFL))
             self._held = False
 
 
