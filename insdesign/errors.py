@@ -61,3 +61,9 @@ class InsDesignWarning(UserWarning):
 class InfeasibleLawWarning(InsDesignWarning):
     """An analysis ran on a rotation law that the turntable cannot carry, assuming that it
     does (see :func:`insdesign.api.check_law`); the message names the exceeded limits."""
+
+
+class ClusterError(InsDesignError, RuntimeError):
+    """The dask cluster of ``--scheduler`` / ``analysis.scheduler`` cannot take the work:
+    a malformed address, nothing or something else than a dask scheduler there, no
+    worker, or the scheduler lost during the work (:mod:`insdesign.cluster`)."""

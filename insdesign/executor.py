@@ -52,7 +52,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from .errors import ArgumentError
+from .errors import ArgumentError, ClusterError
 from .interrupt import worker_init
 from .output import Progress
 
@@ -272,13 +272,21 @@ class LocalExecutor(Executor):
 class DaskExecutor(Executor):
     """Items run on a ``dask.distributed`` cluster.
 
+    The address is checked and the scheduler probed first
+    (:func:`insdesign.cluster.probe`), so that every fault is a
+    :class:`~insdesign.errors.ClusterError` within ``timeout`` seconds: a malformed
+    address, nothing there, a silent peer, a peer that is not dask, a scheduler without
+    a worker (waited for ``timeout`` s), and during :meth:`map` the scheduler lost. A
+    lost worker is not an error: dask runs its items again on the others, and the
+    result is the same (:func:`run_seed`).
+
     Parameters
     ----------
     scheduler : str or distributed.Client
         The scheduler's address (``"tcp://host:8786"``), or a connected client (for
         example of a ``LocalCluster``), which stays open after :meth:`close`.
     timeout : float
-        Seconds to wait for the scheduler to answer.
+        Seconds to wait for the scheduler to answer, and again for a first worker [s].
     """
 
     kind = "dask"
@@ -286,22 +294,41 @@ class DaskExecutor(Executor):
     def __init__(self, scheduler: Any, timeout: float = 10.0):
         from ._optional import require
         distributed = require("distributed", "running work on a dask.distributed cluster")
+        from .cluster import probe, scheduler_address
         if isinstance(scheduler, distributed.Client):
             self.client, self._own = scheduler, False
         else:
-            if not isinstance(scheduler, str) or not scheduler.strip():
+            if not isinstance(scheduler, str):
                 raise ArgumentError(f"scheduler must be an address such as "
                                     f"'tcp://host:8786', got {scheduler!r}")
+            address = scheduler_address(scheduler)
+            probe(address, timeout)
             try:
-                self.client = distributed.Client(scheduler, timeout=f"{timeout:g}s")
+                self.client = distributed.Client(address, timeout=f"{timeout:g}s")
             except (OSError, TimeoutError) as exc:
-                raise ArgumentError(f"cannot reach the dask scheduler at {scheduler!r}: "
-                                    f"{exc}") from None
+                raise ClusterError(f"cannot reach the dask scheduler at {address!r}: "
+                                   f"{exc}") from None
             self._own = True
         self._distributed = distributed
-        info = self.client.scheduler_info()
-        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
         self.address = self.client.scheduler.address
+        self.timeout = float(timeout)
+        info = self.client.scheduler_info()
+        if not info["workers"]:
+            try:
+                self.client.wait_for_workers(1, timeout=timeout)
+            except (TimeoutError, OSError):
+                self.close()
+                raise ClusterError(
+                    f"the dask scheduler at {self.address!r} has no workers (waited "
+                    f"{timeout:g} s); start some with 'dask worker {self.address}'"
+                    ) from None
+            info = self.client.scheduler_info()
+        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
+
+    def _lost(self, label: str, done: int, total: int) -> ClusterError:
+        return ClusterError(f"the dask scheduler at {self.address!r} was lost during the "
+                            f"{label} after {done} of {total} items (the cluster stopped "
+                            f"or the network failed); nothing was written")
 
     def map(self, fn, items, *, label="work", quiet=True):
         items = list(items)
@@ -310,15 +337,31 @@ class DaskExecutor(Executor):
         out: list = [None] * len(items)
         futures = [self.client.submit(fn, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
+        done = 0
         try:
             with Progress(len(items), label, quiet) as prog:
                 for f in self._distributed.as_completed(futures):
-                    out[index[f.key]] = f.result()
+                    if f.status != "finished" and f.status != "error":
+                        raise self._lost(label, done, len(items))
+                    out[index[f.key]] = f.result()   # an item's own error, as it is
+                    done += 1
                     prog.update()
-        except BaseException:
-            self.client.cancel(futures)
+        except BaseException as exc:
+            self._cancel_soon(futures)
+            lost = isinstance(exc, Exception) and not isinstance(exc, ClusterError) and (
+                self.client.status != "running" or type(exc).__name__ in (
+                    "CancelledError", "FutureCancelledError", "CommClosedError"))
+            if lost:      # the cluster's fault, not an item's own error
+                raise self._lost(label, done, len(items)) from None
             raise
         return out
+
+    def _cancel_soon(self, futures) -> None:
+        """Cancel ``futures`` on the cluster, waiting 1 s at most (a lost scheduler does
+        not answer)."""
+        t = threading.Thread(target=lambda: self.client.cancel(futures), daemon=True)
+        t.start()
+        t.join(1.0)
 
     def submit(self, fn, *args):
         return self.client.submit(fn, *args, pure=False)
@@ -326,7 +369,7 @@ class DaskExecutor(Executor):
     def cancel(self, futures):
         futures = list(futures)
         if futures:
-            self.client.cancel(futures)
+            self._cancel_soon(futures)
 
     def describe(self) -> dict:
         return {"kind": self.kind, "workers": int(self.workers),
@@ -334,7 +377,9 @@ class DaskExecutor(Executor):
 
     def close(self) -> None:
         if self._own:
-            self.client.close()
+            t = threading.Thread(target=lambda: self.client.close(timeout=2), daemon=True)
+            t.start()
+            t.join(3.0)
 
 
 def executor_for(design=None, workers: int | None = None, scheduler: Any = None

@@ -141,3 +141,234 @@ def test_sigterm_during_the_reports_nonlinear_monte_carlo_leaves_no_grandchild(t
     assert dt < 2.0, dt
     assert _orphans(p) == []
     assert _files(tmp_path) == []
+
+
+# ---------------------------------------------------------------- cluster faults
+
+CLUSTER = r'''
+import os, signal, sys, time
+if __name__ == "__main__":
+    from distributed import Client, LocalCluster
+    n = int(sys.argv[1])
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, host="127.0.0.1", scheduler_port=0)
+    client = Client(cluster)
+    print(cluster.scheduler_address, flush=True)
+    end = time.monotonic() + 120            # bounded: it stops by itself
+    for line in sys.stdin:
+        cmd = line.strip()
+        if cmd == "tasks":
+            print(client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)),
+                  flush=True)
+        elif cmd == "kill-worker":
+            pids = client.run(os.getpid)
+            os.kill(sorted(pids.values())[0], signal.SIGKILL)
+            print("killed", flush=True)
+        if cmd == "quit" or time.monotonic() > end:
+            break
+    client.close()
+    cluster.close()
+'''
+
+
+class _Cluster:
+    """A dask LocalCluster of ``n`` workers in a helper process of its own session,
+    on 127.0.0.1 with a port the OS chose; ``ask("tasks")`` asks it how many tasks it
+    holds, ``kill()`` ends the whole cluster at once (scheduler and workers)."""
+
+    def __init__(self, tmp_path: Path, n: int):
+        script = tmp_path / "cluster.py"
+        script.write_text(CLUSTER)
+        # its workers import the functions of this module (tests/ on their path)
+        env = _env(PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
+        self.p = subprocess.Popen([sys.executable, str(script), str(n)], cwd=tmp_path,
+                                  env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                  stderr=subprocess.DEVNULL, text=True,
+                                  start_new_session=True)
+        self.address = self.p.stdout.readline().strip()
+        assert self.address.startswith("tcp://127.0.0.1:"), self.address
+
+    def ask(self, cmd: str) -> str:
+        self.p.stdin.write(cmd + "\n")
+        self.p.stdin.flush()
+        return self.p.stdout.readline().strip()
+
+    def kill(self) -> None:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.p.pid, signal.SIGKILL)
+        self.p.wait(10)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        with contextlib.suppress(OSError, ValueError):
+            self.ask("quit")
+        try:
+            self.p.wait(10)
+        except subprocess.TimeoutExpired:
+            pass
+        self.kill()
+
+
+class _Peer:
+    """A TCP peer on 127.0.0.1 (port from the OS) that accepts and then stays silent
+    (``reply=None``) or sends ``reply``; it stops after ``life`` seconds."""
+
+    def __init__(self, reply: bytes | None = None, life: float = 30.0):
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(8)
+        self.sock.settimeout(0.2)
+        self.address = f"tcp://127.0.0.1:{self.sock.getsockname()[1]}"
+        self.reply, self.end, self.conns = reply, time.monotonic() + life, []
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self):
+        while time.monotonic() < self.end:
+            try:
+                c, _ = self.sock.accept()
+            except (socket.timeout, OSError):
+                continue
+            self.conns.append(c)
+            if self.reply is not None:
+                with contextlib.suppress(OSError):
+                    c.sendall(self.reply)
+
+    def close(self):
+        self.end = 0
+        self.thread.join(2)
+        for c in self.conns:
+            c.close()
+        self.sock.close()
+
+
+def _free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.mark.parametrize("address, words", [
+    ("notanaddress", "it has no port"),
+    ("tcp://127.0.0.1", "it has no port"),
+    ("http://127.0.0.1:8786", "scheme 'http://'"),
+    ("", "address is empty"),
+    ("tcp://127.0.0.1:70000", "outside 1-65535")])
+def test_a_malformed_scheduler_address_is_refused_at_once(address, words):
+    from insdesign.cluster import scheduler_address
+    from insdesign.errors import ClusterError
+    with pytest.raises(ClusterError, match="tcp://HOST:PORT") as exc:
+        scheduler_address(address)
+    assert words in str(exc.value)
+
+
+@pytest.mark.parametrize("kind", ["unreachable", "silent", "garbage"])
+def test_a_scheduler_that_is_not_there_is_a_clear_error_within_its_timeout(kind):
+    """Nothing listening, a peer that accepts and never answers (it hung inside
+    distributed.Client before), and one that answers HTTP (a 3 EiB allocation before)."""
+    pytest.importorskip("distributed")
+    from insdesign.errors import ClusterError
+    from insdesign.executor import DaskExecutor
+    peer = None
+    if kind == "unreachable":
+        address = f"tcp://127.0.0.1:{_free_port()}"
+    else:
+        peer = _Peer(None if kind == "silent" else
+                     b"HTTP/1.1 200 OK\r\nContent-Length: 5\r\n\r\nhello" * 4)
+        address = peer.address
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(ClusterError) as exc:
+            DaskExecutor(address, timeout=2.0)
+    finally:
+        if peer is not None:
+            peer.close()
+    dt = time.monotonic() - t0
+    assert dt < 2.0 + 2.0, dt                     # the timeout, and the import of dask
+    want = {"unreachable": "nothing listens there", "silent": "did not answer within 2 s",
+            "garbage": "does not speak the dask protocol"}[kind]
+    assert want in str(exc.value) and address in str(exc.value)
+
+
+def test_cli_scheduler_faults_exit_2_with_a_message(tmp_path):
+    """The command line refuses them before any analysis, exit 2, no traceback; the
+    empty address no longer runs silently on this machine."""
+    peer = _Peer(None)
+    try:
+        for address, words in [("", "address is empty"), ("notanaddress", "no port"),
+                               (peer.address, "did not answer within 5 s")]:
+            t0 = time.monotonic()
+            r = subprocess.run([sys.executable, "-m", "insdesign", "montecarlo", "-q",
+                                "--runs", "2", "--scheduler", address], cwd=tmp_path,
+                               env=_env(), capture_output=True, text=True, timeout=60)
+            err = " ".join(r.stderr.split())
+            assert r.returncode == 2, err
+            assert words in err and "Traceback" not in err, err
+            assert time.monotonic() - t0 < 20.0     # 5 s for the peer, and the imports
+            assert r.stderr.startswith("insdesign: error: invalid command line: "
+                                       "--scheduler:")
+    finally:
+        peer.close()
+
+
+def _nap(i):
+    time.sleep(0.3)
+    return i * i
+
+
+def test_a_scheduler_without_workers_is_an_error_after_its_timeout(tmp_path):
+    pytest.importorskip("distributed")
+    from insdesign.errors import ClusterError
+    from insdesign.executor import DaskExecutor
+    with _Cluster(tmp_path, 0) as cl:
+        t0 = time.monotonic()
+        with pytest.raises(ClusterError, match=r"has no workers \(waited 2 s\); start "
+                                               r"some with 'dask worker tcp://"):
+            DaskExecutor(cl.address, timeout=2.0)
+        assert 2.0 <= time.monotonic() - t0 < 6.0
+
+
+def test_a_lost_worker_is_resubmitted_and_a_lost_scheduler_is_an_error(tmp_path):
+    """A worker killed mid-run: its items run again elsewhere, the result is the same.
+    Then the whole cluster killed mid-run: a ClusterError within 10 s, not a
+    FutureCancelledError traceback or a hang."""
+    pytest.importorskip("distributed")
+    from insdesign.errors import ClusterError
+    from insdesign.executor import DaskExecutor
+    with _Cluster(tmp_path, 2) as cl:
+        ex = DaskExecutor(cl.address, timeout=5.0)
+        try:
+            killer = threading.Timer(1.0, cl.ask, ("kill-worker",))
+            killer.start()
+            assert ex.map(_nap, range(16)) == [i * i for i in range(16)]
+            killer.join()
+            threading.Timer(1.0, cl.kill).start()
+            t0 = time.monotonic()
+            with pytest.raises(ClusterError, match="was lost during the work after"):
+                ex.map(_nap, range(200))
+            assert time.monotonic() - t0 < 1.0 + 10.0
+        finally:
+            ex.close()
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_stops_a_monte_carlo_on_a_dask_cluster(tmp_path, sig, code):
+    """The command exits 130 / 143 within 2 s while its runs are on a LocalCluster,
+    leaves no process and no file, and its tasks are cancelled on the cluster."""
+    pytest.importorskip("distributed")
+    with _Cluster(tmp_path, 2) as cl:
+        p = _start(["montecarlo", "--runs", "40", "-q", "--scheduler", cl.address,
+                    "--timeseries", str(tmp_path / "out" / "mc.csv")], tmp_path)
+        _wait_for(lambda: p.poll() is not None or int(cl.ask("tasks")) > 0, 120,
+                  "the runs on the cluster")
+        time.sleep(0.5)
+        dt, err = _interrupt(p, sig)
+        assert p.returncode == code, err
+        assert dt < 2.0, dt
+        assert _orphans(p) == []
+        assert sorted(q.name for q in tmp_path.iterdir()) == ["cluster.py"]
+        _wait_for(lambda: int(cl.ask("tasks")) == 0, 10, "the cancelled tasks to go")

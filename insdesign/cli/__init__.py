@@ -48,8 +48,8 @@ import textwrap
 from typing import Sequence
 
 from .. import __version__
-from ..errors import (AnalysisUnavailableError, DesignError, InfeasibleDesignError,
-                      InsDesignError)
+from ..errors import (AnalysisUnavailableError, ClusterError, DesignError,
+                      InfeasibleDesignError, InsDesignError)
 from . import commands
 from .budget import budget as _budget
 from .commands import CommandResult
@@ -172,13 +172,19 @@ def _check_timeseries(path: str) -> None:
         require("pyarrow", "--timeseries to a .parquet file")
 
 
+#: Seconds that --scheduler waits for the scheduler to answer, and for a first worker.
+SCHEDULER_TIMEOUT = 5.0
+
+
 def _check_scheduler(address: str) -> None:
-    """Refuse, before any analysis, a --scheduler that cannot be reached."""
-    from ..errors import ArgumentError
+    """Refuse, before any analysis, a --scheduler that cannot take the work: malformed,
+    unreachable, silent, not dask, or without a worker, each within
+    :data:`SCHEDULER_TIMEOUT` s (:mod:`insdesign.cluster`)."""
+    from ..errors import ArgumentError, ClusterError
     from ..executor import DaskExecutor
     try:
-        DaskExecutor(address, timeout=5.0).close()
-    except ArgumentError as exc:
+        DaskExecutor(address, timeout=SCHEDULER_TIMEOUT).close()
+    except (ArgumentError, ClusterError) as exc:
         raise DesignError(str(exc), "--scheduler") from None
 
 
@@ -231,10 +237,10 @@ def _main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "timeseries", None):
             _check_timeseries(args.timeseries)
         design = load_design(args.design, args.overrides)
+        if getattr(args, "scheduler", None) is not None:   # "" too: it is an error
+            _check_scheduler(args.scheduler)
         if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
             design = design.with_execution(args.workers, args.scheduler)
-        if getattr(args, "scheduler", None):
-            _check_scheduler(args.scheduler)
         problem = law_problem(design) if args.command != "optimize" else None
         if problem is not None:
             if args.command in WHAT_IF and args.strict:
@@ -254,6 +260,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
                                   "--timeseries") from None
     except AnalysisUnavailableError as exc:
         return _error(str(exc), 3)
+    except ClusterError as exc:       # the cluster failed during the work
+        return _error(f"cluster error: {exc}", 1)
     except InfeasibleDesignError as exc:
         return _error(f"infeasible design: {exc}", 2)
     except InsDesignError as exc:
