@@ -36,6 +36,10 @@ line's policy (:mod:`insdesign.interrupt`) stops the next call before it starts,
 ``SystemError`` that numba's dispatcher raises when a ``KeyboardInterrupt`` arrives while
 it prepares a call is the interrupt again, never an analysis failure.
 
+A damaged cache file (a ``*.nbi`` index or ``*.nbc`` data file that cannot be read, e.g.
+after a write cut short) is a cache miss: an :class:`~insdesign.errors.InsDesignWarning`
+names the file, which is removed, and the kernel is compiled again.
+
 numba's on-disk cache of a loop does not notice a change of an inlined function in
 another file: after editing a formula in ``earth`` or ``frames``, delete the ``*.nbi`` /
 ``*.nbc`` files in ``insdesign/__pycache__``.
@@ -43,12 +47,15 @@ another file: after editing a formula in ``earth`` or ``frames``, delete the ``*
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import os
 from typing import Callable
 
 import numba
 import numpy as np
+from numba.core.caching import FunctionCache, IndexDataCacheFile
 
 from . import earth, frames
 
@@ -76,8 +83,65 @@ def jit(fn: Callable | None = None, *, inline: bool = False):
     if inline:
         opts["inline"] = "always"
     if fn is None:
-        return lambda f: numba.njit(**opts)(f)
-    return numba.njit(**opts)(fn)
+        return lambda f: _checked_cache(numba.njit(**opts)(f))
+    return _checked_cache(numba.njit(**opts)(fn))
+
+
+class _CheckedCacheFile(IndexDataCacheFile):
+    """numba's cache index and data files, where a damaged file is a cache miss: a
+    warning, the file removed, and the kernel compiled again (which writes a new index).
+    Without it an unreadable ``*.nbi`` / ``*.nbc`` (a write cut short, a full disk) is an
+    ``UnpicklingError`` or ``EOFError`` on every call until someone deletes it."""
+
+    def _load_index(self):
+        try:
+            return super()._load_index()
+        except Exception as exc:  # noqa: BLE001 - whatever the damage, it is a miss
+            _damaged(self._index_path, exc)
+            return {}
+
+    def _load_data(self, name):
+        try:
+            return super()._load_data(name)
+        except OSError:
+            raise              # numba's own "removed meanwhile": a miss already
+        except Exception as exc:  # noqa: BLE001
+            _damaged(self._data_path(name), exc)
+            raise OSError(f"damaged cache file {name}") from None
+
+
+class _CheckedCache(FunctionCache):
+    """A function's cache whose entry that cannot be rebuilt is a miss (see
+    :class:`_CheckedCacheFile`)."""
+
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception as exc:  # noqa: BLE001
+            _damaged(self._cache_path, exc)
+            return None
+
+
+def _damaged(path: str, exc: BaseException) -> None:
+    import warnings
+
+    from .errors import InsDesignWarning
+    with contextlib.suppress(OSError):
+        if os.path.isfile(path):
+            os.unlink(path)
+    warnings.warn(f"the compiled-kernel cache file {path} was damaged "
+                  f"({type(exc).__name__}: {str(exc)[:80]}); it is compiled again and "
+                  f"the cache rebuilt", InsDesignWarning, stacklevel=2)
+
+
+def _checked_cache(dispatcher):
+    """Give ``dispatcher``'s on-disk cache the checks of :class:`_CheckedCacheFile`."""
+    cache = getattr(dispatcher, "_cache", None)
+    if type(cache) is FunctionCache:
+        cache.__class__ = _CheckedCache
+        if type(getattr(cache, "_cache_file", None)) is IndexDataCacheFile:
+            cache._cache_file.__class__ = _CheckedCacheFile
+    return dispatcher
 
 
 # ---------------------------------------------------------------- WGS-84 (earth's text)

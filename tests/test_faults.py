@@ -372,3 +372,45 @@ def test_signal_stops_a_monte_carlo_on_a_dask_cluster(tmp_path, sig, code):
         assert _orphans(p) == []
         assert sorted(q.name for q in tmp_path.iterdir()) == ["cluster.py"]
         _wait_for(lambda: int(cl.ask("tasks")) == 0, 10, "the cancelled tasks to go")
+
+
+# ---------------------------------------------------------------- the kernel cache
+
+def test_a_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
+    """A copy of the package's numba cache in NUMBA_CACHE_DIR with the index (*.nbi) of
+    one kernel overwritten with garbage and the data (*.nbc) of another cut short:
+    simulate still runs (it was an UnpicklingError / EOFError on every call), warns
+    naming each file, and writes a new index. (Two small kernels: every kernel
+    compiled afresh takes about 100 s here.)"""
+    from numba.core.caching import _CacheLocator
+    cache = tmp_path / "numba"
+    for src in sorted((ROOT / "insdesign").rglob("__pycache__")):
+        files = list(src.glob("*.nb[ic]"))
+        if files:        # numba's layout for a user cache dir: <dir>_<sha1 of the dir>
+            dst = cache / _CacheLocator.get_suitable_cache_subpath(
+                str(src.parent / "x.py"))
+            dst.mkdir(parents=True)
+            for f in files:
+                (dst / f.name).write_bytes(f.read_bytes())
+    garbage = b"\x80\x04not a pickle at all"
+    index = sorted(cache.rglob("strapdown._write_output-*.nbi"))
+    data = sorted(cache.rglob("strapdown._initial_state-*.nbc"))
+    for f in index:
+        f.write_bytes(garbage)
+    for f in data:
+        f.write_bytes(f.read_bytes()[:20])
+    r = subprocess.run([sys.executable, "-m", "insdesign", "simulate", "-q", "--json",
+                        "--set", "mission.profile=stationary", "--set",
+                        "mission.duration=10 min"], cwd=tmp_path,
+                       env=_env(NUMBA_CACHE_DIR=str(cache)), capture_output=True,
+                       text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert '"command": "simulate"' in r.stdout
+    err = " ".join(r.stderr.split())
+    if not index:
+        pytest.skip("no numba cache in the checkout to damage (all compiled afresh)")
+    assert "insdesign: warning: the compiled-kernel cache file" in err, err[-2000:]
+    assert err.count("was damaged") >= 1 and "compiled again" in err
+    assert index[0].name in err
+    assert all(f.read_bytes() != garbage for f in index if f.exists())
+    assert any(f.exists() for f in index)           # rebuilt

@@ -195,7 +195,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     (exit 130 / 143, every worker process ended, no partial file). Run as the program
     (``argv`` None), an interrupted command ends the process at once
     (:func:`insdesign.interrupt.leave`), without the interpreter's finalisation."""
+    import warnings
+
     from .. import interrupt
+    from ..errors import InsDesignWarning
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InsDesignWarning):     # one line, as the CLI's own
+            _say("warning", str(message))
+        else:
+            shown(message, category, filename, lineno, file, line)
+    if argv is None:     # the program: insdesign's warnings as its own lines
+        warnings.showwarning = show
     with interrupt.handling():
         try:
             return _main(argv)
@@ -205,6 +217,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if interrupt.received() is None:
                 raise          # a bug: shown as one
             code = _interrupted()   # the error an interrupted kernel left behind
+        finally:
+            warnings.showwarning = shown
         if argv is None:
             interrupt.leave(code)
         return code
@@ -239,6 +253,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
         design = load_design(args.design, args.overrides)
         if getattr(args, "scheduler", None) is not None:   # "" too: it is an error
             _check_scheduler(args.scheduler)
+        elif hasattr(args, "scheduler") and design.values.get("analysis.scheduler"):
+            _check_scheduler(design.values["analysis.scheduler"])   # the design's own
         if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
             design = design.with_execution(args.workers, args.scheduler)
         problem = law_problem(design) if args.command != "optimize" else None
