@@ -414,3 +414,76 @@ def test_a_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
     assert index[0].name in err
     assert all(f.read_bytes() != garbage for f in index if f.exists())
     assert any(f.exists() for f in index)           # rebuilt
+
+
+# ---------------------------------------------------------------- run counts, progress
+
+def _cli(capsys, *argv):
+    from insdesign import cli
+    try:
+        code = cli.main(list(argv))
+    except SystemExit as exc:          # argparse's own errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, " ".join(err.split())
+
+
+def test_a_run_count_beyond_the_design_cap_is_refused_by_the_command_line(capsys):
+    code, out, err = _cli(capsys, "montecarlo", "--runs", "1000000000", "-q")
+    assert (code, out) == (2, "")
+    assert "at most 100000 runs (the limit of analysis.monte_carlo_runs)" in err
+
+
+def test_work_beyond_a_day_or_half_the_memory_is_refused_with_the_estimate(capsys):
+    """Refused before any analysis (it ran 97 s to 8 GB and ignored Ctrl-C before)."""
+    t0 = time.monotonic()
+    code, _, err = _cli(capsys, "montecarlo", "--runs", "100000", "-q",
+                        "--set", "imu.rate=1000 Hz", "--workers", "2")
+    assert code == 2 and time.monotonic() - t0 < 10.0
+    # 100000 runs x 10.8 M steps x 1 us / 2 workers = 5.4e5 s = 6.25 days
+    assert err.startswith("insdesign: error: invalid command line: --runs: 100000 runs "
+                          "of 10.8 M IMU steps on 2 workers would need about 6.25 days "
+                          "of work (at most 24.0 h is accepted)"), err
+    code, _, err = _cli(capsys, "montecarlo", "-q", "--set", "mission.profile=stationary",
+                        "--set", "mission.duration=30 d", "--set",
+                        "analysis.monte_carlo_runs=100000")
+    # 100000 runs x 259201 samples x 40 B = 1.04 TB
+    assert code == 2 and "analysis.monte_carlo_runs:" in err and "1.04 TB of results" in err
+
+
+def test_the_estimate_is_in_the_json_with_its_units(capsys, monkeypatch):
+    from insdesign import estimate
+    est = estimate.montecarlo_estimate(
+        __import__("insdesign.design", fromlist=["load_design"]).load_design(None), 40, 2)
+    # an independent count: 3 h at 100 Hz, 10-s outputs
+    assert (est.steps_per_run, est.samples_per_run) == (3 * 3600 * 100, 3 * 360 + 1)
+    assert est.seconds == pytest.approx(40 * 1.08e6 * estimate.SECONDS_PER_STEP / 2)
+    assert est.memory == 40 * 1081 * estimate.BYTES_PER_SAMPLE
+
+
+def _sleep_for(i):
+    time.sleep(0.0 if i == 0 else 1.5)
+    return i
+
+
+def test_the_local_pool_progress_moves_per_completed_item(monkeypatch):
+    """It waited with FIRST_EXCEPTION before: the bar moved only at the end."""
+    from insdesign import executor
+    stamps = []
+
+    class Recorder:
+        def __init__(self, *a, **k):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            pass
+
+        def update(self, n=1):
+            stamps.append(time.monotonic())
+    monkeypatch.setattr(executor, "Progress", Recorder)
+    assert executor.LocalExecutor(2).map(_sleep_for, [0, 1, 2]) == [0, 1, 2]
+    assert len(stamps) == 3
+    assert stamps[-1] - stamps[0] > 1.0         # item 0 counted when done, not at the end

@@ -188,6 +188,24 @@ def _check_scheduler(address: str) -> None:
         raise DesignError(str(exc), "--scheduler") from None
 
 
+def _estimate(design, args):
+    """The up-front estimate of ``montecarlo`` and ``report`` (:mod:`insdesign.estimate`):
+    refused beyond reason, else said on a terminal before the work (not with -q)."""
+    from .. import estimate as E
+    if args.command == "montecarlo":
+        est = E.montecarlo_estimate(design, getattr(args, "runs", None),
+                                    getattr(args, "workers", None))
+        key = "--runs" if getattr(args, "runs", None) else "analysis.monte_carlo_runs"
+    elif args.command == "report":
+        est, key = E.report_estimate(design), "analysis.monte_carlo_runs"
+    else:
+        return None
+    E.check(est, key)
+    if not args.quiet and sys.stderr.isatty():
+        print(f"insdesign: {est.sentence()}", file=sys.stderr, flush=True)
+    return est
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (:data:`EXIT_CODES`).
 
@@ -257,6 +275,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
             _check_scheduler(design.values["analysis.scheduler"])   # the design's own
         if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
             design = design.with_execution(args.workers, args.scheduler)
+        est = _estimate(design, args)       # refused or said before any analysis
         problem = law_problem(design) if args.command != "optimize" else None
         if problem is not None:
             if args.command in WHAT_IF and args.strict:
@@ -264,6 +283,9 @@ def _main(argv: Sequence[str] | None = None) -> int:
             _say("warning", law_warning_text(problem))
             notes.append(warning("infeasible_law", law_warning_text(problem)))
         result = COMMANDS[args.command][0](design, args)
+        if est is not None and isinstance(result.data, dict):
+            result.data["estimate"] = est.as_dict()
+            result.data.setdefault("units", {})["estimate"] = dict(est.UNITS)
         for w in result.warnings:            # what the analysis itself warns about
             _say("warning", w["message"])
             notes.append(w)

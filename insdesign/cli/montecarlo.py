@@ -22,10 +22,23 @@ def _positive(text: str) -> int:
     return n
 
 
+def _runs(text: str) -> int:
+    """``--runs``: 1 to the cap of ``analysis.monte_carlo_runs``."""
+    from ..design import _ANALYSIS_REQUIREMENTS
+    hi = int(_ANALYSIS_REQUIREMENTS["analysis.monte_carlo_runs"].hi)
+    n = _positive(text)
+    if n > hi:
+        raise argparse.ArgumentTypeError(
+            f"at most {hi} runs (the limit of analysis.monte_carlo_runs), got {text!r}")
+    return n
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The command's own flags."""
-    parser.add_argument("--runs", type=_positive, metavar="N",
-                        help="number of runs (default: analysis.monte_carlo_runs)")
+    parser.add_argument("--runs", type=_runs, metavar="N",
+                        help="number of runs, 1-100000 (default: "
+                             "analysis.monte_carlo_runs); work estimated beyond a day, or "
+                             "beyond half the available memory, is refused")
     parser.add_argument("--workers", type=_positive, metavar="N",
                         help="worker processes (default: one per core)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
