@@ -89,6 +89,72 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         untrack(tmp)
 
 
+def missing_folders(path: str | os.PathLike) -> list[Path]:
+    """The folders on the way to ``path`` that do not exist yet (outermost last), which
+    :func:`atomic_path` creates when the file is written."""
+    parent = Path(path).parent
+    return [d for d in [parent, *parent.parents] if not d.exists() and not d.is_symlink()]
+
+
+def check_writable(path: str | os.PathLike, key: str, what: str,
+                   hint: str = "give a path in a folder you can write to") -> list[Path]:
+    """Check, before any analysis, that a file can be written at ``path``.
+
+    ``path`` must not be a directory; the nearest existing folder on the way to it must
+    be a folder (not a file, not a broken link) in which a file can be created (this is
+    tried, and the trial file removed). Missing folders are not created here: they are
+    returned, and made only when the file is written (the policy of the command line:
+    it says so, see :mod:`insdesign.cli`).
+
+    Parameters
+    ----------
+    path : path-like
+    key : str
+        The flag or design key the path came from (``"--timeseries"``).
+    what : str
+        What is written, for the message (``"the time series"``).
+    hint : str
+        What would do, at the end of the message.
+
+    Returns
+    -------
+    list of Path
+        The folders that writing will create (empty when the parent exists).
+
+    Raises
+    ------
+    DesignError
+        With ``key``, naming the path and what is wrong with it.
+    """
+    import tempfile
+
+    from .errors import DesignError
+    p = Path(path)
+    head = f"cannot write {what} to {str(p)!r}"
+    if p.is_dir():
+        raise DesignError(f"{head}: it is a directory; {hint}", key)
+    ancestor = p.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        if ancestor.is_symlink():
+            raise DesignError(f"{head}: {str(ancestor)!r} is a broken symbolic link; "
+                              f"{hint}", key)
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise DesignError(f"{head}: {str(ancestor)!r} is a file, not a folder; {hint}", key)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".insdesign-write-check.", dir=ancestor)
+    except OSError as exc:
+        why = exc.strerror or str(exc)
+        where = ("its folder" if ancestor == p.parent
+                 else f"the folder {str(ancestor)!r}, where {str(p.parent)!r} would be made")
+        raise DesignError(f"{head}: no file can be created in {where} ({why}); {hint}",
+                          key) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+    return missing_folders(p)
+
+
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp:

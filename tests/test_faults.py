@@ -487,3 +487,46 @@ def test_the_local_pool_progress_moves_per_completed_item(monkeypatch):
     assert executor.LocalExecutor(2).map(_sleep_for, [0, 1, 2]) == [0, 1, 2]
     assert len(stamps) == 3
     assert stamps[-1] - stamps[0] > 1.0         # item 0 counted when done, not at the end
+
+
+# ---------------------------------------------------------------- output paths
+
+@pytest.mark.parametrize("argv, words", [
+    (["simulate", "--timeseries", "{f}/x.csv"],
+     "--timeseries: cannot write the time series to '{f}/x.csv': '{f}' is a file, not a "
+     "folder"),
+    (["covariance", "--timeseries", "{d}"], "--timeseries: '{d}' is a directory"),
+    (["report", "-o", "{f}/sub/r.pdf"],
+     "--output: cannot write the report to '{f}/sub/r.pdf': '{f}' is a file, not a "
+     "folder")])
+def test_an_output_path_that_cannot_be_written_is_refused_before_any_analysis(
+        tmp_path, capsys, monkeypatch, argv, words):
+    """It was "File exists" after the analysis before (a parent that is a file)."""
+    from insdesign import cli
+    f, d = tmp_path / "afile", tmp_path / "adir"
+    f.write_text("x")
+    d.mkdir()
+    ran = []
+    for name in ("simulate", "covariance", "report"):
+        monkeypatch.setitem(cli.COMMANDS, name, (lambda *a: ran.append(a), name))
+    argv = [a.format(f=f, d=d) for a in argv]
+    code, out, err = _cli(capsys, *argv, "-q")
+    assert (code, out, ran) == (2, "", [])
+    assert words.format(f=f, d=d) in err, err
+    assert _files(tmp_path) == ["adir", "afile"]
+
+
+def test_a_missing_folder_is_created_and_said_beforehand(tmp_path, capsys):
+    """The policy (README, --help): missing folders of -o / --timeseries are created when
+    the file is written, and the command says so first (not with -q)."""
+    out = tmp_path / "new" / "deeper" / "cov.csv"
+    code, _, err = _cli(capsys, "covariance", "--timeseries", str(out), "--set",
+                        "mission.profile=stationary", "--set", "mission.duration=10 min")
+    assert code == 0
+    assert (f"insdesign: note: the folder '{tmp_path / 'new'}' does not exist; it is "
+            f"created when the time series is written") in err
+    assert out.read_text().startswith("t")            # the header of the series
+    out2 = tmp_path / "other" / "cov.csv"
+    code, _, err = _cli(capsys, "covariance", "-q", "--timeseries", str(out2), "--set",
+                        "mission.profile=stationary", "--set", "mission.duration=10 min")
+    assert code == 0 and err == "" and out2.exists()

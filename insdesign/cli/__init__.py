@@ -32,7 +32,14 @@ not depend on them.
 
 ``simulate`` and ``covariance`` take ``--timeseries PATH`` (``.csv``, or ``.parquet`` with
 the ``pandas`` extra): the result's time series (:meth:`insdesign.results.Tabular.export`),
-written whole or not at all. Progress goes to stderr on a terminal, never with ``-q``.
+written whole or not at all.
+
+Output paths (``report -o``, ``--timeseries``) are checked before any analysis: a path
+that is a directory, under a file or a broken link, or in a folder where no file can be
+created is an error (exit 2) naming the problem. A folder on the way that does not exist
+is created when the file is written, and the command says so first (``insdesign: note:
+the folder 'out' does not exist; it is created when the report is written``; not with
+``-q``); a report that cannot be written removes the folders it made. Progress goes to stderr on a terminal, never with ``-q``.
 
 The commands are adapters (:mod:`insdesign.cli.commands`): design -> analysis ->
 presentation (:mod:`insdesign.presentation`). An import error of insdesign's own modules
@@ -135,13 +142,15 @@ def _parser() -> argparse.ArgumentParser:
         if name in TIMESERIES:
             s.add_argument("--timeseries", metavar="PATH",
                            help="also write the time series to PATH (.csv, or .parquet "
-                                "with the pandas extra), SI values with their units")
+                                "with the pandas extra), SI values with their units; "
+                                "missing folders are created (the command says so)")
         adapter = COMMANDS[name][0]
         if hasattr(adapter, "add_arguments"):   # a command with flags of its own
             adapter.add_arguments(s)
         if name == "report":
             s.add_argument("-o", "--output", metavar="PATH",
-                           help="PDF path (default: reports/<design name>.pdf)")
+                           help="PDF path (default: reports/<design name>.pdf); missing "
+                                "folders are created (the command says so)")
             s.add_argument("--strict", action="store_true",
                            help="exit 1 if any requirement fails or the rotation law is "
                                 "infeasible on the turntable")
@@ -158,18 +167,31 @@ def _error(msg: str, code: int) -> int:
     return code
 
 
-def _check_timeseries(path: str) -> None:
-    """Refuse, before any analysis, a --timeseries path that cannot be written."""
+def _check_timeseries(path: str) -> list:
+    """Refuse, before any analysis, a --timeseries path that cannot be written; the
+    folders that writing it will create."""
     from pathlib import Path
+
+    from ..output import check_writable
     p = Path(path)
+    hint = "give --timeseries a .csv or .parquet path in a folder you can write to"
     if p.is_dir():
-        raise DesignError(f"{path!r} is a directory; give a file name", "--timeseries")
+        raise DesignError(f"{path!r} is a directory; {hint}", "--timeseries")
     if p.suffix.lower() not in (".csv", ".parquet"):
         raise DesignError(f"the file name must end in .csv or .parquet, got {path!r}",
                           "--timeseries")
     if p.suffix.lower() == ".parquet":
         from .._optional import require
         require("pyarrow", "--timeseries to a .parquet file")
+    return check_writable(p, "--timeseries", "the time series", hint)
+
+
+def _say_created(folders: list, what: str, args) -> None:
+    """The policy for a folder that does not exist: it is made when the file is written,
+    and the command says so beforehand (not with -q)."""
+    if folders and not args.quiet:
+        _say("note", f"the folder {str(folders[-1])!r} does not exist; it is created "
+                     f"when {what} is written")
 
 
 #: Seconds that --scheduler waits for the scheduler to answer, and for a first worker.
@@ -267,8 +289,15 @@ def _main(argv: Sequence[str] | None = None) -> int:
     notes = []
     try:
         if getattr(args, "timeseries", None):
-            _check_timeseries(args.timeseries)
+            _say_created(_check_timeseries(args.timeseries), "the time series", args)
         design = load_design(args.design, args.overrides)
+        if args.command == "report":     # -o checked before any analysis, as above
+            from pathlib import Path
+
+            from ..reporting.writer import check_output, default_path
+            pdf = Path(args.output) if args.output else default_path(design)
+            if pdf.suffix.lower() == ".pdf":   # (the writer words a wrong suffix)
+                _say_created(check_output(pdf), "the report", args)
         if getattr(args, "scheduler", None) is not None:   # "" too: it is an error
             _check_scheduler(args.scheduler)
         elif hasattr(args, "scheduler") and design.values.get("analysis.scheduler"):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import DesignError
 from ..interrupt import check as check_interrupt
-from ..output import Progress, atomic_path, dumps
+from ..output import Progress, atomic_path, check_writable, dumps
 from ..presentation.format import fmt
 from . import analyses, sections as S
 from .context import ReportContext, reason_phrase
@@ -62,44 +62,26 @@ def _why(exc: OSError) -> str:
     return exc.strerror or os.strerror(exc.errno) if exc.errno else str(exc)
 
 
-def check_output(pdf_path: Path) -> None:
+def check_output(pdf_path: Path) -> list[Path]:
     """Check, before any analysis, that the report can be written at ``pdf_path``.
 
     The PDF and the JSON beside it must not be directories; the nearest existing
     folder on the way to them must be a folder (not a file) in which a file can be
     created (this is tried, and the trial file removed). Missing folders are created
-    only when the report is written.
+    only when the report is written (and removed again if it cannot be); they are
+    returned (:func:`insdesign.output.check_writable`).
 
     Raises
     ------
     DesignError
         With key ``--output``, naming the path, what is wrong and what would do.
     """
-    what = f"cannot write the report to {str(pdf_path)!r}"
-    hint = "; give -o a PDF path in a folder you can write to"
-    for target in (pdf_path, pdf_path.with_suffix(".json")):
-        if target.is_dir():
-            raise DesignError(f"{what}: {str(target)!r} is a directory{hint}", "--output")
-    parent = pdf_path.parent
-    ancestor = parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        if ancestor.is_symlink():   # a dangling link
-            raise DesignError(f"{what}: {str(ancestor)!r} is a broken symbolic link{hint}",
-                              "--output")
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise DesignError(f"{what}: {str(ancestor)!r} is a file, not a folder{hint}",
-                          "--output")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".insdesign-write-check.", dir=ancestor)
-    except OSError as exc:
-        where = ("its folder" if ancestor == parent
-                 else f"the folder {str(ancestor)!r}, where {str(parent)!r} would be made")
-        raise DesignError(f"{what}: no file can be created in {where} "
-                          f"({_why(exc)}){hint}", "--output") from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(tmp)
+    hint = "give -o a PDF path in a folder you can write to"
+    json_path = pdf_path.with_suffix(".json")
+    if json_path.is_dir():
+        raise DesignError(f"cannot write the report to {str(pdf_path)!r}: "
+                          f"{str(json_path)!r} is a directory; {hint}", "--output")
+    return check_writable(pdf_path, "--output", "the report", hint)
 
 
 def default_path(design) -> Path:
