@@ -7,7 +7,6 @@ import errno
 import os
 import re
 import signal
-import tempfile
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
