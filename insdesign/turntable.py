@@ -350,6 +350,10 @@ class VehicleMotion:
     peak_acceleration: float
 
 
+#: Samples of the trajectory that :func:`vehicle_motion` scans at once (a day at 1 s).
+SCAN_BLOCK = 86_400
+
+
 def vehicle_motion(trajectory, step: float = 0.05, coarse: float = 1.0,
                    max_samples: int = 200_000) -> VehicleMotion:
     """The vehicle's rates and angular accelerations where it manoeuvres.
@@ -374,14 +378,24 @@ def vehicle_motion(trajectory, step: float = 0.05, coarse: float = 1.0,
     if not (math.isfinite(dur) and dur > 0):
         raise ArgumentError(f"the trajectory needs a positive, finite duration, got {dur!r}")
     tc = np.linspace(0.0, dur, int(math.ceil(dur / coarse)) + 1)
-    wc = np.asarray(trajectory.sample(tc).omega_ib_b, float)
-    moving = np.linalg.norm(np.diff(wc, axis=0), axis=1) > MANOEUVRE_THRESHOLD
+    # the scan in blocks of SCAN_BLOCK samples (a block and the last sample before it),
+    # keeping only what the fine sampling needs: the full trajectory state of a 30-day
+    # scan at once took 1.3 GB; the values are the same (sample() is pointwise)
+    moving = np.zeros(max(tc.size - 1, 0), bool)
+    step_peak, w_peak = 0.0, 0.0
+    for a in range(0, tc.size, SCAN_BLOCK):
+        lo_k = max(a - 1, 0)
+        wb = np.asarray(trajectory.sample(tc[lo_k:a + SCAN_BLOCK]).omega_ib_b, float)
+        w_peak = max(w_peak, float(np.max(np.linalg.norm(wb, axis=1))))
+        if wb.shape[0] > 1:
+            dn = np.linalg.norm(np.diff(wb, axis=0), axis=1)
+            moving[lo_k:lo_k + dn.size] = dn > MANOEUVRE_THRESHOLD
+            step_peak = max(step_peak, float(np.max(dn)))
     mask = np.zeros(tc.size, bool)
     idx = np.nonzero(moving)[0]
     for k in (-2, -1, 0, 1, 2, 3):
         mask[np.clip(idx + k, 0, tc.size - 1)] = True
-    wd_peak = float(np.max(np.linalg.norm(np.diff(wc, axis=0), axis=1)) / coarse) \
-        if tc.size > 1 else 0.0
+    wd_peak = step_peak / coarse if tc.size > 1 else 0.0
     if not mask.any():
         t = np.zeros(0)
     else:
@@ -408,8 +422,7 @@ def vehicle_motion(trajectory, step: float = 0.05, coarse: float = 1.0,
         wd_peak = max(wd_peak, float(np.max(np.linalg.norm(wd, axis=1))))
     else:
         w = wd = np.zeros((0, 3))
-    return VehicleMotion(t, w, wd, dur, float(np.max(np.linalg.norm(wc, axis=1))),
-                         wd_peak)
+    return VehicleMotion(t, w, wd, dur, w_peak, wd_peak)
 
 
 def vehicle_torque_bounds(turntable: Turntable, motion: VehicleMotion | None,

@@ -530,3 +530,27 @@ def test_a_missing_folder_is_created_and_said_beforehand(tmp_path, capsys):
     code, _, err = _cli(capsys, "covariance", "-q", "--timeseries", str(out2), "--set",
                         "mission.profile=stationary", "--set", "mission.duration=10 min")
     assert code == 0 and err == "" and out2.exists()
+
+
+# ---------------------------------------------------------------- memory
+
+@pytest.mark.parametrize("profile", ["flight", "ship"])
+def test_the_blocked_manoeuvre_scan_gives_the_same_motion_bit_for_bit(monkeypatch,
+                                                                     profile):
+    """vehicle_motion scans the trajectory a day at a time (the 30-day feasibility check
+    took 1.5 GB at once); blocks of 7 samples give the very same motion."""
+    import numpy as np
+
+    from insdesign import turntable
+    from insdesign.design import load_design
+    from insdesign.trajectory import build_trajectory
+    path = None if profile == "flight" else ROOT / "insdesign" / "data" / "ship.toml"
+    traj = build_trajectory(load_design(path))
+    whole = turntable.vehicle_motion(traj)
+    monkeypatch.setattr(turntable, "SCAN_BLOCK", 7 if profile == "flight" else 1009)
+    blocked = turntable.vehicle_motion(traj)
+    assert whole.t.size > 0
+    for name in ("t", "omega_ib_b", "omega_dot_ib_b"):
+        assert np.array_equal(getattr(whole, name), getattr(blocked, name)), name
+    assert (whole.peak_rate, whole.peak_acceleration) == \
+        (blocked.peak_rate, blocked.peak_acceleration)

@@ -1,0 +1,107 @@
+"""Peak memory against the mission length (issue 21): it should follow the outputs, not
+the mission.
+
+Each case runs in a fresh Python process, which reports its own peak resident set
+(``VmHWM`` of ``/proc/self/status``) after the work; the baseline is that of the imports
+alone. Missions are stationary (the default design, ``mission.profile = "stationary"``) of
+3 h, 1 d, 10 d and 30 d:
+
+==============  ============================================================
+feasibility     ``api.law_problem`` (the turntable check every command runs first:
+                ``turntable.check_feasible``)
+covariance      ``covariance_analysis`` at the default 1-s step and output step
+simulate        ``simulate`` at ``imu.rate = 10 Hz`` (30 d: 25.9 M IMU steps; the
+                rate keeps the benchmark within minutes on 2 cores)
+==============  ============================================================
+
+    python benchmarks/bench_memory.py [CASE ...] [--repo PATH] [--durations 3h,1d,...]
+
+``--repo PATH`` runs the cases against the insdesign of another checkout, for a
+before/after table (e.g. ``git archive main | tar -x -C /tmp/main`` first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+DURATIONS = {"3h": "3 h", "1d": "24 h", "10d": "240 h", "30d": "720 h"}
+
+SETUP = """
+    import time
+    from insdesign.design import load_design
+    d = load_design(None, ["mission.profile={profile}", 'mission.duration="{duration}"',
+                           'imu.rate="10 Hz"'])
+    t0 = time.perf_counter()
+"""
+
+CASES = {
+    "imports": """
+        pass
+    """,
+    "feasibility": """
+        from insdesign.api import law_problem
+        law_problem(d)
+    """,
+    "covariance": """
+        from insdesign.covariance_analysis import covariance_analysis
+        r = covariance_analysis(d)
+    """,
+    "simulate": """
+        from insdesign.simulation import simulate
+        r = simulate(d)
+    """,
+}
+
+REPORT = """
+    dt = time.perf_counter() - t0
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            print("PEAK", int(line.split()[1]) // 1024, round(dt, 1))
+"""
+
+
+def run(case: str, duration: str, repo: Path, profile: str = "stationary"
+        ) -> tuple[int, float]:
+    """Peak resident set [MB] and wall time of the work [s] of one case."""
+    code = textwrap.dedent(SETUP).format(duration=duration, profile=profile) + textwrap.dedent(CASES[case]) \
+        + textwrap.dedent(REPORT)
+    env = dict(os.environ, PYTHONPATH=str(repo), MPLBACKEND="Agg",
+               OPENBLAS_NUM_THREADS="1")
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                       text=True, cwd=repo)
+    for line in r.stdout.splitlines():
+        if line.startswith("PEAK"):
+            _, mb, dt = line.split()
+            return int(mb), float(dt)
+    raise RuntimeError(f"{case} {duration} failed:\n{r.stderr[-2000:]}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cases", nargs="*", default=list(CASES))
+    ap.add_argument("--repo", type=Path, default=Path(__file__).resolve().parents[1])
+    ap.add_argument("--durations", default=",".join(DURATIONS))
+    ap.add_argument("--profile", default="stationary", choices=("stationary", "flight"),
+                    help="the mission profile (flight: the default flight's segments, "
+                         "then straight and level)")
+    args = ap.parse_args()
+    durs = args.durations.split(",")
+    print(f"insdesign at {args.repo}; {args.profile} missions; load average "
+          f"{os.getloadavg()[0]:.1f}")
+    print(f"{'case':<12}" + "".join(f"{d:>16}" for d in durs))
+    for case in args.cases:
+        cells = []
+        for d in durs:
+            mb, dt = run(case, DURATIONS[d], args.repo, args.profile)
+            cells.append(f"{mb:>7d} MB {dt:>5.1f} s")
+        print(f"{case:<12}" + "".join(f"{c:>16}" for c in cells), flush=True)
+    print("peak resident set of a fresh process (VmHWM) and the wall time of the work")
+
+
+if __name__ == "__main__":
+    main()
