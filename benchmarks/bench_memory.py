@@ -3,8 +3,10 @@ the mission.
 
 Each case runs in a fresh Python process, which reports its own peak resident set
 (``VmHWM`` of ``/proc/self/status``) after the work; the baseline is that of the imports
-alone. Missions are stationary (the default design, ``mission.profile = "stationary"``) of
-3 h, 1 d, 10 d and 30 d:
+alone. Missions are stationary (the default design, ``mission.profile = "stationary"``;
+with ``--profile ship`` the ship design ``insdesign/data/ship.toml``, with its sea-state
+motion) of 3 h, 1 d, 10 d and 30 d (a flight of the default design reaches the pole
+after 10 h):
 
 ==============  ============================================================
 feasibility     ``api.law_problem`` (the turntable check every command runs first:
@@ -29,13 +31,19 @@ import sys
 import textwrap
 from pathlib import Path
 
-DURATIONS = {"3h": "3 h", "1d": "24 h", "10d": "240 h", "30d": "720 h"}
+DURATIONS = {"3h": "3 h", "1d": "24 h", "3d": "72 h", "10d": "240 h", "30d": "720 h"}
 
 SETUP = """
     import time
     from insdesign.design import load_design
-    d = load_design(None, ["mission.profile={profile}", 'mission.duration="{duration}"',
-                           'imu.rate="10 Hz"'])
+    import insdesign
+    from pathlib import Path
+    if "{profile}" == "ship":
+        d = load_design(Path(insdesign.__file__).parent / "data" / "ship.toml",
+                        ['mission.duration="{duration}"', 'imu.rate="10 Hz"'])
+    else:
+        d = load_design(None, ["mission.profile=stationary",
+                               'mission.duration="{duration}"', 'imu.rate="10 Hz"'])
     t0 = time.perf_counter()
 """
 
@@ -85,10 +93,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("cases", nargs="*", default=list(CASES))
     ap.add_argument("--repo", type=Path, default=Path(__file__).resolve().parents[1])
-    ap.add_argument("--durations", default=",".join(DURATIONS))
-    ap.add_argument("--profile", default="stationary", choices=("stationary", "flight"),
-                    help="the mission profile (flight: the default flight's segments, "
-                         "then straight and level)")
+    ap.add_argument("--durations", default="3h,1d,10d,30d",
+                    help="of 3h, 1d, 3d, 10d, 30d (a ship: 3d and longer)")
+    ap.add_argument("--profile", default="stationary", choices=("stationary", "ship"),
+                    help="the mission: the default design held still, or the ship "
+                         "design (insdesign/data/ship.toml, sea-state motion)")
     args = ap.parse_args()
     durs = args.durations.split(",")
     print(f"insdesign at {args.repo}; {args.profile} missions; load average "

@@ -35,7 +35,6 @@ import os
 import signal
 import sys
 import threading
-import time
 from typing import Iterator
 
 __all__ = ["GRACE", "handling", "received", "exit_code", "check", "worker_init", "leave",
@@ -45,6 +44,7 @@ __all__ = ["GRACE", "handling", "received", "exit_code", "check", "worker_init",
 GRACE = 1.5
 
 _received: int | None = None
+_finished = threading.Event()     # set when the block of handling() ends
 _temporary: set[str] = set()
 _lock = threading.Lock()
 
@@ -127,9 +127,11 @@ def kill_descendants(sig: int = signal.SIGKILL) -> int:
     return len(pids)
 
 
-def _force_exit(code: int) -> None:
-    """The watchdog's end of the process (see the module docstring, point 3)."""
-    time.sleep(GRACE)
+def _force_exit(code: int, finished: threading.Event) -> None:
+    """The watchdog's end of the process (see the module docstring, point 3), unless the
+    block of :func:`handling` ended within :data:`GRACE` s (the cooperative stop)."""
+    if finished.wait(GRACE):
+        return
     with _lock:
         for path in list(_temporary):
             with contextlib.suppress(OSError):
@@ -147,7 +149,7 @@ def _handler(signum, frame) -> None:
     if _received is not None:      # stopping already; the watchdog sees to the end
         return
     _received = signum
-    threading.Thread(target=_force_exit, args=(128 + signum,), daemon=True,
+    threading.Thread(target=_force_exit, args=(128 + signum, _finished), daemon=True,
                      name="insdesign-interrupt-watchdog").start()
     raise KeyboardInterrupt
 
@@ -156,11 +158,12 @@ def _handler(signum, frame) -> None:
 def handling() -> Iterator[None]:
     """Install the policy for the block (main thread only; a no-op elsewhere), and put
     the previous handlers back after it."""
-    global _received
+    global _received, _finished
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     _received = None
+    _finished = threading.Event()
     old = {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
     hook = sys.unraisablehook
 
@@ -172,6 +175,7 @@ def handling() -> Iterator[None]:
     try:
         yield
     finally:
+        _finished.set()        # the watchdog stands down: the stop was cooperative
         sys.unraisablehook = hook
         for s, h in old.items():
             signal.signal(s, h if h is not None else signal.SIG_DFL)
