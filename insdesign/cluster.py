@@ -11,21 +11,19 @@ instead of a hang or a multi-exabyte allocation inside ``distributed.Client``.
 :func:`insdesign.executor.DaskExecutor` probes before it connects, and waits at most
 the same time for a first worker.
 
-Faults and what they give (``timeout`` = 5 s from the command line):
+Faults and what they give (``timeout`` = 5 s from the command line, exit 2 there unless
+said otherwise; measured times in ``benchmarks/bench_faults.py``):
 
-==========================  ===================================================  ========
-fault                       error                                                after
-==========================  ===================================================  ========
-malformed address           :class:`ClusterError` naming the form expected        at once
-nothing listens             "cannot reach"                                        at once
-a silent peer               "did not answer within 5 s"                           5 s
-a peer that is not dask     "does not speak the dask protocol"                    at once
-a dask worker's address     "a dask worker, not a scheduler"                      at once
-no worker                   "has no workers (waited 5 s)"                         5 s
-the scheduler lost mid-run  "the dask scheduler ... was lost" (exit 1)            <= 10 s
-a worker lost mid-run       its items are re-run on the others (dask), same      -
-                            result
-==========================  ===================================================  ========
+* a malformed address: :class:`ClusterError` naming the form expected, at once;
+* nothing listens: "cannot reach ... nothing listens there", at once;
+* a peer that accepts and never answers: "did not answer within 5 s", after 5 s;
+* a peer that is not dask (e.g. HTTP): "does not speak the dask protocol", at once;
+* a dask worker's address: "a dask worker, not a scheduler", at once;
+* a scheduler without a worker: "has no workers (waited 5 s)", after 5 s;
+* the scheduler lost during the work: "the dask scheduler ... was lost during ...",
+  exit 1, within seconds (2.3 s measured);
+* a worker lost during the work: not an error; dask runs its items again on the other
+  workers, and the result is the same.
 """
 
 from __future__ import annotations

@@ -141,14 +141,13 @@ def montecarlo_estimate(design, runs: int | None = None, workers: int | None = N
                         float(runs) * samples * BYTES_PER_SAMPLE)
 
 
-def report_estimate(design) -> WorkEstimate:
+def report_estimate(design, monte_carlo_rate: float, output_step: float) -> WorkEstimate:
     """The estimate of the report: its nonlinear Monte Carlo at the report's effort
-    (:mod:`insdesign.reporting.effort`) on the pool of its worker, and
+    (the IMU rate [Hz] and output step [s] of
+    :func:`insdesign.reporting.effort.report_effort`) on the pool of its worker, and
     :data:`REPORT_BASE` for the rest."""
-    from .reporting.effort import report_effort
-    eff = report_effort(design)
-    mc = montecarlo_estimate(design, rate=eff.monte_carlo_rate,
-                             output_step=eff.output_step, command="report")
+    mc = montecarlo_estimate(design, rate=monte_carlo_rate, output_step=output_step,
+                             command="report")
     return WorkEstimate("report", mc.runs, mc.steps_per_run, mc.samples_per_run,
                         mc.workers, mc.seconds + REPORT_BASE, mc.memory)
 

@@ -219,7 +219,10 @@ def _estimate(design, args):
                                     getattr(args, "workers", None))
         key = "--runs" if getattr(args, "runs", None) else "analysis.monte_carlo_runs"
     elif args.command == "report":
-        est, key = E.report_estimate(design), "analysis.monte_carlo_runs"
+        from ..reporting.effort import report_effort
+        eff = report_effort(design)
+        est = E.report_estimate(design, eff.monte_carlo_rate, eff.output_step)
+        key = "analysis.monte_carlo_runs"
     else:
         return None
     E.check(est, key)
