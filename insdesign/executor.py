@@ -47,12 +47,13 @@ import multiprocessing as mp
 import os
 import signal
 import threading
-from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from .errors import ArgumentError
+from .errors import ArgumentError, ClusterError
+from .interrupt import worker_init
 from .output import Progress
 
 __all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "get_executor",
@@ -170,25 +171,19 @@ class SerialExecutor(Executor):
         return f
 
 
-def _ignore_sigint() -> None:  # pragma: no cover - runs in the worker processes
-    """Workers leave Ctrl-C to the parent, which stops the pool (no worker tracebacks).
-
-    The parent starts workers with SIGINT blocked (:func:`_sigint_blocked`), so there is
-    no window between the fork and this initializer in which Ctrl-C reaches a worker.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 class _sigint_blocked:
-    """Block SIGINT in this thread while workers are started (they inherit the mask)."""
+    """Block SIGINT and SIGTERM in this thread while workers are started (they inherit
+    the mask, and unblock both in :func:`insdesign.interrupt.worker_init` once SIGINT is
+    ignored and SIGTERM is at its default): no signal reaches a worker in between."""
 
     def __enter__(self):
         self._ok = hasattr(signal, "pthread_sigmask") and \
             threading.current_thread() is threading.main_thread()
         if self._ok:
-            self._old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            self._old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
 
     def __exit__(self, *exc):
         if self._ok:
@@ -196,14 +191,18 @@ class _sigint_blocked:
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel what has not started and end the running workers."""
-    procs = list(getattr(pool, "_processes", {}).values())
+    """Stop a pool now: cancel what has not started, end the running workers (SIGTERM,
+    then SIGKILL for one still alive after 0.5 s) and reap them."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
             p.terminate()
     for p in procs:
-        p.join(5)
+        p.join(0.5)
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
     pool.shutdown(wait=True)
 
 
@@ -239,15 +238,16 @@ class LocalExecutor(Executor):
         n = min(self.workers, len(items))
         out: list = [None] * len(items)
         pool = ProcessPoolExecutor(max_workers=n, mp_context=_context(),
-                                   initializer=_ignore_sigint)
+                                   initializer=worker_init)
         try:
             with Progress(len(items), label, quiet) as prog:
                 with _sigint_blocked():   # the workers start at the submits
                     futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
                 pending = set(futures)
                 while pending:
-                    done, pending = wait(pending, return_when=FIRST_EXCEPTION)
-                    for f in done:
+                    # each completed item moves the bar; the first error stops the rest
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in sorted(done, key=futures.get):
                         out[futures[f]] = f.result()   # re-raises an item's exception
                         prog.update()
         except BaseException:        # an item's error, or Ctrl-C: stop at once
@@ -259,7 +259,7 @@ class LocalExecutor(Executor):
     def submit(self, fn, *args):
         if getattr(self, "_pool", None) is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(),
-                                             initializer=_ignore_sigint)
+                                             initializer=worker_init)
         with _sigint_blocked():
             return self._pool.submit(fn, *args)
 
@@ -272,13 +272,21 @@ class LocalExecutor(Executor):
 class DaskExecutor(Executor):
     """Items run on a ``dask.distributed`` cluster.
 
+    The address is checked and the scheduler probed first
+    (:func:`insdesign.cluster.probe`), so that every fault is a
+    :class:`~insdesign.errors.ClusterError` within ``timeout`` seconds: a malformed
+    address, nothing there, a silent peer, a peer that is not dask, a scheduler without
+    a worker (waited for ``timeout`` s), and during :meth:`map` the scheduler lost. A
+    lost worker is not an error: dask runs its items again on the others, and the
+    result is the same (:func:`run_seed`).
+
     Parameters
     ----------
     scheduler : str or distributed.Client
         The scheduler's address (``"tcp://host:8786"``), or a connected client (for
         example of a ``LocalCluster``), which stays open after :meth:`close`.
     timeout : float
-        Seconds to wait for the scheduler to answer.
+        Seconds to wait for the scheduler to answer, and again for a first worker [s].
     """
 
     kind = "dask"
@@ -286,22 +294,41 @@ class DaskExecutor(Executor):
     def __init__(self, scheduler: Any, timeout: float = 10.0):
         from ._optional import require
         distributed = require("distributed", "running work on a dask.distributed cluster")
+        from .cluster import probe, scheduler_address
         if isinstance(scheduler, distributed.Client):
             self.client, self._own = scheduler, False
         else:
-            if not isinstance(scheduler, str) or not scheduler.strip():
+            if not isinstance(scheduler, str):
                 raise ArgumentError(f"scheduler must be an address such as "
                                     f"'tcp://host:8786', got {scheduler!r}")
+            address = scheduler_address(scheduler)
+            probe(address, timeout)
             try:
-                self.client = distributed.Client(scheduler, timeout=f"{timeout:g}s")
+                self.client = distributed.Client(address, timeout=f"{timeout:g}s")
             except (OSError, TimeoutError) as exc:
-                raise ArgumentError(f"cannot reach the dask scheduler at {scheduler!r}: "
-                                    f"{exc}") from None
+                raise ClusterError(f"cannot reach the dask scheduler at {address!r}: "
+                                   f"{exc}") from None
             self._own = True
         self._distributed = distributed
-        info = self.client.scheduler_info()
-        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
         self.address = self.client.scheduler.address
+        self.timeout = float(timeout)
+        info = self.client.scheduler_info()
+        if not info["workers"]:
+            try:
+                self.client.wait_for_workers(1, timeout=timeout)
+            except (TimeoutError, OSError):
+                self.close()
+                raise ClusterError(
+                    f"the dask scheduler at {self.address!r} has no workers (waited "
+                    f"{timeout:g} s); start some with 'dask worker {self.address}'"
+                    ) from None
+            info = self.client.scheduler_info()
+        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
+
+    def _lost(self, label: str, done: int, total: int) -> ClusterError:
+        return ClusterError(f"the dask scheduler at {self.address!r} was lost during the "
+                            f"{label} after {done} of {total} items (the cluster stopped "
+                            f"or the network failed); nothing was written")
 
     def map(self, fn, items, *, label="work", quiet=True):
         items = list(items)
@@ -310,15 +337,31 @@ class DaskExecutor(Executor):
         out: list = [None] * len(items)
         futures = [self.client.submit(fn, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
+        done = 0
         try:
             with Progress(len(items), label, quiet) as prog:
                 for f in self._distributed.as_completed(futures):
-                    out[index[f.key]] = f.result()
+                    if f.status != "finished" and f.status != "error":
+                        raise self._lost(label, done, len(items))
+                    out[index[f.key]] = f.result()   # an item's own error, as it is
+                    done += 1
                     prog.update()
-        except BaseException:
-            self.client.cancel(futures)
+        except BaseException as exc:
+            self._cancel_soon(futures)
+            lost = isinstance(exc, Exception) and not isinstance(exc, ClusterError) and (
+                self.client.status != "running" or type(exc).__name__ in (
+                    "CancelledError", "FutureCancelledError", "CommClosedError"))
+            if lost:      # the cluster's fault, not an item's own error
+                raise self._lost(label, done, len(items)) from None
             raise
         return out
+
+    def _cancel_soon(self, futures) -> None:
+        """Cancel ``futures`` on the cluster, waiting 1 s at most (a lost scheduler does
+        not answer)."""
+        t = threading.Thread(target=lambda: self.client.cancel(futures), daemon=True)
+        t.start()
+        t.join(1.0)
 
     def submit(self, fn, *args):
         return self.client.submit(fn, *args, pure=False)
@@ -326,7 +369,7 @@ class DaskExecutor(Executor):
     def cancel(self, futures):
         futures = list(futures)
         if futures:
-            self.client.cancel(futures)
+            self._cancel_soon(futures)
 
     def describe(self) -> dict:
         return {"kind": self.kind, "workers": int(self.workers),
@@ -334,7 +377,9 @@ class DaskExecutor(Executor):
 
     def close(self) -> None:
         if self._own:
-            self.client.close()
+            t = threading.Thread(target=lambda: self.client.close(timeout=2), daemon=True)
+            t.start()
+            t.join(3.0)
 
 
 def executor_for(design=None, workers: int | None = None, scheduler: Any = None

@@ -13,7 +13,8 @@ failed or an analysis could not finish; 2 an invalid design or command line, or 
 ``--strict`` a rotation law the turntable cannot carry (a one-paragraph message, never a
 traceback); 3 an analysis that does not handle this design
 (:class:`~insdesign.errors.AnalysisUnavailableError`, e.g. the optimiser on a two-axis
-scheme); 130 interrupted.
+scheme); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: the work stops within 2 s,
+every worker process is ended and no partial file is left (:mod:`insdesign.interrupt`).
 
 A rotation law the turntable cannot carry (:func:`insdesign.api.law_problem`):
 ``check``, ``modulation``, ``covariance`` and ``simulate`` are kinematic or what-if
@@ -31,7 +32,14 @@ not depend on them.
 
 ``simulate`` and ``covariance`` take ``--timeseries PATH`` (``.csv``, or ``.parquet`` with
 the ``pandas`` extra): the result's time series (:meth:`insdesign.results.Tabular.export`),
-written whole or not at all. Progress goes to stderr on a terminal, never with ``-q``.
+written whole or not at all.
+
+Output paths (``report -o``, ``--timeseries``) are checked before any analysis: a path
+that is a directory, under a file or a broken link, or in a folder where no file can be
+created is an error (exit 2) naming the problem. A folder on the way that does not exist
+is created when the file is written, and the command says so first (``insdesign: note:
+the folder 'out' does not exist; it is created when the report is written``; not with
+``-q``); a report that cannot be written removes the folders it made. Progress goes to stderr on a terminal, never with ``-q``.
 
 The commands are adapters (:mod:`insdesign.cli.commands`): design -> analysis ->
 presentation (:mod:`insdesign.presentation`). An import error of insdesign's own modules
@@ -47,8 +55,8 @@ import textwrap
 from typing import Sequence
 
 from .. import __version__
-from ..errors import (AnalysisUnavailableError, DesignError, InfeasibleDesignError,
-                      InsDesignError)
+from ..errors import (AnalysisUnavailableError, ClusterError, DesignError,
+                      InfeasibleDesignError, InsDesignError)
 from . import commands
 from .budget import budget as _budget
 from .commands import CommandResult
@@ -61,7 +69,8 @@ EXIT_CODES = {0: "success",
               1: "a --strict requirement failed or an analysis could not finish",
               2: "an invalid design or command line, or an infeasible law under --strict",
               3: "an analysis that does not handle this design",
-              130: "interrupted"}
+              130: "interrupted by SIGINT (Ctrl-C)",
+              143: "terminated by SIGTERM"}
 
 #: Commands that compute on any law (kinematic or what-if): an infeasible law is a
 #: warning, and an error with --strict.
@@ -139,13 +148,15 @@ def _parser() -> argparse.ArgumentParser:
         if name in TIMESERIES:
             s.add_argument("--timeseries", metavar="PATH",
                            help="also write the time series to PATH (.csv, or .parquet "
-                                "with the pandas extra), SI values with their units")
+                                "with the pandas extra), SI values with their units; "
+                                "missing folders are created (the command says so)")
         adapter = COMMANDS[name][0]
         if hasattr(adapter, "add_arguments"):   # a command with flags of its own
             adapter.add_arguments(s)
         if name == "report":
             s.add_argument("-o", "--output", metavar="PATH",
-                           help="PDF path (default: reports/<design name>.pdf)")
+                           help="PDF path (default: reports/<design name>.pdf); missing "
+                                "folders are created (the command says so)")
             s.add_argument("--strict", action="store_true",
                            help="exit 1 if any requirement fails or the rotation law is "
                                 "infeasible on the turntable")
@@ -162,32 +173,119 @@ def _error(msg: str, code: int) -> int:
     return code
 
 
-def _check_timeseries(path: str) -> None:
-    """Refuse, before any analysis, a --timeseries path that cannot be written."""
+def _check_timeseries(path: str) -> list:
+    """Refuse, before any analysis, a --timeseries path that cannot be written; the
+    folders that writing it will create."""
     from pathlib import Path
+
+    from ..output import check_writable
     p = Path(path)
+    hint = "give --timeseries a .csv or .parquet path in a folder you can write to"
     if p.is_dir():
-        raise DesignError(f"{path!r} is a directory; give a file name", "--timeseries")
+        raise DesignError(f"{path!r} is a directory; {hint}", "--timeseries")
     if p.suffix.lower() not in (".csv", ".parquet"):
         raise DesignError(f"the file name must end in .csv or .parquet, got {path!r}",
                           "--timeseries")
     if p.suffix.lower() == ".parquet":
         from .._optional import require
         require("pyarrow", "--timeseries to a .parquet file")
+    return check_writable(p, "--timeseries", "the time series", hint)
+
+
+def _say_created(folders: list, what: str, args) -> None:
+    """The policy for a folder that does not exist: it is made when the file is written,
+    and the command says so beforehand (not with -q)."""
+    if folders and not args.quiet:
+        _say("note", f"the folder {str(folders[-1])!r} does not exist; it is created "
+                     f"when {what} is written")
+
+
+#: Seconds that --scheduler waits for the scheduler to answer, and for a first worker.
+SCHEDULER_TIMEOUT = 5.0
 
 
 def _check_scheduler(address: str) -> None:
-    """Refuse, before any analysis, a --scheduler that cannot be reached."""
-    from ..errors import ArgumentError
+    """Refuse, before any analysis, a --scheduler that cannot take the work: malformed,
+    unreachable, silent, not dask, or without a worker, each within
+    :data:`SCHEDULER_TIMEOUT` s (:mod:`insdesign.cluster`)."""
+    from ..errors import ArgumentError, ClusterError
     from ..executor import DaskExecutor
     try:
-        DaskExecutor(address, timeout=5.0).close()
-    except ArgumentError as exc:
+        DaskExecutor(address, timeout=SCHEDULER_TIMEOUT).close()
+    except (ArgumentError, ClusterError) as exc:
         raise DesignError(str(exc), "--scheduler") from None
 
 
+def _estimate(design, args):
+    """The up-front estimate of ``montecarlo`` and ``report`` (:mod:`insdesign.estimate`):
+    refused beyond reason, else said on a terminal before the work (not with -q)."""
+    from .. import estimate as E
+    if args.command == "montecarlo":
+        est = E.montecarlo_estimate(design, getattr(args, "runs", None),
+                                    getattr(args, "workers", None))
+        key = "--runs" if getattr(args, "runs", None) else "analysis.monte_carlo_runs"
+    elif args.command == "report":
+        from ..reporting.effort import report_effort
+        eff = report_effort(design)
+        est = E.report_estimate(design, eff.monte_carlo_rate, eff.output_step)
+        key = "analysis.monte_carlo_runs"
+    else:
+        return None
+    E.check(est, key)
+    if not args.quiet and sys.stderr.isatty():
+        print(f"insdesign: {est.sentence()}", file=sys.stderr, flush=True)
+    return est
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (:data:`EXIT_CODES`)."""
+    """Run the CLI; returns the exit code (:data:`EXIT_CODES`).
+
+    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.interrupt`
+    (exit 130 / 143, every worker process ended, no partial file). Run as the program
+    (``argv`` None), an interrupted command ends the process at once
+    (:func:`insdesign.interrupt.leave`), without the interpreter's finalisation."""
+    import warnings
+
+    from .. import interrupt
+    from ..errors import InsDesignWarning
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InsDesignWarning):     # one line, as the CLI's own
+            _say("warning", str(message))
+        else:
+            shown(message, category, filename, lineno, file, line)
+    if argv is None:     # the program: insdesign's warnings as its own lines
+        warnings.showwarning = show
+    with interrupt.handling():
+        try:
+            return _main(argv)
+        except KeyboardInterrupt:
+            code = _interrupted()
+        except Exception:
+            if interrupt.received() is None:
+                raise          # a bug: shown as one
+            code = _interrupted()   # the error an interrupted kernel left behind
+        finally:
+            warnings.showwarning = shown
+        if argv is None:
+            interrupt.leave(code)
+        return code
+
+
+def _interrupted() -> int:
+    """Say so, end every descendant process still alive, and give the exit code."""
+    import signal as _signal
+
+    from .. import interrupt
+    sig = interrupt.received()
+    interrupt.kill_descendants()
+    name = _signal.Signals(sig).name if sig is not None else "SIGINT"
+    return _error(f"interrupted ({name}); no output file was written or changed",
+                  interrupt.exit_code(130))
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -200,15 +298,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     notes = []
     try:
         if getattr(args, "timeseries", None):
-            _check_timeseries(args.timeseries)
+            _say_created(_check_timeseries(args.timeseries), "the time series", args)
         # optimize searches for a law that fits: the swing of the law the design holds
         # does not refuse it
         design = load_design(args.design, args.overrides,
                              law_swing=args.command != "optimize")
+        if args.command == "report":     # -o checked before any analysis, as above
+            from pathlib import Path
+
+            from ..reporting.writer import check_output, default_path
+            pdf = Path(args.output) if args.output else default_path(design)
+            if pdf.suffix.lower() == ".pdf":   # (the writer words a wrong suffix)
+                _say_created(check_output(pdf), "the report", args)
+        if getattr(args, "scheduler", None) is not None:   # "" too: it is an error
+            _check_scheduler(args.scheduler)
+        elif hasattr(args, "scheduler") and design.values.get("analysis.scheduler"):
+            _check_scheduler(design.values["analysis.scheduler"])   # the design's own
         if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
             design = design.with_execution(args.workers, args.scheduler)
-        if getattr(args, "scheduler", None):
-            _check_scheduler(args.scheduler)
+        est = _estimate(design, args)       # refused or said before any analysis
         problem = law_problem(design) if args.command != "optimize" else None
         if problem is not None:
             if args.command in WHAT_IF and args.strict:
@@ -216,6 +324,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             _say("warning", law_warning_text(problem))
             notes.append(warning("infeasible_law", law_warning_text(problem)))
         result = COMMANDS[args.command][0](design, args)
+        if est is not None and isinstance(result.data, dict):
+            result.data["estimate"] = est.as_dict()
+            result.data.setdefault("units", {})["estimate"] = dict(est.UNITS)
         for w in result.warnings:            # what the analysis itself warns about
             _say("warning", w["message"])
             notes.append(w)
@@ -228,14 +339,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                                   "--timeseries") from None
     except AnalysisUnavailableError as exc:
         return _error(str(exc), 3)
+    except ClusterError as exc:       # the cluster failed during the work
+        return _error(f"cluster error: {exc}", 1)
     except InfeasibleDesignError as exc:
         return _error(f"infeasible design: {exc}", 2)
     except InsDesignError as exc:
         key = getattr(exc, "key", None) or ""
         what = "invalid command line" if key.startswith("--") else "invalid design"
         return _error(f"{what}: {exc}", 2)
-    except KeyboardInterrupt:
-        return _error("interrupted", 130)
     try:
         if args.json:
             data = envelope(args.command, design, result.data, notes, version=__version__)

@@ -7,13 +7,13 @@ import errno
 import os
 import re
 import signal
-import tempfile
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import DesignError
-from ..output import Progress, atomic_path, dumps
+from ..interrupt import check as check_interrupt
+from ..output import Progress, atomic_path, check_writable, dumps
 from ..presentation.format import fmt
 from . import analyses, sections as S
 from .context import ReportContext, reason_phrase
@@ -61,44 +61,26 @@ def _why(exc: OSError) -> str:
     return exc.strerror or os.strerror(exc.errno) if exc.errno else str(exc)
 
 
-def check_output(pdf_path: Path) -> None:
+def check_output(pdf_path: Path) -> list[Path]:
     """Check, before any analysis, that the report can be written at ``pdf_path``.
 
     The PDF and the JSON beside it must not be directories; the nearest existing
     folder on the way to them must be a folder (not a file) in which a file can be
     created (this is tried, and the trial file removed). Missing folders are created
-    only when the report is written.
+    only when the report is written (and removed again if it cannot be); they are
+    returned (:func:`insdesign.output.check_writable`).
 
     Raises
     ------
     DesignError
         With key ``--output``, naming the path, what is wrong and what would do.
     """
-    what = f"cannot write the report to {str(pdf_path)!r}"
-    hint = "; give -o a PDF path in a folder you can write to"
-    for target in (pdf_path, pdf_path.with_suffix(".json")):
-        if target.is_dir():
-            raise DesignError(f"{what}: {str(target)!r} is a directory{hint}", "--output")
-    parent = pdf_path.parent
-    ancestor = parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        if ancestor.is_symlink():   # a dangling link
-            raise DesignError(f"{what}: {str(ancestor)!r} is a broken symbolic link{hint}",
-                              "--output")
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise DesignError(f"{what}: {str(ancestor)!r} is a file, not a folder{hint}",
-                          "--output")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".insdesign-write-check.", dir=ancestor)
-    except OSError as exc:
-        where = ("its folder" if ancestor == parent
-                 else f"the folder {str(ancestor)!r}, where {str(parent)!r} would be made")
-        raise DesignError(f"{what}: no file can be created in {where} "
-                          f"({_why(exc)}){hint}", "--output") from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(tmp)
+    hint = "give -o a PDF path in a folder you can write to"
+    json_path = pdf_path.with_suffix(".json")
+    if json_path.is_dir():
+        raise DesignError(f"cannot write the report to {str(pdf_path)!r}: "
+                          f"{str(json_path)!r} is a directory; {hint}", "--output")
+    return check_writable(pdf_path, "--output", "the report", hint)
 
 
 def default_path(design) -> Path:
@@ -219,32 +201,38 @@ def write_report(design, path: str | Path | None = None, quiet: bool = False,
 
 
 class _InterruptsHeld:
-    """Hold off Ctrl-C (SIGINT) from the moment the report files go into place to the end.
+    """Hold off SIGINT and SIGTERM from the moment the report files go into place to the
+    end.
 
     Before :meth:`hold`, an interrupt stops the report and nothing is written (the
     temporary files and the folders made for them are removed). From :meth:`hold` on -
     the two renames that put the PDF and the JSON in place, and the shutdown of the
-    worker process - SIGINT is ignored: the files are complete, so the run finishes and
-    says what it wrote, rather than saying "interrupted" beside a complete report.
-    Outside the main thread there is no SIGINT to hold off, and this does nothing.
+    worker process - both signals are ignored: the files are complete, so the run
+    finishes and says what it wrote, rather than saying "interrupted" beside a complete
+    report (or leaving the PDF renamed and not its JSON). Outside the main thread there
+    is no signal to hold off, and this does nothing.
     """
+
+    _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self):
         self._held = False
-        self._previous = None
+        self._previous = {}
 
     def __enter__(self) -> "_InterruptsHeld":
         return self
 
     def hold(self) -> None:
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            self._previous = {s: signal.signal(s, signal.SIG_IGN) for s in self._SIGNALS}
             self._held = True
+            check_interrupt()    # one that came before (and was swallowed) still counts
 
     def __exit__(self, *exc) -> None:
         if self._held:   # a handler not set from Python (None) cannot be put back
-            signal.signal(signal.SIGINT, self._previous if self._previous is not None
-                          else signal.default_int_handler)
+            for s, h in self._previous.items():
+                signal.signal(s, h if h is not None else (
+                    signal.default_int_handler if s == signal.SIGINT else signal.SIG_DFL))
             self._held = False
 
 
