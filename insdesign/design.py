@@ -43,6 +43,7 @@ from .alignment import ALIGNMENT_FIELDS
 from .alignment import check_design as check_alignment
 from .errors import DesignError
 from .rotation import LAWS, design_fields, law_from_design
+from .plausibility import ALLOW_KEY, check_plausible
 from .schema import NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field, quantity
 from .sensors import IMU_FIELDS, check_signs, grade_values
 from .presentation.format import format_quantity
@@ -158,6 +159,10 @@ _ANALYSIS_REQUIREMENTS: dict[str, Field] = {
                                      doc="'random': sensor errors drawn from the imu "
                                          "1-sigma values; 'nominal': the constant errors "
                                          "as given, with their signs"),
+    "analysis.allow_implausible": Field(
+        "bool", doc="true: accept sensor and turntable values beyond the plausibility "
+                    "bounds of every grade (see 'Plausibility bounds'); unset: refuse "
+                    "them as a likely unit slip"),
     "analysis.workers": Field("int", lo=1, hi=4096,
                               doc="local worker processes for independent work (Monte "
                                   "Carlo runs, sweeps, Pareto points; default one per "
@@ -470,6 +475,8 @@ def _build(raw: dict, source: str, overrides: list[str]) -> Design:
     for key, f in SCHEMA.items():
         text = merged.get(key, f.default)
         values[key] = None if text is None else parse_field(key, text, f)
+    if not values[ALLOW_KEY]:
+        check_plausible(values, merged, grade_name)
     design = Design(values, source, overrides, explicit=set(merged))
     _cross_check(design)
     return design

@@ -36,7 +36,8 @@ class Field:
     ----------
     kind : str
         ``"quantity"``, ``"choice"``, ``"str"``, ``"int"``, ``"ratio"`` (a dimensionless
-        number), ``"quantity_list"`` or ``"table_list"``.
+        number), ``"bool"`` (``true`` or ``false``), ``"quantity_list"`` or
+        ``"table_list"``.
     unit : str
         The unit in which the value is shown (and whose dimension it must have).
     default : Any
@@ -202,6 +203,12 @@ def parse_field(key: str, text: Any, f: Field) -> Any:
     if f.kind == "str":
         if not isinstance(text, str) or not text.strip():
             raise DesignError(f"expected a non-empty string, got {text!r}", key)
+        return text
+    if f.kind == "bool":
+        if isinstance(text, str) and text.strip().lower() in ("true", "false"):
+            return text.strip().lower() == "true"
+        if not isinstance(text, bool):
+            raise DesignError(f"expected true or false, got {text!r}", key)
         return text
     if f.kind == "int":
         if isinstance(text, bool) or not isinstance(text, int):

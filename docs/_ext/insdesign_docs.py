@@ -3,6 +3,8 @@
 * ``.. insdesign-schema::`` - every design-file key from :data:`insdesign.design.SCHEMA`:
   its unit, default and range, and what it is (one table per section);
 * ``.. insdesign-grades::`` - the values each IMU grade gives the ``imu`` keys;
+* ``.. insdesign-plausibility::`` - the plausibility bounds of the sensor and turntable
+  keys, per grade (:mod:`insdesign.plausibility`);
 * ``.. insdesign-laws::`` - the rotation laws of the registry and the keys each needs;
 * ``.. insdesign-cli::`` - ``insdesign COMMAND --help`` of every command;
 * ``.. insdesign-json-schema::`` - the JSON Schema of every command's ``--json``;
@@ -75,7 +77,7 @@ def _default(key: str, f) -> str:
 
 def _kind(f) -> str:
     what = {"quantity": "a quantity", "choice": "one of", "str": "text",
-            "int": "an integer", "ratio": "a ratio (number)",
+            "int": "an integer", "ratio": "a ratio (number)", "bool": "true or false",
             "quantity_list": "a list of quantities", "table_list": "a list of tables"}
     text = what.get(f.kind, f.kind)
     if f.per_axis:
@@ -127,6 +129,26 @@ def grades_rst() -> str:
         for g in GRADE_NAMES:
             v = grades[g].get(key)
             out.append(f"     - {_lit(json.dumps(v) if isinstance(v, list) else v) or '-'}")
+    return "\n".join(out) + "\n"
+
+
+def plausibility_rst() -> str:
+    """The plausibility bounds of each sensor key per grade, and of the turntable keys."""
+    from insdesign.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
+    from insdesign.sensors import GRADE_NAMES
+    out = [".. list-table::", "   :header-rows: 1", "", "   * - key", "     - unit"]
+    out += [f"     - ``{g}``" for g in GRADE_NAMES] + ["     - any grade (refused beyond)"]
+    for key in SENSOR_BANDS:
+        unit = plausible_range(key)[0]
+        out += [f"   * - ``{key}``", f"     - ``{unit}``"]
+        for g in (*GRADE_NAMES, None):
+            _, lo, hi = plausible_range(key, g)
+            out.append(f"     - {lo:g} to {hi:g}")
+    out += ["", ".. list-table::", "   :header-rows: 1", "", "   * - key", "     - unit",
+            "     - plausible (refused beyond)"]
+    for key in TURNTABLE_BANDS:
+        unit, lo, hi = plausible_range(key)
+        out += [f"   * - ``{key}``", f"     - ``{unit}``", f"     - {lo:g} to {hi:g}"]
     return "\n".join(out) + "\n"
 
 
@@ -201,7 +223,8 @@ def _directive(fn):
 
 def setup(app):
     for name, fn in (("insdesign-schema", schema_rst), ("insdesign-grades", grades_rst),
-                     ("insdesign-laws", laws_rst), ("insdesign-cli", cli_rst),
+                     ("insdesign-laws", laws_rst),
+                     ("insdesign-plausibility", plausibility_rst), ("insdesign-cli", cli_rst),
                      ("insdesign-json-schema", json_schema_rst),
                      ("insdesign-studies", studies_rst)):
         app.add_directive(name, _directive(fn))
