@@ -29,6 +29,7 @@ import copy
 import hashlib
 import json
 import math
+import re
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -43,6 +44,7 @@ from .alignment import ALIGNMENT_FIELDS
 from .alignment import check_design as check_alignment
 from .errors import DesignError
 from .rotation import LAWS, design_fields, law_from_design
+from .design_scope import reads, readers, selector_of, what_it_reads
 from .plausibility import ALLOW_KEY, check_plausible
 from .schema import NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field, quantity
 from .sensors import IMU_FIELDS, check_signs, grade_values
@@ -278,6 +280,26 @@ class Design:
     def name(self) -> str:
         return self.values["mission.name"]
 
+    def __repr__(self) -> str:
+        extra = f", overrides {self.overrides}" if self.overrides else ""
+        return (f"<Design {self.name!r} from {self.source}{extra}: {self.mission.profile} "
+                f"{self.display('mission.duration')}, {self.imu.grade} IMU, "
+                f"{self.rotation.law} law; sha256 {self.digest()[:16]}>")
+
+    def _repr_html_(self) -> str:
+        """The normalised design as an HTML table (key, value with its unit) for Jupyter."""
+        import html as _html
+        rows = []
+        for section, body in self.normalized().items():
+            flat = flatten(body, f"{section}.")
+            if not flat:
+                continue
+            rows.append(f"<tr><th colspan='2' style='text-align:left'>[{section}]</th></tr>")
+            rows += [f"<tr><td>{_html.escape(k)}</td><td>{_html.escape(str(v))}</td></tr>"
+                     for k, v in flat.items()]
+        return (f"<table><caption style='text-align:left'>{_html.escape(repr(self))}"
+                f"</caption>{''.join(rows)}</table>")
+
     # ---------------------------------------------------------- presentation
     def display(self, key: str) -> Any:
         """The value of ``key`` as a person writes it (a string with units)."""
@@ -304,6 +326,8 @@ class Design:
         """Nested dict of every set key, with values as strings with units."""
         out: dict[str, dict] = {s: {} for s in SECTIONS}
         for key in SCHEMA:
+            if not reads(key, self.values):
+                continue                  # a key the law, alignment mode or profile ignores
             shown = self.display(key)
             if shown is None:
                 continue
@@ -331,19 +355,7 @@ class Design:
     def to_toml(self) -> str:
         """The normalised design as TOML text (it loads back to the same design)."""
         lines = []
-
-        def val(v):
-            if isinstance(v, str):
-                return json.dumps(v)
-            if isinstance(v, bool):
-                return "true" if v else "false"
-            if isinstance(v, (int, float)):
-                return repr(v)
-            if isinstance(v, list):
-                return "[" + ", ".join(val(x) for x in v) + "]"
-            if isinstance(v, dict):
-                return "{ " + ", ".join(f"{k} = {val(x)}" for k, x in v.items()) + " }"
-            raise TypeError(v)
+        val = toml_value
 
         def emit(prefix, d):
             for k, v in d.items():
@@ -395,14 +407,77 @@ class Design:
             explicit.add(key)
         return Design(values, self.source, list(self.overrides), explicit)
 
-    def with_overrides(self, overrides: Sequence[str]) -> "Design":
-        """A new design with ``KEY=VALUE`` overrides applied on top of this one."""
+    def with_overrides(self, overrides: "str | Mapping[str, Any] | Sequence[str]"
+                       ) -> "Design":
+        """A new design with overrides (as :func:`load_design` takes them) applied on top
+        of this one."""
+        overrides = override_list(overrides)
         raw = _unflatten({k: self.display(k) for k in self.explicit})
         apply_overrides(raw, overrides)
-        return _build(raw, self.source, list(self.overrides) + list(overrides))
+        return _build(raw, self.source, list(self.overrides) + overrides,
+                      _positions(overrides))
 
 
 # ============================================================== building a design
+
+def toml_value(v: Any) -> str:
+    """A value as TOML text (a string, bool, number, list or inline table)."""
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return repr(v.item() if hasattr(v, "item") else v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    raise DesignError(f"cannot write {type(v).__name__} {v!r} as a design value; give a "
+                      f"string with its unit, a number, a list or a table")
+
+
+def override_list(overrides: "str | Mapping[str, Any] | Sequence[str] | None") -> list[str]:
+    """Overrides as a list of ``KEY=VALUE`` strings.
+
+    Parameters
+    ----------
+    overrides : str, mapping or sequence of str, optional
+        One ``"KEY=VALUE"`` string (``"rotation.amplitude=140 deg"``), a mapping of keys to
+        values (``{"rotation.amplitude": "140 deg"}``, values as a design file writes them),
+        or a sequence of ``KEY=VALUE`` strings (what ``--set`` gives); None for none.
+
+    Raises
+    ------
+    DesignError
+        For another type, naming what is accepted.
+    """
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        return [overrides]
+    if isinstance(overrides, Mapping):
+        return [f"{k}={toml_value(v)}" for k, v in overrides.items()]
+    if isinstance(overrides, (list, tuple)) and all(isinstance(o, str) for o in overrides):
+        return list(overrides)
+    raise DesignError(f"overrides must be a 'KEY=VALUE' string, a mapping of keys to "
+                      f"values or a list of 'KEY=VALUE' strings, got "
+                      f"{type(overrides).__name__} {overrides!r}"[:300], "overrides")
+
+
+_INDEXED = re.compile(r"^(?P<base>[a-z_.]+)\[(?P<i>-?\d+)\]\.(?P<sub>[a-z_]+)$")
+
+
+def _positions(overrides: Sequence[str]) -> dict[str, int]:
+    """Schema key -> the position of the last of ``overrides`` that sets it."""
+    return {override_key(o): i for i, o in enumerate(overrides)}
+
+
+def override_key(item: str) -> str:
+    """The schema key an override sets (``mission.segments`` for
+    ``mission.segments[1].duration=5 s``)."""
+    key = item.split("=", 1)[0].strip()
+    m = _INDEXED.match(key)
+    return m.group("base") if m else key
 
 def _unflatten(flat: dict[str, Any]) -> dict:
     raw: dict = {}
@@ -415,14 +490,18 @@ def _unflatten(flat: dict[str, Any]) -> dict:
     return raw
 
 
-def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
-    """Apply ``KEY=VALUE`` strings to a raw (nested) design dict, in place.
+def apply_overrides(raw: dict, overrides: "str | Mapping[str, Any] | Sequence[str]"
+                    ) -> dict:
+    """Apply ``KEY=VALUE`` overrides to a raw (nested) design dict, in place.
 
     The value is read as a TOML value if it is one (``3``, ``"140 deg"``,
     ``["1 deg/h", "2 deg/h", "0 deg/h"]``), and as a plain string otherwise
-    (``140 deg``, as a shell leaves ``rotation.amplitude="140 deg"``).
+    (``140 deg``, as a shell leaves ``rotation.amplitude="140 deg"``). A key of one row
+    of a list of tables is given with the row's index from 0:
+    ``mission.segments[1].duration=5 s`` (``-1`` is the last row). ``overrides`` may be
+    one string, a mapping or a list (:func:`override_list`).
     """
-    for item in overrides:
+    for item in override_list(overrides):
         if "=" not in item:
             raise DesignError(f"override {item!r} is not of the form KEY=VALUE, "
                               f"e.g. rotation.amplitude=\"140 deg\"", "--set")
@@ -433,24 +512,101 @@ def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
             raise DesignError(f"'{key}' is a section; set one of its keys, e.g. "
                               f"{next(k for k in SCHEMA if k.startswith(key + '.'))}=...",
                               key)
-        if key not in SCHEMA:
-            raise DesignError(f"unknown key in --set {item!r}.{hint(key, SCHEMA)}", key)
+        indexed = _INDEXED.match(key)
+        base = indexed.group("base") if indexed else key
+        if base not in SCHEMA:
+            raise DesignError(f"unknown key in --set {item!r}.{hint(base, SCHEMA)}", key)
         try:
             value = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:
             value = text
         node = raw
-        *parts, last = key.split(".")
+        *parts, last = base.split(".")
         for p in parts:
             nxt = node.setdefault(p, {})
             if not isinstance(nxt, dict):
                 raise DesignError(f"cannot set {key}: {p} is not a table", key)
             node = nxt
-        node[last] = value
+        if indexed:
+            _set_row(node, last, base, key, int(indexed.group("i")), indexed.group("sub"),
+                     value)
+        else:
+            node[last] = value
     return raw
 
 
-def _build(raw: dict, source: str, overrides: list[str]) -> Design:
+def _set_row(node: dict, last: str, base: str, key: str, i: int, sub: str,
+             value: Any) -> None:
+    """``node[last][i][sub] = value`` for an indexed override of a list of tables."""
+    f = SCHEMA[base]
+    if f.kind != "table_list":
+        raise DesignError(f"{base} is not a list of tables; an index [i] is for "
+                          f"mission.segments and rotation.positions", key)
+    if sub not in f.item_schema:
+        raise DesignError(f"unknown key '{sub}' of a row of {base}.{hint(sub, f.item_schema)} "
+                          f"Accepted: {', '.join(f.item_schema)}", key)
+    rows = node.get(last, copy.deepcopy(f.default) or [])
+    if not isinstance(rows, list):
+        raise DesignError(f"cannot set {key}: {base} is not a list of tables", key)
+    if not -len(rows) <= i < len(rows):
+        raise DesignError(f"there is no row {i}: {base} has {len(rows)} row"
+                          f"{'' if len(rows) == 1 else 's'} (indices 0 to {len(rows) - 1}); "
+                          f"set the whole list to add one", key)
+    rows = [dict(r) for r in rows]
+    rows[i][sub] = value
+    node[last] = rows
+
+
+def _says_none(key: str, value: Any) -> bool:
+    """Whether a value only says what an ignoring law or profile implies: an empty list
+    of tables (no segments, no positions) or a zero speed (a stationary profile)."""
+    if SCHEMA[key].kind == "table_list":
+        return value == []
+    if key == "mission.speed":
+        try:
+            return parse_field(key, value, SCHEMA[key]) == 0
+        except DesignError:
+            return False
+    return False
+
+
+def _scope(flat: dict, late: Mapping[str, int]) -> None:
+    """Refuse a key that the design's law, alignment mode or profile does not read, in
+    place; a key whose law, mode or profile a later override replaced is dropped
+    (:mod:`insdesign.design_scope`). ``late``: key -> the position of the last override
+    that sets it (a key of the file: absent)."""
+    selected = {}
+    for sel in ("rotation.law", "alignment.mode", "mission.profile"):
+        selected[sel] = parse_field(sel, flat.get(sel, SCHEMA[sel].default), SCHEMA[sel])
+    for key in list(flat):
+        if reads(key, selected):
+            continue
+        sel = selector_of(key)
+        if late.get(sel, -1) > late.get(key, -1):
+            del flat[key]                 # a later override replaced the law/mode/profile
+            continue
+        if key.startswith("mission.sea."):
+            continue                      # _cross_check names the sea state's profile
+        if _says_none(key, flat[key]):
+            del flat[key]                 # "no segments", "at rest": what is read anyway
+            continue
+        choice = selected[sel]
+        what = [k for k in what_it_reads(sel, choice)]
+        who = readers(key)
+        word = {"rotation.law": "law", "alignment.mode": "mode",
+                "mission.profile": "profile"}[sel]
+        subject = (f"the {choice} law" if sel == "rotation.law" else
+                   f"{sel} = {json.dumps(choice)}")
+        does = (f"reads {', '.join(what)}" if what else
+                f"reads no other {sel.split('.')[0]} key")
+        fix = (f"or set {sel} to a {word} that reads it "
+               f"({', '.join(json.dumps(w) for w in who)})" if who else "")
+        raise DesignError(f"{subject} does not read {key} ({does}): it would be ignored; "
+                          f"remove it{', ' + fix if fix else ''}", key)
+
+
+def _build(raw: dict, source: str, overrides: list[str],
+           late: Mapping[str, int] | None = None) -> Design:
     if not isinstance(raw, dict):
         raise DesignError("the design must be a TOML table")
     for section in raw:
@@ -464,6 +620,7 @@ def _build(raw: dict, source: str, overrides: list[str]) -> Design:
     for key, v in flat.items():
         if key not in SCHEMA:
             raise DesignError(f"unknown key.{hint(key, SCHEMA)}", key)
+    _scope(flat, late or {})
 
     # the IMU grade fills in the imu keys the file does not give
     grade = flat.get("imu.grade", SCHEMA["imu.grade"].default)
@@ -508,12 +665,25 @@ def _cross_check(d: Design) -> None:
         raise DesignError(f"the segments last {total / 3600:.4g} h, longer than "
                           f"mission.duration = {d.mission.duration / 3600:.4g} h",
                           "mission.segments")
+    changes = {"turn": "heading_change", "climb": "altitude_change",
+               "speed": "speed_change"}
     for i, s in enumerate(d.mission.segments):
-        need = {"turn": "heading_change", "climb": "altitude_change",
-                "speed": "speed_change"}.get(s["kind"])
+        need = changes.get(s["kind"])
         if need and need not in s:
             raise DesignError(f"a '{s['kind']}' segment needs {need}",
                               f"mission.segments[{i}]")
+        other = [k for k in changes.values() if k in s and k != need]
+        if other:
+            takes = f"only {need}" if need else "no change (only its duration)"
+            raise DesignError(f"a '{s['kind']}' segment takes {takes}; {other[0]} would be "
+                              f"ignored: remove it, or make the segment a "
+                              f"'{next(k for k, v in changes.items() if v == other[0])}'",
+                              f"mission.segments[{i}].{other[0]}")
+        if need and s[need] == 0:
+            unit = SEGMENT_SCHEMA[need].unit
+            raise DesignError(f"a '{s['kind']}' of 0 {unit} changes nothing: give a non-zero "
+                              f"{need}, or make it kind = \"straight\"",
+                              f"mission.segments[{i}].{need}")
     if abs(d.mission.latitude) > 89.0 * _DEG:
         raise DesignError("the north-pointing ENU navigation frame cannot be used "
                           "within 1 deg of a pole (the transport rate is singular there); "
@@ -541,8 +711,10 @@ def load_design(path: str | Path | None = None,
         A TOML design file, or the name of a built-in example (:func:`builtin_designs`,
         e.g. ``"ship"`` or ``"heavy-block"``) that is not a file. None gives the built-in
         default design (the paper's case).
-    overrides : sequence of str
-        ``KEY=VALUE`` strings applied after the file, as ``--set`` does.
+    overrides : str, mapping or sequence of str
+        Applied after the file, as ``--set`` does: one ``"KEY=VALUE"`` string, a mapping
+        ``{"rotation.amplitude": "140 deg"}`` or a list of ``KEY=VALUE`` strings; a row of
+        a list of tables by its index, ``"mission.segments[1].duration=5 s"``.
 
     Returns
     -------
@@ -588,8 +760,9 @@ def load_design(path: str | Path | None = None,
     except tomllib.TOMLDecodeError as exc:
         raise DesignError(f"design file {source!r} is not valid TOML: {exc}") from None
     raw = copy.deepcopy(raw)
+    overrides = override_list(overrides)
     apply_overrides(raw, overrides)
-    return _build(raw, source, list(overrides))
+    return _build(raw, source, overrides, _positions(overrides))
 
 
 def default_design(overrides: Sequence[str] = ()) -> Design:

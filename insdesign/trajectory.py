@@ -353,10 +353,14 @@ class Trajectory:
                 rate = abs(s.change) / (s.duration - r)
                 bank = math.degrees(math.atan(v * rate / earth.G0))
                 if bank > 75.0:
+                    # the shortest turn that passes: T - min(T/4, RAMP_MAX) = the plateau
+                    # time at the 75-deg rate
+                    x = abs(s.change) * v / (earth.G0 * math.tan(math.radians(75.0)))
+                    t_min = x / 0.75 if x / 0.75 <= 4 * RAMP_MAX else x + RAMP_MAX
                     raise DesignError(
                         f"turn of {math.degrees(s.change):g} deg in {s.duration:g} s at "
                         f"{v:g} m/s needs a bank of {bank:.3g} deg (limit 75 deg); lengthen "
-                        f"the turn", key)
+                        f"the turn to at least {math.ceil(t_min * 10) / 10:g} s", key)
             if s.end > self.duration * (1 + 1e-12):
                 raise DesignError(f"segment ends at {s.end:g} s, after the mission's end "
                                   f"({self.duration:g} s)", key)

@@ -238,3 +238,157 @@ def test_route_over_the_pole_is_refused():
         assert r.returncode == 2, r.stderr
         assert "mission.segments" in r.stderr and "passes latitude 89 deg north" in r.stderr
         assert "Traceback" not in r.stderr
+
+
+# ============================================== keys checked against law, mode, profile
+
+def test_a_key_of_another_law_is_an_error(tmp_path):
+    p = write(tmp_path, '[rotation]\nlaw = "continuous"\nrate = "6 deg/s"\n'
+                        'amplitude = "140 deg"\n[turntable]\nangle_range = "unlimited"\n')
+    with pytest.raises(DesignError) as err:
+        load_design(p)
+    assert str(err.value) == (
+        "rotation.amplitude: the continuous law does not read rotation.amplitude (reads "
+        "rotation.axis, rotation.rate): it would be ignored; remove it, or set rotation.law "
+        "to a law that reads it (\"sinusoidal\")")
+    # an override of a key the file's law does not read: the same error
+    with pytest.raises(DesignError, match=r"^rotation\.rate: the sinusoidal law does not "
+                                          r"read rotation\.rate"):
+        load_design(None, ["rotation.rate=6 deg/s"])
+
+
+def test_perfect_alignment_with_alignment_keys_is_an_error(tmp_path):
+    p = write(tmp_path, '[alignment]\nmode = "perfect"\nduration = "10 min"\n')
+    with pytest.raises(DesignError) as err:
+        load_design(p)
+    assert str(err.value) == (
+        "alignment.duration: alignment.mode = \"perfect\" does not read alignment.duration "
+        "(reads no other alignment key): it would be ignored; remove it, or set "
+        "alignment.mode to a mode that reads it (\"gyrocompass\")")
+    with pytest.raises(DesignError, match=r"alignment\.tilt: alignment\.mode = "
+                                          r"\"gyrocompass\" does not read"):
+        load_design(None, ["alignment.tilt=1 arcmin"])
+
+
+def test_an_override_of_the_law_or_mode_drops_the_files_keys_it_does_not_read():
+    """--set alignment.mode=perfect on the default file (which gives a duration) and
+    --set rotation.law=continuous (the file gives an amplitude) replace the file's mode
+    and law; the normalised design shows only what is read, and loads back the same."""
+    d = load_design(None, ["alignment.mode=perfect", "rotation.law=continuous",
+                           "rotation.rate=6 deg/s", "turntable.angle_range=unlimited"])
+    norm = d.normalized()
+    assert norm["alignment"] == {"mode": "perfect"}
+    assert set(norm["rotation"]) == {"law", "heading_isolation", "axis", "rate"}
+    assert "rotation.amplitude" not in d.explicit
+    # the ignored keys hold their defaults, so equal normalised designs are equal designs
+    assert d.rotation.amplitude == load_design(None, []).rotation.amplitude
+    # overrides apply in order: a key set before the law changes is dropped, after it
+    # (the user's last word) it is an error
+    unlimited = ["turntable.angle_range=unlimited", "rotation.rate=6 deg/s"]
+    load_design(None, [*unlimited, "rotation.amplitude=100 deg", "rotation.law=continuous"])
+    with pytest.raises(DesignError, match=r"^rotation\.amplitude: the continuous law"):
+        load_design(None, [*unlimited, "rotation.law=continuous", "rotation.amplitude=1 deg"])
+
+
+@pytest.mark.parametrize("name", ["default", "ship", "heavy-block"])
+def test_every_example_prints_only_what_it_reads_and_loads_back(tmp_path, name):
+    from insdesign.design_scope import reads
+    d = load_design(name)
+    d2 = load_design(write(tmp_path, d.to_toml()))
+    assert d2.digest() == d.digest()
+    flat = {f"{s}.{k}" for s, body in d.normalized().items() for k in body}
+    assert all(reads(k, d.values) for k in flat if k in SCHEMA)
+
+
+def test_a_stationary_profile_refuses_flight_keys_but_not_none(tmp_path):
+    p = write(tmp_path, '[mission]\nprofile = "stationary"\nspeed = "200 m/s"\n')
+    with pytest.raises(DesignError, match=r"^mission\.speed: mission\.profile = "
+                                          r"\"stationary\" does not read mission\.speed"):
+        load_design(p)
+    # 'no segments' and 'at rest' say what a stationary profile is anyway
+    d = load_design(write(tmp_path, '[mission]\nprofile = "stationary"\nspeed = "0 m/s"\n'
+                                    'segments = []\n'))
+    assert d.mission.profile == "stationary"
+
+
+@pytest.mark.parametrize("seg, match", [
+    ('{ kind = "turn", duration = "60 s", heading_change = "0 deg" }',
+     r"mission\.segments\[0\]\.heading_change: a 'turn' of 0 deg changes nothing"),
+    ('{ kind = "climb", duration = "60 s", altitude_change = "0 m" }',
+     r"mission\.segments\[0\]\.altitude_change: a 'climb' of 0 m changes nothing"),
+    ('{ kind = "straight", duration = "60 s", heading_change = "10 deg" }',
+     r"mission\.segments\[0\]\.heading_change: a 'straight' segment takes no change.*"
+     r"make the segment a 'turn'"),
+    ('{ kind = "turn", duration = "60 s", heading_change = "10 deg", speed_change = '
+     '"1 m/s" }', r"segments\[0\]\.speed_change: a 'turn' segment takes only "
+                  r"heading_change"),
+], ids=["zero-turn", "zero-climb", "straight-with-turn", "turn-with-speed"])
+def test_segment_keys_checked_against_their_kind(tmp_path, seg, match):
+    with pytest.raises(DesignError, match=match):
+        load_design(write(tmp_path, f'[mission]\nsegments = [{seg}]\n'))
+
+
+def test_a_swing_beyond_the_cable_is_an_error_not_a_warning():
+    with pytest.raises(DesignError, match=r"^rotation\.amplitude: the sinusoidal law swings "
+                                          r"-170\.\.170 deg .* turntable\.angle_range = 300"):
+        load_design(None, ["rotation.amplitude=170 deg", "turntable.angle_range=300 deg"])
+
+
+def test_a_turn_too_short_for_its_bank_says_which_duration_passes():
+    """90 deg at 220 m/s within 75 deg of bank: the plateau rate g tan(75 deg) / v over
+    T - T/4 (a ramp of T/4 below 40 s) gives T >= (pi/2) v / (g tan 75) / 0.75 = 12.59 s."""
+    t_min = (math.pi / 2) * 220 / (9.80665 * math.tan(math.radians(75))) / 0.75
+    assert t_min == pytest.approx(12.59, abs=0.01)
+    from insdesign.trajectory import build_trajectory
+
+    def fly(duration):
+        return build_trajectory(load_design(None, [f"mission.segments[1].duration={duration}"]))
+    with pytest.raises(DesignError, match=r"lengthen the turn to at least 12\.6 s"):
+        fly("5 s")
+    fly("12.6 s")                                                   # it passes
+    with pytest.raises(DesignError, match="bank of 75"):
+        fly("12.58 s")
+
+
+# ============================================== overrides: a string, a mapping, an index
+
+def test_overrides_accept_a_string_a_mapping_and_a_list():
+    one = load_design(None, "rotation.amplitude=140 deg")
+    assert math.degrees(one.rotation.amplitude) == pytest.approx(140)
+    assert one.overrides == ["rotation.amplitude=140 deg"]
+    mapping = load_design(None, {"rotation.amplitude": "140 deg",
+                                 "imu.gyro.bias": ["1 deg/h", "2 deg/h", "3 deg/h"],
+                                 "analysis.seed": 7})
+    assert mapping.rotation.amplitude == one.rotation.amplitude
+    assert mapping.analysis.seed == 7
+    assert mapping.imu.gyro.bias[2] == pytest.approx(math.radians(3) / 3600)
+    assert one.with_overrides("analysis.seed=3").analysis.seed == 3
+    assert one.with_overrides({"analysis.seed": 4}).analysis.seed == 4
+    with pytest.raises(DesignError, match="overrides must be a 'KEY=VALUE' string, a "
+                                          "mapping"):
+        load_design(None, 3)
+
+
+def test_an_indexed_override_sets_one_row_of_a_list_of_tables():
+    d = load_design(None, ["mission.segments[1].duration=45 s"])
+    base = load_design()
+    assert d.mission.segments[1]["duration"] == 45.0
+    assert d.mission.segments[1]["heading_change"] == base.mission.segments[1]["heading_change"]
+    assert [s["duration"] for i, s in enumerate(d.mission.segments) if i != 1] == \
+        [s["duration"] for i, s in enumerate(base.mission.segments) if i != 1]
+    assert load_design(None, ["mission.segments[-1].duration=50 s"]) \
+        .mission.segments[-1]["duration"] == 50.0
+    # the same through with_overrides and a mapping
+    assert base.with_overrides({"mission.segments[1].duration": "45 s"}).digest() == \
+        d.digest()
+    with pytest.raises(DesignError, match=r"^mission\.segments\[12\]\.duration: there is "
+                                          r"no row 12: mission\.segments has 9 rows"):
+        load_design(None, ["mission.segments[12].duration=5 s"])
+    with pytest.raises(DesignError, match=r"unknown key 'duraton'.*Did you mean "
+                                          r"'duration'"):
+        load_design(None, ["mission.segments[1].duraton=5 s"])
+    with pytest.raises(DesignError, match=r"rotation\.amplitude is not a list of tables"):
+        load_design(None, ["rotation.amplitude[0].x=5 s"])
+    r = run_cli("check", "--set", "mission.segments[1].duration=45 s")
+    assert r.returncode == 0 and '{ kind = "turn", duration = "45 s", heading_change = ' \
+        '"90 deg" },' in r.stdout
