@@ -42,8 +42,8 @@ def require(name: str, feature: str | None = None) -> ModuleType:
     Raises
     ------
     OptionalDependencyError
-        If the package is not installed; the message names ``pip install
-        "insdesign[<extra>]"``.
+        If the package is not installed; the message names ``pip install <name>`` and
+        the extra of insdesign that installs it.
     """
     extra, what = OPTIONAL.get(name, (name, name))
     try:
@@ -51,8 +51,9 @@ def require(name: str, feature: str | None = None) -> ModuleType:
     except ImportError:
         raise OptionalDependencyError(
             f"{feature or what} needs the optional package {name!r}, which is not "
-            f"installed; install it with: pip install \"insdesign[{extra}]\" "
-            f"(or pip install {name})") from None
+            f"installed; install it with: pip install {name} (or with insdesign's "
+            f"'{extra}' extra: pip install \".[{extra}]\" in a clone of insdesign, pip "
+            f"install \"insdesign[{extra}]\" from a package index)") from None
 
 
 def available(name: str) -> bool:

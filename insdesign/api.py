@@ -63,8 +63,10 @@ def as_design(design: Design | str | os.PathLike | None = None,
     design : Design, str, path-like or None
         A loaded design, the path of a TOML design file, or None for the built-in
         default design.
-    overrides : sequence of str
-        ``KEY=VALUE`` strings (``"rotation.period=60 s"``), as ``--set`` takes them.
+    overrides : str, mapping or sequence of str
+        ``KEY=VALUE`` strings (``"rotation.period=60 s"``), as ``--set`` takes them: one
+        string, a list of them, or a mapping ``{"rotation.period": "60 s"}``; a row of a
+        list of tables by its index (``"mission.segments[1].duration=5 s"``).
 
     Returns
     -------
@@ -77,8 +79,6 @@ def as_design(design: Design | str | os.PathLike | None = None,
     ArgumentError
         If ``design`` is none of these.
     """
-    if isinstance(overrides, str):
-        overrides = [overrides]
     if isinstance(design, Design):
         return design.with_overrides(overrides) if overrides else design
     if design is None or isinstance(design, (str, os.PathLike)):
@@ -216,7 +216,8 @@ def covariance(design: Design | str | os.PathLike | None = None,
     design : Design, str, path-like or None
         A design, a design file, or None for the built-in default (the paper's case).
     overrides : sequence of str
-        ``KEY=VALUE`` strings applied on top.
+        ``KEY=VALUE`` strings applied on top (or one string, or a mapping; see
+        :func:`as_design`).
     strict : bool
         A rotation law the turntable cannot carry is an error, not a warning.
     quiet : bool
@@ -264,7 +265,8 @@ def budget(design: Design | str | os.PathLike | None = None,
     design : Design, str, path-like or None
         A design, a design file, or None for the built-in default (the paper's case).
     overrides : sequence of str
-        ``KEY=VALUE`` strings applied on top.
+        ``KEY=VALUE`` strings applied on top (or one string, or a mapping; see
+        :func:`as_design`).
     strict : bool
         A rotation law the turntable cannot carry is an error, not a warning.
     quiet : bool
@@ -315,7 +317,8 @@ def monte_carlo(design: Design | str | os.PathLike | None = None,
     design : Design, str, path-like or None
         A design, a design file, or None for the built-in default (the paper's case).
     overrides : sequence of str
-        ``KEY=VALUE`` strings applied on top.
+        ``KEY=VALUE`` strings applied on top (or one string, or a mapping; see
+        :func:`as_design`).
     runs : int, optional
         Default ``analysis.monte_carlo_runs``.
     strict : bool
@@ -367,7 +370,8 @@ def optimize(design: Design | str | os.PathLike | None = None,
         A design, a design file, or None for the built-in default (the paper's case).
         Its own law does not matter: the optimiser looks for one that fits.
     overrides : sequence of str
-        ``KEY=VALUE`` strings applied on top.
+        ``KEY=VALUE`` strings applied on top (or one string, or a mapping; see
+        :func:`as_design`).
     family : str, optional
         The law family (:data:`insdesign.optimization.FAMILIES`); default the design's own
         (a law no family optimises is refused).
@@ -411,7 +415,8 @@ def report(design: Design | str | os.PathLike | None = None,
     design : Design, str, path-like or None
         A design, a design file, or None for the built-in default (the paper's case).
     overrides : sequence of str
-        ``KEY=VALUE`` strings applied on top.
+        ``KEY=VALUE`` strings applied on top (or one string, or a mapping; see
+        :func:`as_design`).
     path : path-like, optional
         The PDF; default ``reports/<design name>.pdf``. The JSON goes beside it.
     quiet : bool

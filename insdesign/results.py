@@ -9,7 +9,9 @@ unit of each. It then has:
   each column to its unit (pandas is the optional extra ``insdesign[pandas]``);
 * :meth:`~Tabular.export`: the same table to ``.csv`` (a header ``name [unit]`` per
   column, no extra dependency) or ``.parquet`` (needs pyarrow), written atomically;
-* :func:`read_table`: reads such a file back to ``(columns, units)``.
+* :func:`read_table`: reads such a file back to ``(columns, units)``;
+* ``_repr_html_``: the table in a Jupyter notebook, each header ``name [unit]`` in the
+  unit a person reads (:func:`insdesign.presentation.html.table_html`).
 
 A time history derives from :class:`TimeSeries` instead: its first column is the time
 ``t`` [s], which indexes the rows of :meth:`~Tabular.to_pandas`, and it also has
@@ -60,6 +62,17 @@ class Tabular:
             raise AssertionError(f"{type(self).__name__} columns differ in length: {n}")
         return {k: np.atleast_1d(np.asarray(v)) for k, v in cols.items()}, \
             {k: units.get(k, "") for k in cols}
+
+    def _html_title(self) -> str:
+        """The caption of :meth:`_repr_html_`: the class name (a subclass may add a
+        summary)."""
+        return type(self).__name__
+
+    def _repr_html_(self) -> str:
+        """The table as HTML for Jupyter, headers with display units (nmi, deg, deg/h)."""
+        from .presentation.html import table_html
+        cols, units = self._checked_columns()
+        return table_html(cols, units, self._html_title(), self._index)
 
     def to_pandas(self):
         """The result as a :class:`pandas.DataFrame` (SI values).

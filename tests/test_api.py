@@ -2,6 +2,7 @@
 modules were imported, ``import insdesign`` stays light, and a design is taken in every
 form the docstrings promise."""
 
+import math
 import doctest
 import subprocess
 import sys
@@ -125,3 +126,42 @@ def test_a_feasible_law_gives_no_warning():
         warnings.simplefilter("error")
         assert api.check_law(d) is None
     assert isinstance(d, Design)
+
+
+# ============================================== the API as a notebook user expects it
+
+PERFECT_SHORT = [*SHORT, "alignment.mode=perfect"]
+
+
+def test_overrides_as_a_string_or_a_mapping():
+    one = load_design(None, "rotation.amplitude=140 deg")
+    assert one.rotation.amplitude == pytest.approx(math.radians(140))
+    via_api = api.covariance(None, {"mission.profile": "stationary",
+                                          "mission.segments": [],
+                                          "mission.duration": "20 min",
+                                          "imu.rate": "20 Hz", "alignment.mode": "perfect"})
+    by_list = api.covariance(None, PERFECT_SHORT)
+    assert via_api.final_horizontal_sigma == by_list.final_horizontal_sigma
+
+
+def test_every_result_has_a_working_repr_and_an_html_table():
+    d = load_design(None, PERFECT_SHORT)
+    results = {"covariance": api.covariance(d), "simulate": api.simulate(d),
+               "budget": api.budget(d),
+               "monte_carlo": api.monte_carlo(d, runs=2),
+               "optimize": api.optimize(d, certify=False)}
+    for name, r in results.items():
+        assert repr(r), name
+        page = r._repr_html_()
+        assert page.startswith("<table>") and "</table>" in page, name
+    assert repr(d).startswith("<Design 'paper-default' from <built-in default>, overrides")
+    assert "[rotation]" in d._repr_html_()
+    opt = results["optimize"]
+    assert repr(opt).splitlines()[0] == "RotationOptimum of the sinusoidal family"
+    assert "options: {}" in repr(opt)            # scipy's formatter raised on it
+    page = opt._repr_html_()
+    # the amplitude in deg (SI rad inside), as the optimum gives it
+    amp = math.degrees(opt.x["amplitude"])
+    assert f"<th style='text-align:left'>amplitude</th><td>{amp:.5g}</td><td>deg</td>" in page
+    cov = results["covariance"]._repr_html_()
+    assert "<th>t [min]</th>" in cov and "cep [" in cov

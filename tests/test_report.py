@@ -784,7 +784,11 @@ def _git_repo(path, with_package=True, message="x"):
                           text=True).stdout.strip()
 
 
-def test_commit_of_the_working_directory_checkout_when_installed(tmp_path, monkeypatch):
+def test_the_commit_is_the_packages_own_never_the_working_directorys(tmp_path,
+                                                                      monkeypatch):
+    """An installed insdesign (no checkout around the package) run inside a clone at
+    another commit records 'unknown', not the clone's commit; the commit pip recorded for
+    an install from git (PEP 610 direct_url.json) is the package's own."""
     import shutil
     if shutil.which("git") is None:
         pytest.skip("git is not installed")
@@ -792,25 +796,22 @@ def test_commit_of_the_working_directory_checkout_when_installed(tmp_path, monke
     site = tmp_path / "site-packages"          # where 'pip install .' puts insdesign
     (site / "insdesign").mkdir(parents=True)
     monkeypatch.setattr(P, "_package_root", lambda: site)
-    head = _git_repo(tmp_path / "clone")
-    (tmp_path / "clone" / "sub").mkdir()
-    monkeypatch.chdir(tmp_path / "clone" / "sub")   # anywhere inside the clone
-    assert P.git_commit_and_source() == (head, P.FROM_WORKING_DIRECTORY)
+    monkeypatch.setattr(P, "_installed_commit", lambda: None)
+    _git_repo(tmp_path / "clone")
+    monkeypatch.chdir(tmp_path / "clone")      # a clone in the working directory ...
+    assert P.git_commit_and_source() == (None, None)       # ... is not the package
     prov = P.provenance(load_design(None), "pytest")
-    assert prov["git_commit"] == head
-    assert P.commit_text(prov) == f"{head} (of the checkout in the working directory)"
-    # a change to the package shows as +dirty
-    (tmp_path / "clone" / "insdesign" / "__init__.py").write_text('"""changed"""\n')
+    assert prov["git_commit"] is None
+    assert P.commit_text(prov) == "unknown (insdesign was not imported from a git checkout)"
+    # pip's record of an install from git
+    monkeypatch.setattr(P, "_installed_commit", lambda: "0123abc")
+    assert P.git_commit_and_source() == ("0123abc", P.FROM_INSTALL)
+    # the checkout the package is imported from, +dirty with a change
+    head = _git_repo(tmp_path / "pkg")
+    monkeypatch.setattr(P, "_package_root", lambda: tmp_path / "pkg")
+    assert P.git_commit_and_source() == (head, P.FROM_PACKAGE)
+    (tmp_path / "pkg" / "insdesign" / "__init__.py").write_text('"""changed"""\n')
     assert P.git_commit_and_source()[0] == head + "+dirty"
-    # the checkout of another project is not insdesign's: no commit
-    _git_repo(tmp_path / "other", with_package=False)
-    monkeypatch.chdir(tmp_path / "other")
-    assert P.git_commit_and_source() == (None, None)
-    assert P.commit_text(P.provenance(load_design(None), "pytest")) == \
-        "not from a git checkout"
-    # outside any checkout: none either
-    monkeypatch.chdir(site)
-    assert P.git_commit_and_source() == (None, None)
 
 
 def test_commit_of_the_package_checkout_comes_first(tmp_path, monkeypatch):

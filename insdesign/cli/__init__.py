@@ -48,7 +48,7 @@ from typing import Sequence
 
 from .. import __version__
 from ..errors import (AnalysisUnavailableError, DesignError, InfeasibleDesignError,
-                      InsDesignError)
+                      InsDesignError, OptionalDependencyError)
 from . import commands
 from .budget import budget as _budget
 from .commands import CommandResult
@@ -221,6 +221,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _error(str(exc), 3)
     except InfeasibleDesignError as exc:
         return _error(f"infeasible design: {exc}", 2)
+    except OptionalDependencyError as exc:
+        return _error(f"missing optional package: {exc}", 2)
     except InsDesignError as exc:
         key = getattr(exc, "key", None) or ""
         what = "invalid command line" if key.startswith("--") else "invalid design"

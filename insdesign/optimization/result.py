@@ -143,6 +143,16 @@ class RotationOptimum(OptimizeResult, Tabular):
         Start of the returned run, objective there [m], IPOPT iterations, wall time [s].
     """
 
+    def __repr__(self) -> str:
+        # scipy's OptimizeResult formatter fails on an empty nested dict (options)
+        from ..presentation.html import mapping_repr
+        return mapping_repr(self, f"{type(self).__name__} of the "
+                                  f"{self.get('label', self.get('family', '?'))} family")
+
+    def _html_title(self) -> str:
+        return (f"optimum of the {self.get('label', self.get('family', '?'))} law: "
+                f"{self.get('message', '')}")
+
     def _columns(self) -> tuple[dict, dict]:
         from ..presentation.display import VARIABLE_UNITS, si_unit
         from ..presentation.limits import LIMITS

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata as _md
+import json
 import platform
 import shlex
 import subprocess
@@ -16,9 +17,11 @@ from .. import __version__
 PACKAGES = ("numpy", "scipy", "control", "slycot", "casadi", "numba", "matplotlib")
 
 
-#: how the report says which checkout the commit is of
+#: how the report says where the commit comes from
 FROM_PACKAGE = "of the checkout insdesign was imported from"
-FROM_WORKING_DIRECTORY = "of the checkout in the working directory"
+FROM_INSTALL = "recorded by pip when insdesign was installed from git"
+#: what the report says when the package's own commit is not known
+UNKNOWN = "unknown (insdesign was not imported from a git checkout)"
 
 
 def _package_root() -> Path:
@@ -43,37 +46,51 @@ def _commit_of(root: Path) -> str | None:
     return rev + ("+dirty" if dirty else "")
 
 
-def git_commit_and_source(cwd: str | Path | None = None) -> tuple[str | None, str | None]:
-    """The git commit of insdesign (``'+dirty'`` if it has changes), and whose it is.
+def _installed_commit() -> str | None:
+    """The commit pip recorded for an install from git (PEP 610 ``direct_url.json``:
+    ``vcs_info.commit_id``), or None."""
+    try:
+        text = _md.distribution("insdesign").read_text("direct_url.json")
+    except _md.PackageNotFoundError:
+        return None
+    try:
+        info = json.loads(text or "{}").get("vcs_info") or {}
+    except ValueError:
+        return None
+    commit = info.get("commit_id")
+    return str(commit) if commit else None
 
-    First the checkout that the imported package lives in (an editable install or a
-    run from a clone); then, when insdesign was installed (``pip install .``, a wheel),
-    the git checkout of the working directory ``cwd`` (default: the current one), if
-    its top level is a clone of this project (it holds ``insdesign/__init__.py``).
+
+def git_commit_and_source() -> tuple[str | None, str | None]:
+    """The git commit of the imported insdesign package (``'+dirty'`` if it has changes),
+    and where it comes from.
+
+    The checkout that the imported package lives in (an editable install or a run from
+    a clone: :data:`FROM_PACKAGE`); else the commit pip recorded when it installed
+    insdesign from git (:data:`FROM_INSTALL`). Never the checkout of the working
+    directory: that is another copy, perhaps at another commit, than the one running.
 
     Returns
     -------
     commit : str or None
-        None when neither is a git checkout of insdesign, or git is missing.
+        None when the package's own commit is not known (an install from a folder or a
+        wheel; the report says :data:`UNKNOWN`), or git is missing.
     source : str or None
-        :data:`FROM_PACKAGE` or :data:`FROM_WORKING_DIRECTORY`.
+        :data:`FROM_PACKAGE` or :data:`FROM_INSTALL`.
     """
     root = _package_root()
     if (root / ".git").exists() and (root / "insdesign" / "__init__.py").is_file():
         commit = _commit_of(root)
         if commit:
             return commit, FROM_PACKAGE
-    here = Path(cwd) if cwd is not None else Path.cwd()
-    top = _git(here, "rev-parse", "--show-toplevel")
-    if top and (Path(top) / "insdesign" / "__init__.py").is_file():
-        commit = _commit_of(Path(top))
-        if commit:
-            return commit, FROM_WORKING_DIRECTORY
+    commit = _installed_commit()
+    if commit:
+        return commit, FROM_INSTALL
     return None, None
 
 
 def git_commit() -> str | None:
-    """The commit of the insdesign checkout (see :func:`git_commit_and_source`), or None."""
+    """The commit of the imported insdesign (see :func:`git_commit_and_source`), or None."""
     return git_commit_and_source()[0]
 
 
@@ -81,7 +98,7 @@ def commit_text(prov: dict) -> str:
     """The git commit as the report shows it, saying which checkout it is of."""
     commit = prov.get("git_commit")
     if not commit:
-        return "not from a git checkout"
+        return UNKNOWN
     src = prov.get("git_commit_source")
     return f"{commit} ({src})" if src else commit
 

@@ -18,7 +18,7 @@ from ..presentation.format import fmt
 from . import analyses, sections as S
 from .context import ReportContext, reason_phrase
 from .document import FAIL_COLOR, NOTE_COLOR, PAGE_H, PASS_COLOR, Document, rc_context
-from .provenance import provenance
+from .provenance import UNKNOWN, provenance
 from .requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
 
 #: metric name -> (section key it comes from, analysis that computes it)
@@ -138,7 +138,7 @@ def _title_page(doc: Document, design, prov: dict, verdicts, outline=None,
     rows = [("design source", prov["design_source"], sans),
             ("overrides", ", ".join(prov["overrides"]) or "(none)", sans),
             ("insdesign version", prov["insdesign_version"], sans),
-            ("git commit", prov["git_commit"] or "not from a git checkout",
+            ("git commit", prov["git_commit"] or UNKNOWN,
              mono if prov["git_commit"] else sans)]
     if prov["git_commit"] and prov.get("git_commit_source"):
         rows.append(("", f"({prov['git_commit_source']})", sans))
