@@ -282,8 +282,10 @@ class Design:
 
     def __repr__(self) -> str:
         extra = f", overrides {self.overrides}" if self.overrides else ""
+        from .presentation.format import fmt
+        dur = self.mission.duration
         return (f"<Design {self.name!r} from {self.source}{extra}: {self.mission.profile} "
-                f"{self.display('mission.duration')}, {self.imu.grade} IMU, "
+                f"{fmt(dur, 'h' if dur >= 7200 else 'min')}, {self.imu.grade} IMU, "
                 f"{self.rotation.law} law; sha256 {self.digest()[:16]}>")
 
     def _repr_html_(self) -> str:

@@ -336,19 +336,32 @@ class NonlinearMonteCarloResult(Tabular):
                 cols[k], units[k] = radius_of_probability(self.covariance_P2, p), "m"
         return cols, units
 
-    def plot(self, axes=None):
+    def plot(self, axes=None, kind: str = "time"):
         """The ensemble, not one draw: the 5-95 % band and the median of the horizontal
-        error over the runs, with the covariance's 50 % and 95 % radii, against time.
+        error over the runs, with the covariance's 50 % and 95 % radii, against time
+        (``kind="time"``); or the final errors as a cloud with the covariance's 50 % and
+        95 % ellipses and the CEP circles (``kind="cloud"``,
+        :func:`insdesign.presentation.plotting.plot_error_cloud`).
 
         Parameters
         ----------
         axes : sequence of 1 matplotlib Axes, optional
+        kind : {"time", "cloud"}
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        from .presentation.plotting import Panel, Series, plot_panels
+        from .presentation.plotting import Panel, Series, plot_error_cloud, plot_panels
+        if kind == "cloud":
+            P2 = None if self.covariance_P2 is None else self.covariance_P2[-1]
+            cep = None if P2 is None else float(radius_of_probability(P2, 0.5))
+            return plot_error_cloud(self.east[:, -1], self.north[:, -1], P2,
+                                    covariance_cep=cep,
+                                    ax=None if axes is None else np.ravel(axes)[0])
+        if kind != "time":
+            from .errors import ArgumentError
+            raise ArgumentError(f"kind must be 'time' or 'cloud', got {kind!r}")
         series = [Series(f"{self.runs} nonlinear runs, 5-95 %", self.band(0.95),
                          lower=self.band(0.05)),
                   Series("median of the runs (CEP50)", self.band(0.5), {"color": "C0"}),

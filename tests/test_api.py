@@ -165,3 +165,12 @@ def test_every_result_has_a_working_repr_and_an_html_table():
     assert f"<th style='text-align:left'>amplitude</th><td>{amp:.5g}</td><td>deg</td>" in page
     cov = results["covariance"]._repr_html_()
     assert "<th>t [min]</th>" in cov and "cep [" in cov
+
+
+def test_the_notebook_page_runs_as_written():
+    """docs/notebook.rst is a notebook written as a page: every cell is a doctest."""
+    from pathlib import Path
+    page = Path(__file__).resolve().parent.parent / "docs" / "notebook.rst"
+    res = doctest.testfile(str(page), module_relative=False,
+                           optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert res.failed == 0 and res.attempted >= 20

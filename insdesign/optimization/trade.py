@@ -81,6 +81,18 @@ class TradeTable:
     design_law_objective: float | None = None
     time: float = 0.0
 
+    def plot(self, ax=None):
+        """The trade chart: each family's optimum against the objective, ranked, with the
+        limits that bind, and the families with no optimum shown as such
+        (:func:`insdesign.presentation.plotting.plot_trade`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..presentation.plotting import plot_trade
+        return plot_trade(self, ax=ax)
+
     def best(self) -> TradeRow | None:
         """The row with the lowest objective among the successful optima."""
         ok = [r for r in self.rows if r.result is not None and r.result.success]

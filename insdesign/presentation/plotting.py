@@ -30,7 +30,8 @@ from numpy.typing import ArrayLike
 
 from ..units import to_unit
 
-__all__ = ["Series", "Panel", "plot_panels", "display_unit", "time_unit"]
+__all__ = ["Series", "Panel", "plot_panels", "display_unit", "time_unit", "plot_trade",
+           "plot_error_cloud", "ellipse_points"]
 
 _DEG = math.pi / 180.0
 _NMI = 1852.0
@@ -223,4 +224,218 @@ def plot_panels(x: ArrayLike, x_si_unit: str, x_quantity: str, panels: Sequence[
         ax.set_xlabel(x_quantity if categorical else _label(x_quantity, xu))
     if title:
         fig.suptitle(title)
+    return fig
+
+
+# ------------------------------------------------------------------ the trade chart
+
+#: Colours of the trade chart: the best optimum, another optimum, one IPOPT did not
+#: finish, a family with no optimum (infeasible or not applicable).
+TRADE_COLORS = {"best": "#2e7d32", "optimum": "#1f77b4", "unfinished": "#ef6c00",
+                "none": "0.75"}
+#: Constraint names that are turntable limits (the rest are bounds of the variables).
+_LIMIT_NAMES = ("torque", "rate", "power", "angle_range")
+
+
+def _binding(active: Sequence[str]) -> str:
+    """``'binds: torque, rate'`` (limits), ``'at bound period_max'`` (variable bounds)."""
+    lim = [a for a in active if a.partition(":")[0] in _LIMIT_NAMES]
+    bnd = [a for a in active if a.partition(":")[0] not in _LIMIT_NAMES]
+    parts = ([f"binds: {', '.join(lim)}"] if lim else ["no limit binds"]) + \
+        ([f"at bound {', '.join(bnd)}"] if bnd else [])
+    return "; ".join(parts)
+
+
+def _no_optimum(row: Any, width: int = 60) -> str:
+    inf = getattr(row, "infeasibility", None)
+    if inf is not None:
+        what = f"infeasible: the {inf.limit} limit" if getattr(inf, "limit", "") else \
+            "infeasible"
+        return what
+    text = " ".join(str(getattr(row, "unavailable", "") or "no optimum").split())
+    text = "not applicable: " + text
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
+def plot_trade(table: Any, ax: Any = None, objective_label: str | None = None):
+    """The trade chart of ``insdesign optimize --family all``: each family's optimum
+    objective as a ranked horizontal bar, the turntable limits that bind written at the
+    bar's end, the families with no optimum (infeasible, not applicable, solver failure)
+    shown as such at the bottom, and the design's own law as a dashed line.
+
+    Parameters
+    ----------
+    table : insdesign.optimization.TradeTable
+    ax : matplotlib Axes, optional
+        Draw on it instead of a new figure.
+    objective_label : str, optional
+        The x axis' quantity (default: the horizontal position sigma and its statistic).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+    from matplotlib.lines import Line2D
+    rows = list(table.rows)
+    ok = sorted([r for r in rows if r.result is not None and np.isfinite(r.objective)],
+                key=lambda r: (not r.result.success, r.objective))
+    none = [r for r in rows if r not in ok]
+    order = ok + none
+    values = [r.objective for r in ok]
+    if table.design_law_objective is not None:
+        values.append(table.design_law_objective)
+    unit = display_unit(values or [0.0], "m")
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(7.6, 2.0 + 0.42 * max(len(order), 1)),
+                               layout="constrained")
+    else:
+        fig = ax.figure
+    best = table.best()
+    top = max([float(_convert(v, unit)) for v in values] or [1.0])
+    y = np.arange(len(order))[::-1]
+    for yi, r in zip(y, order):
+        if r in ok:
+            kind = ("best" if r is best else "optimum") if r.result.success else \
+                "unfinished"
+            v = float(_convert(r.objective, unit))
+            ax.barh(yi, v, color=TRADE_COLORS[kind], height=0.6,
+                    hatch=None if r.result.success else "//")
+            note = _binding(r.result.get("active_constraints", []))
+            if not r.result.success:
+                note = f"not an optimum ({r.result.get('solver_status', '') or 'failed'}); " \
+                       + note
+            ax.text(v + 0.01 * top, yi, f"{v:.4g} {unit}  {note}", va="center",
+                    fontsize="small", bbox={"facecolor": "white", "edgecolor": "none",
+                                            "alpha": 0.8, "pad": 1.0})
+        else:
+            ax.barh(yi, 0.04 * top, color=TRADE_COLORS["none"], height=0.6, hatch="xx")
+            ax.text(0.05 * top, yi, _no_optimum(r), va="center", fontsize="small",
+                    color="0.25", bbox={"facecolor": "white", "edgecolor": "none",
+                                        "alpha": 0.8, "pad": 1.0})
+    if table.design_law_objective is not None:
+        ax.axvline(float(_convert(table.design_law_objective, unit)), color="k", ls="--",
+                   lw=1.0)
+    ax.set_yticks(y, [r.label for r in order])
+    ax.set_xlim(0, top * 2.6)       # room for the notes at the bars' ends
+    ax.set_ylim(-0.7, len(order) - 0.3)
+    what = objective_label or (f"objective: horizontal position sigma, "
+                               f"{table.objective_kind}")
+    ax.set_xlabel(_label(what, unit))
+    ax.set_ylabel("rotation-law family")
+    ax.grid(True, axis="x", alpha=0.3)
+    handles = [Patch(color=TRADE_COLORS["best"], label="best optimum"),
+               Patch(color=TRADE_COLORS["optimum"], label="optimum of the family")]
+    if any(not r.result.success for r in ok):
+        handles.append(Patch(facecolor=TRADE_COLORS["unfinished"], hatch="//",
+                             label="solver did not finish"))
+    if none:
+        handles.append(Patch(facecolor=TRADE_COLORS["none"], hatch="xx",
+                             label="no optimum (infeasible / not applicable)"))
+    if table.design_law_objective is not None:
+        handles.append(Line2D([], [], color="k", ls="--", label="the design's own law"))
+    if own:          # below the axes, never over the bars
+        fig.legend(handles=handles, fontsize="small", loc="outside lower center", ncols=2,
+                   frameon=False)
+    else:
+        ax.legend(handles=handles, fontsize="small", loc="upper center", ncols=3,
+                  bbox_to_anchor=(0.5, -0.12 - 1.0 / max(len(order), 4)), frameon=False)
+    ax.set_title(f"trade of {len(order)} rotation-law families on this turntable "
+                 f"(lower is better)", fontsize="medium")
+    return fig
+
+
+# ------------------------------------------------------------------ the Monte Carlo cloud
+
+def ellipse_points(P2: ArrayLike, p: float, n: int = 181) -> np.ndarray:
+    """Points (n, 2) of the ellipse of a zero-mean 2-D Gaussian of covariance ``P2``
+    that holds the probability ``p``: Mahalanobis radius ``sqrt(-2 ln(1 - p))`` (the
+    chi-square of 2 degrees of freedom), along the eigenvectors of ``P2``.
+
+    Parameters
+    ----------
+    P2 : array_like (2, 2)
+        Covariance [SI^2] (east, north).
+    p : float
+        Probability in (0, 1).
+    n : int
+        Points on the closed curve.
+    """
+    P2 = np.asarray(P2, float)
+    w, V = np.linalg.eigh(0.5 * (P2 + P2.T))
+    k = math.sqrt(-2.0 * math.log(1.0 - p))
+    a = np.linspace(0.0, 2.0 * math.pi, n)
+    circle = np.stack([np.cos(a), np.sin(a)], axis=1)
+    return k * circle * np.sqrt(np.clip(w, 0.0, None)) @ V.T
+
+
+def plot_error_cloud(east: ArrayLike, north: ArrayLike, P2: ArrayLike | None = None, *,
+                     covariance_cep: float | None = None, ax: Any = None,
+                     title: str | None = None):
+    """The final horizontal errors of the nonlinear runs as a cloud, with the
+    covariance's 50 % and 95 % error ellipses and the CEP circles (the covariance's and
+    the runs' median radius), in m or nmi, the legend outside the axes.
+
+    Parameters
+    ----------
+    east, north : array_like (runs,)
+        Final east and north position error of each run [m].
+    P2 : array_like (2, 2), optional
+        The covariance analysis' horizontal covariance at the same time [m^2] (None: no
+        ellipses, as in the nominal scenario).
+    covariance_cep : float, optional
+        The covariance's CEP [m] (:func:`insdesign.covariance_analysis.radius_of_probability`).
+    ax : matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    e, nn = np.asarray(east, float), np.asarray(north, float)
+    r = np.hypot(e, nn)
+    extent = [np.abs(e), np.abs(nn)]
+    ell = {}
+    if P2 is not None:
+        ell = {p: ellipse_points(P2, p) for p in (0.5, 0.95)}
+        extent.append(np.abs(ell[0.95]).ravel())
+    if covariance_cep is not None:
+        extent.append(np.array([covariance_cep]))
+    unit = display_unit(np.concatenate(extent), "m")
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.0, 4.6), layout="constrained")
+    else:
+        fig = ax.figure
+    E, N = _convert(e, unit), _convert(nn, unit)
+    ax.scatter(E, N, s=9, color="#1f77b4", alpha=0.6, lw=0,
+               label=f"{e.size} nonlinear runs (final error)", zorder=3)
+    ax.plot([float(np.mean(E))], [float(np.mean(N))], "+", color="#0d47a1", ms=10, mew=1.6,
+            label="mean of the runs", zorder=4)
+    a = np.linspace(0.0, 2.0 * math.pi, 181)
+    for p, ls in ((0.5, "-"), (0.95, "--")):
+        if p in ell:
+            xy = _convert(ell[p], unit)
+            ax.plot(xy[:, 0], xy[:, 1], color="k", ls=ls, lw=1.1,
+                    label=f"covariance {round(100 * p)} % ellipse")
+    if covariance_cep is not None:
+        c = float(_convert(covariance_cep, unit))
+        ax.plot(c * np.cos(a), c * np.sin(a), color="#c62828", ls=":", lw=1.4,
+                label=f"covariance CEP ({c:.3g} {unit})")
+    if r.size:
+        m = float(_convert(np.median(r), unit))
+        ax.plot(m * np.cos(a), m * np.sin(a), color="#2e7d32", ls="-.", lw=1.2,
+                label=f"CEP50 of the runs ({m:.3g} {unit})")
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    ax.axvline(0.0, color="0.6", lw=0.6)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(_label("east position error", unit))
+    ax.set_ylabel(_label("north position error", unit))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0),
+              frameon=False)
+    ax.set_title(title or f"final horizontal error of {e.size} nonlinear runs against the "
+                          f"covariance", fontsize="medium")
     return fig

@@ -164,6 +164,7 @@ def optimization_section(design, ctx) -> Section:
                                           "active limit buys is re-solved at the relaxed "
                                           "value (the IPOPT multiplier's first order "
                                           "beside it).", align=["l", "l", "l"]))
+    _trade_chart(s, ctx)
     par, r2 = ctx.try_get("pareto")
     if par is None:
         s.missing("the error-against-torque-limit curve", r2)
@@ -202,3 +203,25 @@ def optimization_section(design, ctx) -> Section:
             s.blocks.append(Paragraph(f"torque limit {fmt(t, 'N*m')}: {st}", size=8,
                                       color=FAIL_COLOR))
     return s
+
+
+def _trade_chart(s: Section, ctx) -> None:
+    """The trade chart of every family (:func:`insdesign.presentation.plotting.plot_trade`)
+    when the report has a trade table (an analysis named ``trade``)."""
+    if "trade" not in getattr(ctx, "_providers", {}):
+        return
+    trade, _ = ctx.try_get("trade")
+    table = trade.get("result") if isinstance(trade, dict) else trade
+    if table is None or not getattr(table, "rows", None):
+        return
+    from ...presentation.plotting import plot_trade
+
+    def draw(fig, rect):
+        x0, y0, w, h = rect                  # room on the left for the family names
+        ax = fig.add_axes([x0 + 0.22 * w, y0 + 0.18 * h, 0.78 * w, 0.74 * h])
+        plot_trade(table, ax=ax)
+    s.blocks.append(FigureBlock(draw, height=1.6 + 0.3 * len(table.rows), caption=(
+        "Trade of the rotation-law families on this turntable: each family's optimum "
+        "objective (lower is better), the limits that bind at the optimum written at the "
+        "bar's end, the families with no optimum (infeasible, not applicable) at the "
+        "bottom, and this design's own law as the dashed line.")))

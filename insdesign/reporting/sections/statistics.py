@@ -67,6 +67,15 @@ def statistics_section(design, ctx) -> Section:
     s.blocks.append(FigureBlock(draw, height=3.2, caption=(
         "The ensemble, not one draw: the 5-95 % band and the median of the horizontal "
         "error of the nonlinear runs, with the covariance's CEP and 95 % radius.")))
+
+    def cloud(fig, rect):
+        x0, y0, w, h = rect              # the legend goes to the right of the cloud
+        axs = subaxes(fig, (x0, y0, 0.6 * w, h), 1, 1)
+        r.plot(axes=axs, kind="cloud")
+    s.blocks.append(FigureBlock(cloud, height=3.6, caption=(
+        "The final horizontal error of each nonlinear run (east, north), with the "
+        "covariance's 50 % and 95 % error ellipses and the CEP circles of the covariance "
+        "and of the runs: the points should fill the ellipses as the percentages say.")))
     _judged(s, design)
     return s
 
