@@ -116,7 +116,8 @@ def _cloud_result(n=4000, seed=3):
 
 def test_the_cloud_ellipses_hold_their_probabilities_of_independent_draws():
     """4000 Gaussian draws of the ellipses' own covariance: 50 % and 95 % of them fall
-    inside (binomial sigma 0.8 % and 0.34 %; measured 50.3 % and 95.1 % at this seed);
+    inside (binomial sigma 0.8 % and 0.34 %; measured 49.65 % and 95.18 % at this seed,
+    and 48.6 % inside the CEP circle);
     the labels carry units, the legend sits outside the axes (off the points)."""
     import matplotlib.pyplot as plt
     from matplotlib.path import Path as MPath
@@ -134,7 +135,7 @@ def test_the_cloud_ellipses_hold_their_probabilities_of_independent_draws():
     r = np.hypot(*cep.get_data())
     from insdesign.covariance_analysis import radius_of_probability
     assert np.allclose(r, radius_of_probability(P2, 0.5) / 1852.0)
-    assert abs(np.mean(np.hypot(*en.T) <= r[0] * 1852.0) - 0.5) < 0.025
+    assert abs(np.mean(np.hypot(*en.T) <= r[0] * 1852.0) - 0.5) < 0.025   # 1.8 sigma
     assert len(ax.collections[0].get_offsets()) == 4000           # every run's point
     fig.canvas.draw()
     leg = ax.get_legend().get_window_extent()
