@@ -243,12 +243,25 @@ class Document:
                                       transform=self.fig.transFigure, **kw))
 
     # -------------------------------------------------------- blocks
-    def add(self, block) -> None:
-        """Lay out one block."""
+    def add(self, block, following=None, last: bool = False) -> None:
+        """Lay out one block.
+
+        Parameters
+        ----------
+        block : Heading, Paragraph, Notice, Table or FigureBlock
+        following : block, optional
+            The next block of the section: a short paragraph that introduces a table or
+            a figure goes to the next page with it rather than stay alone at the foot of
+            this one (keep with next).
+        last : bool
+            ``block`` ends its section: a paragraph may then end one line into the
+            bottom margin rather than leave that line alone on a page.
+        """
         if isinstance(block, Heading):
             self._heading(block)
         elif isinstance(block, Paragraph):
-            self._paragraph(block)
+            self._keep_with_next(block, following)
+            self._paragraph(block, last=last)
         elif isinstance(block, Notice):
             self._notice(block)
         elif isinstance(block, Table):
@@ -257,6 +270,33 @@ class Document:
             self._figure(block)
         else:  # pragma: no cover - programming error
             raise TypeError(f"unknown block {block!r}")
+
+    def add_all(self, blocks: Sequence) -> None:
+        """Lay out a section's blocks in order, each knowing the one that follows it."""
+        blocks = list(blocks)
+        for i, b in enumerate(blocks):
+            nxt = blocks[i + 1] if i + 1 < len(blocks) else None
+            self.add(b, nxt, last=nxt is None)
+
+    def _start_height(self, block) -> float:
+        """The height [in] a block needs on the page where it starts."""
+        if isinstance(block, FigureBlock):
+            return block.height + 0.45
+        if isinstance(block, Table):
+            lh = block.size * 1.30 / 72.0
+            return 0.35 + (1 + min(len(block.rows), 3)) * (2 * lh + 0.1)
+        return 0.0
+
+    def _keep_with_next(self, p: Paragraph, following) -> None:
+        if not isinstance(following, (Table, FigureBlock)):
+            return
+        lines = _wrap(p.text, p.size, TEXT_W - p.indent)
+        if len(lines) > 6:
+            return
+        need = len(lines) * p.size * 1.38 / 72.0 + 0.07 + self._start_height(following)
+        if self._fig is not None and need > self._free() and \
+                need <= PAGE_H - MARGIN_T - MARGIN_B:
+            self.new_page()
 
     def start_section(self, title: str) -> None:
         """Begin a section on a new page, with its title as the running header."""
@@ -278,14 +318,32 @@ class Document:
             self._hline(self._y, lw=1.0, color="#1f3a5f")
         self._y += 0.08
 
-    def _paragraph(self, p: Paragraph) -> None:
+    def _paragraph(self, p: Paragraph, last: bool = False) -> None:
+        """Lines of a paragraph, never one alone: a paragraph of up to 4 lines stays
+        whole, a longer one leaves at least 2 lines at the foot of a page and carries at
+        least 2 to the next (no orphan, no widow line); the last paragraph of a section
+        may end one line into the bottom margin (above the footer rule) instead."""
         lines = _wrap(p.text, p.size, TEXT_W - p.indent)
         lh = p.size * 1.38 / 72.0
-        for line in lines:
-            self._ensure(lh)
-            self._text(MARGIN_L + p.indent, self._y, line, p.size, color=p.color,
-                       style=p.style)
-            self._y += lh
+        k = 0
+        while k < len(lines):
+            rest = len(lines) - k
+            fit = int((self._free() + 1e-9) // lh) if self._fig is not None else rest
+            if rest > fit:
+                if last and rest == fit + 1 and lh <= 0.24:
+                    fit = rest                     # one line into the bottom margin
+                elif rest <= 4 or fit < 2:
+                    self.new_page()                # keep it whole (or no orphan line)
+                    continue
+                elif rest - fit < 2:
+                    fit = rest - 2                 # carry two lines, not one
+            for line in lines[k:k + fit]:
+                self._text(MARGIN_L + p.indent, self._y, line, p.size, color=p.color,
+                           style=p.style)
+                self._y += lh
+            k += fit
+            if k < len(lines):
+                self.new_page()
         self._y += 0.07
 
     def _notice(self, n: Notice) -> None:
@@ -325,7 +383,11 @@ class Document:
         cap_lines = _wrap(caption, 8.0, TEXT_W, "bold") if caption else []
         cap_h = len(cap_lines) * 8.0 * 1.35 / 72.0 + (0.06 if caption else 0.0)
         first = min(len(rh), 3)
-        self._ensure(cap_h + hh + sum(rh[:first]) + 0.05)
+        whole = cap_h + hh + sum(rh) + 0.05
+        if len(rh) <= 8 and whole <= PAGE_H - MARGIN_T - MARGIN_B:
+            self._ensure(whole)        # a short table is not split
+        else:
+            self._ensure(cap_h + hh + sum(rh[:first]) + 0.05)
         for line in cap_lines:
             self._text(MARGIN_L, self._y, line, 8.0, weight="bold")
             self._y += 8.0 * 1.35 / 72.0
@@ -350,8 +412,9 @@ class Document:
             self._hline(self._y, lw=0.5)
 
         header()
+        breaks = self._row_breaks(rh, hh)
         for i, (row, h) in enumerate(zip(body, rh)):
-            if h > self._free():
+            if i in breaks:
                 self._hline(self._y, lw=0.8)
                 self.new_page()
                 self._text(MARGIN_L, self._y, f"Table {self.n_tables} (continued)", 8.0,
@@ -362,6 +425,22 @@ class Document:
                      fill="#f6f6f6" if i % 2 else None)
         self._hline(self._y, lw=0.8)
         self._y += 0.16
+
+    def _row_breaks(self, rh: Sequence[float], hh: float) -> set[int]:
+        """The rows that start a new page (after the header drawn here), so that no page
+        carries a single row of a table that continues from the one before."""
+        breaks, free = [], self._free()
+        cont = PAGE_H - MARGIN_T - MARGIN_B - 0.2 - hh        # a continuation page
+        for i, h in enumerate(rh):
+            if h > free and i > 0:
+                breaks.append(i)
+                free = cont
+            free -= h
+        if breaks and len(rh) - breaks[-1] == 1:
+            prev = breaks[-2] if len(breaks) > 1 else 0
+            if breaks[-1] - prev >= 3:          # move one row over: two on the last page
+                breaks[-1] -= 1
+        return set(breaks)
 
     def _figure(self, f: FigureBlock) -> None:
         self.n_figures += 1

@@ -151,13 +151,17 @@ def _title_page(doc: Document, design, prov: dict, verdicts, outline=None,
         fig.text(0.32, 1 - y / PAGE_H, v, ha="left", va="top", fontsize=9, family=family)
         y += 0.27
     if outline:
-        y = 8.3
+        # the last line ends above the footnote at 10.9 in with a clear gap (issue 22:
+        # it touched it), moving up from 8.3 in as far as the rows above allow
+        step, last = 0.2, 10.55
+        y = max(min(8.3, last - 0.27 - step * len(outline)), y + 0.25)
+        step = min(step, (last - 0.27 - y) / max(len(outline), 1))
         fig.text(0.22, 1 - y / PAGE_H, "Contents", fontsize=10, weight="bold", va="top")
         y += 0.27
         for title, page in outline:
             fig.text(0.24, 1 - y / PAGE_H, title, fontsize=9, va="top")
             fig.text(0.78, 1 - y / PAGE_H, f"page {page}", fontsize=9, va="top", ha="right")
-            y += 0.2
+            y += step
     fig.text(0.5, 1 - 10.9 / PAGE_H, "design digest: SHA-256 of the normalised design "
              "('insdesign check'); every number in this report is also in the JSON file "
              "beside it.", ha="center", va="top", fontsize=7.5, color="#555555")
@@ -356,8 +360,7 @@ def _layout_doc(design, prov, verdicts, order, outline, bad_law=False) -> Docume
     _title_page(doc, design, prov, verdicts, outline, bad_law)
     for sec in order:
         doc.start_section(sec.title)
-        for b in sec.blocks:
-            doc.add(b)
+        doc.add_all(sec.blocks)
     return doc
 
 

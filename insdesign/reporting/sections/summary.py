@@ -116,16 +116,20 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
     pick("modulation", "horizontal_residual_fraction", "horizontal residual fraction", "1")
     pick("modulation", "swing", "swing of the law", "deg")
     pick("rotation_law", "peak_torque", "peak required torque", "N*m")
-    pick("mission", "cep", "CEP at mission end (covariance)", "nmi")
-    pick("mission", "final_horizontal_sigma", "horizontal sigma at mission end", "nmi")
-    pick("mission", "horizontal_sigma_growth", "growth of the horizontal sigma", "nmi/h")
-    pick("monte_carlo", "final_cep50_value", "CEP50 of the nonlinear Monte Carlo", "nmi")
+    pick("mission", "cep", "CEP (50 % radius) at mission end, covariance", "nmi")
+    pick("mission", "final_horizontal_sigma",
+         "horizontal 1-sigma (sqrt(sigma_E^2 + sigma_N^2)) at mission end, covariance", "nmi")
+    pick("mission", "horizontal_sigma_growth",
+         "growth of the horizontal 1-sigma (least squares), covariance", "nmi/h")
+    pick("monte_carlo", "final_cep50_value",
+         "CEP50 (median radius) at mission end, nonlinear Monte Carlo", "nmi")
     pick("monte_carlo", "max_cep95_value",
          "max horizontal error, 95th percentile of the nonlinear Monte Carlo", "nmi")
     pick("optimization", "optimum_amplitude", "optimum amplitude", "deg")
     pick("optimization", "optimum_period", "optimum period", "s")
-    pick("optimization", "optimum_objective", "objective of the optimum law (see "
-         "'Optimisation'; it assumes a perfect alignment)", "nmi")
+    pick("optimization", "optimum_objective", "objective of the optimum law: horizontal "
+         "1-sigma, its analysis.objective statistic (see 'Optimisation'; it assumes a "
+         "perfect alignment)", "nmi")
     after = []
     comp = sections.get("comparison")
     laws = comp.numbers.get("laws") if comp is not None else None
@@ -134,7 +138,8 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
                   and r.get("feasible")]
         if ranked:
             best = min(ranked, key=lambda r: r["final_horizontal_sigma"])
-            head.append([f"best feasible law of the comparison: {best['name']}",
+            head.append([f"best feasible law of the comparison: {best['name']}, horizontal "
+                         f"1-sigma at mission end",
                          fmt(best["final_horizontal_sigma"], "nmi"), comp.title])
             s.put("best_compared_law", best["name"], "")
             s.put("best_compared_final_horizontal_sigma", best["final_horizontal_sigma"], "m")
