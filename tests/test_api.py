@@ -174,3 +174,30 @@ def test_the_notebook_page_runs_as_written():
     res = doctest.testfile(str(page), module_relative=False,
                            optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0 and res.attempted >= 20
+
+
+def test_the_readmes_first_screen_states_the_default_designs_numbers():
+    """The README's opening section on the default report: each number in it is the
+    default design's (read from the design, not typed twice), and the picture exists."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    text = (root / "README.md").read_text(encoding="utf-8")
+    first = text.split("## What the default report shows, and why", 1)[1] \
+        .split("\n## ", 1)[0]
+    d = load_design()
+    shown = {"mission.duration": "3-h", "mission.latitude": "55 deg",
+             "rotation.amplitude": "137.79 deg", "turntable.max_torque": "0.4 N*m",
+             "turntable.max_rate": "20 deg/s", "turntable.angle_range": "300-deg",
+             "requirements.cep": "2 nmi", "requirements.horizontal_error_growth": "1 nmi/h"}
+    for key, words in shown.items():
+        assert words in first, words
+        assert d.display(key).replace(" ", "-") == words.replace(" ", "-") or \
+            d.display(key) == words or (key == "mission.duration" and
+                                        d.mission.duration == 3 * 3600.0), key
+    assert d.imu.grade == "medium-accuracy" and "medium-accuracy IMU" in first
+    assert d.rotation.law == "sinusoidal" and "sinusoidal law" in first
+    assert f"{d.requirements.residual_fraction:g} of a constant bias" in first
+    assert math.degrees(d.mission.latitude) == pytest.approx(55.0)
+    pic = re.search(r"!\[[^\]]*\]\((docs/report-summary\.png)\)", first)
+    assert pic and (root / pic.group(1)).stat().st_size > 10_000
