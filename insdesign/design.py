@@ -341,7 +341,8 @@ class Design:
         return out
 
     def si(self) -> dict[str, Any]:
-        """Dotted key -> JSON-ready SI value (arrays as lists, inf as 'unlimited')."""
+        """Dotted key -> JSON-ready SI value (arrays as lists, inf as 'unlimited'), for
+        the keys the design's law, alignment mode and profile read."""
         def conv(v):
             if isinstance(v, np.ndarray):
                 return [conv(x) for x in v.tolist()]
@@ -352,7 +353,8 @@ class Design:
             if isinstance(v, dict):
                 return {k: conv(x) for k, x in v.items()}
             return v
-        return {k: conv(v) for k, v in self.values.items() if v is not None}
+        return {k: conv(v) for k, v in self.values.items()
+                if v is not None and reads(k, self.values)}
 
     def to_toml(self) -> str:
         """The normalised design as TOML text (it loads back to the same design)."""
