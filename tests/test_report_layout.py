@@ -134,6 +134,8 @@ def test_the_rendered_report_has_no_colliding_text_and_no_lone_line(rendered):
                 dx = min(a[2], b[2]) - max(a[0], b[0])
                 dy = min(a[3], b[3]) - max(a[1], b[1])
                 assert dx <= 1 or dy <= 1.5, (number, ta, tb)
+        width = page.rect.width
+        assert all(bb[0] >= 0 and bb[2] <= width for bb, _ in lines), number  # on the page
         body = [t for bb, t in lines if top - 1 <= bb[1] and bb[3] <= bottom + 18]
         assert len(body) != 1, (number, body)
 

@@ -105,6 +105,10 @@ def _wrap(text: str, size: float, width_in: float, weight: str = "normal",
     return out
 
 
+#: :func:`_wrap` for the pages drawn outside the flow (the title page).
+wrap_text = _wrap
+
+
 # ---------------------------------------------------------------- blocks
 
 @dataclass

@@ -17,7 +17,8 @@ from ..output import Progress, atomic_path, dumps
 from ..presentation.format import fmt
 from . import analyses, sections as S
 from .context import ReportContext, reason_phrase
-from .document import FAIL_COLOR, NOTE_COLOR, PAGE_H, PASS_COLOR, Document, rc_context
+from .document import (FAIL_COLOR, NOTE_COLOR, PAGE_H, PAGE_W, PASS_COLOR, Document,
+                       rc_context, wrap_text)
 from .provenance import UNKNOWN, provenance
 from .requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
 
@@ -148,8 +149,13 @@ def _title_page(doc: Document, design, prov: dict, verdicts, outline=None,
     y = 5.5
     for k, v, family in rows:
         fig.text(0.30, 1 - y / PAGE_H, k, ha="right", va="top", fontsize=9, color="#555555")
-        fig.text(0.32, 1 - y / PAGE_H, v, ha="left", va="top", fontsize=9, family=family)
-        y += 0.27
+        # a long value (many overrides) wraps within the page instead of running off it
+        lines = wrap_text(str(v), 9, (0.93 - 0.32) * PAGE_W) if family == sans else [str(v)]
+        for i, line in enumerate(lines[:4]):
+            more = " ..." if i == 3 and len(lines) > 4 else ""
+            fig.text(0.32, 1 - y / PAGE_H, line + more, ha="left", va="top", fontsize=9,
+                     family=family)
+            y += 0.17 if i < len(lines[:4]) - 1 else 0.27
     if outline:
         # the last line ends above the footnote at 10.9 in with a clear gap (issue 22:
         # it touched it), moving up from 8.3 in as far as the rows above allow
