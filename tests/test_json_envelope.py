@@ -133,7 +133,12 @@ def test_check_units_are_those_of_each_key(outputs):
     d = load_design(None, SHORT)
     assert units["mission.latitude"] == "rad" and units["imu.gyro.arw"] == "rad/sqrt(s)"
     assert units["turntable.max_torque"] == "N*m" and units["imu.accel.bias"] == "m/s^2"
-    assert units["mission.segments"]["heading_change"] == "rad"
+    # a stationary profile reads no segments: neither the normalised design nor si has them
+    assert "mission.segments" not in units and "mission.segments" not in d.si()
+    from insdesign.design import SCHEMA
+    from insdesign.presentation.design import check_json
+    flight = check_json(load_design(), SCHEMA)["units"]["si"]
+    assert flight["mission.segments"]["heading_change"] == "rad"
     assert outputs["check"]["si"]["mission.latitude"] == pytest.approx(d.mission.latitude)
 
 
