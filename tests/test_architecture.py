@@ -20,8 +20,10 @@ _spec.loader.exec_module(import_graph)
 
 GRAPH = import_graph.graph()
 PRES = "insdesign.presentation"
-#: presentation modules a model may use to word an exception message or draw its .plot()
-LEAVES = {f"{PRES}.format", f"{PRES}.limits", f"{PRES}.plotting", f"{PRES}.display"}
+#: presentation modules a model may use to word an exception message, draw its .plot()
+#: or render its notebook table and repr (html)
+LEAVES = {f"{PRES}.format", f"{PRES}.limits", f"{PRES}.plotting", f"{PRES}.display",
+          f"{PRES}.html"}
 #: The lazy lookup of the top-level API, which is not a fallback (an import error
 #: propagates): the package's PEP 562 __getattr__.
 LAZY_API = {PKG / "__init__.py"}
