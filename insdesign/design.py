@@ -586,11 +586,11 @@ def _scope(flat: dict, late: Mapping[str, int]) -> None:
         if reads(key, selected):
             continue
         sel = selector_of(key)
+        if key.startswith("mission.sea."):
+            continue                      # _cross_check names the sea state's profile
         if late.get(sel, -1) > late.get(key, -1):
             del flat[key]                 # a later override replaced the law/mode/profile
             continue
-        if key.startswith("mission.sea."):
-            continue                      # _cross_check names the sea state's profile
         if _says_none(key, flat[key]):
             del flat[key]                 # "no segments", "at rest": what is read anyway
             continue

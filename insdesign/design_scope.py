@@ -11,7 +11,9 @@ normalised design (``insdesign check``) leaves such keys out.
 One exception keeps an override useful: a ``--set`` that changes the selector itself
 (``--set alignment.mode=perfect`` on a file with ``alignment.duration``) replaces the
 file's law, mode or profile, and the file's keys that the new one does not read are
-dropped (``insdesign check`` shows what is left).
+dropped (``insdesign check`` shows what is left). The sea state is the exception to the
+exception: a ship's ``mission.sea`` keys under another profile are always an error (the
+sea state would be lost without a word).
 """
 
 from __future__ import annotations
