@@ -2,6 +2,7 @@
 modules were imported, ``import insdesign`` stays light, and a design is taken in every
 form the docstrings promise."""
 
+import math
 import doctest
 import subprocess
 import sys
@@ -125,3 +126,78 @@ def test_a_feasible_law_gives_no_warning():
         warnings.simplefilter("error")
         assert api.check_law(d) is None
     assert isinstance(d, Design)
+
+
+# ============================================== the API as a notebook user expects it
+
+PERFECT_SHORT = [*SHORT, "alignment.mode=perfect"]
+
+
+def test_overrides_as_a_string_or_a_mapping():
+    one = load_design(None, "rotation.amplitude=140 deg")
+    assert one.rotation.amplitude == pytest.approx(math.radians(140))
+    via_api = api.covariance(None, {"mission.profile": "stationary",
+                                          "mission.segments": [],
+                                          "mission.duration": "20 min",
+                                          "imu.rate": "20 Hz", "alignment.mode": "perfect"})
+    by_list = api.covariance(None, PERFECT_SHORT)
+    assert via_api.final_horizontal_sigma == by_list.final_horizontal_sigma
+
+
+def test_every_result_has_a_working_repr_and_an_html_table():
+    d = load_design(None, PERFECT_SHORT)
+    results = {"covariance": api.covariance(d), "simulate": api.simulate(d),
+               "budget": api.budget(d),
+               "monte_carlo": api.monte_carlo(d, runs=2),
+               "optimize": api.optimize(d, certify=False)}
+    for name, r in results.items():
+        assert repr(r), name
+        page = r._repr_html_()
+        assert page.startswith("<table>") and "</table>" in page, name
+    assert repr(d).startswith("<Design 'paper-default' from <built-in default>, overrides")
+    assert "[rotation]" in d._repr_html_()
+    opt = results["optimize"]
+    assert repr(opt).splitlines()[0] == "RotationOptimum of the sinusoidal family"
+    assert "options: {}" in repr(opt)            # scipy's formatter raised on it
+    page = opt._repr_html_()
+    # the amplitude in deg (SI rad inside), as the optimum gives it
+    amp = math.degrees(opt.x["amplitude"])
+    assert f"<th style='text-align:left'>amplitude</th><td>{amp:.5g}</td><td>deg</td>" in page
+    cov = results["covariance"]._repr_html_()
+    assert "<th>t [min]</th>" in cov and "cep [" in cov
+
+
+def test_the_notebook_page_runs_as_written():
+    """docs/notebook.rst is a notebook written as a page: every cell is a doctest."""
+    from pathlib import Path
+    page = Path(__file__).resolve().parent.parent / "docs" / "notebook.rst"
+    res = doctest.testfile(str(page), module_relative=False,
+                           optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert res.failed == 0 and res.attempted >= 20
+
+
+def test_the_readmes_first_screen_states_the_default_designs_numbers():
+    """The README's opening section on the default report: each number in it is the
+    default design's (read from the design, not typed twice), and the picture exists."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    text = (root / "README.md").read_text(encoding="utf-8")
+    first = text.split("## What the default report shows, and why", 1)[1] \
+        .split("\n## ", 1)[0]
+    d = load_design()
+    shown = {"mission.duration": "3-h", "mission.latitude": "55 deg",
+             "rotation.amplitude": "137.79 deg", "turntable.max_torque": "0.4 N*m",
+             "turntable.max_rate": "20 deg/s", "turntable.angle_range": "300-deg",
+             "requirements.cep": "2 nmi", "requirements.horizontal_error_growth": "1 nmi/h"}
+    for key, words in shown.items():
+        assert words in first, words
+        assert d.display(key).replace(" ", "-") == words.replace(" ", "-") or \
+            d.display(key) == words or (key == "mission.duration" and
+                                        d.mission.duration == 3 * 3600.0), key
+    assert d.imu.grade == "medium-accuracy" and "medium-accuracy IMU" in first
+    assert d.rotation.law == "sinusoidal" and "sinusoidal law" in first
+    assert f"{d.requirements.residual_fraction:g} of a constant bias" in first
+    assert math.degrees(d.mission.latitude) == pytest.approx(55.0)
+    pic = re.search(r"!\[[^\]]*\]\((docs/report-summary\.png)\)", first)
+    assert pic and (root / pic.group(1)).stat().st_size > 10_000

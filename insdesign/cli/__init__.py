@@ -56,7 +56,7 @@ from typing import Sequence
 
 from .. import __version__
 from ..errors import (AnalysisUnavailableError, ClusterError, DesignError,
-                      InfeasibleDesignError, InsDesignError)
+                      InfeasibleDesignError, InsDesignError, OptionalDependencyError)
 from . import commands
 from .budget import budget as _budget
 from .commands import CommandResult
@@ -343,6 +343,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
         return _error(f"cluster error: {exc}", 1)
     except InfeasibleDesignError as exc:
         return _error(f"infeasible design: {exc}", 2)
+    except OptionalDependencyError as exc:
+        return _error(f"missing optional package: {exc}", 2)
     except InsDesignError as exc:
         key = getattr(exc, "key", None) or ""
         what = "invalid command line" if key.startswith("--") else "invalid design"

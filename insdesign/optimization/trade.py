@@ -94,6 +94,18 @@ class TradeTable:
     design_law: dict = field(default_factory=dict)
     axes: int = 1
 
+    def plot(self, ax=None):
+        """The trade chart: each family's optimum against the objective, ranked, with the
+        limits that bind, and the families with no optimum shown as such
+        (:func:`insdesign.presentation.plotting.plot_trade`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..presentation.plotting import plot_trade
+        return plot_trade(self, ax=ax)
+
     def best(self) -> TradeRow | None:
         """The row with the lowest objective among the successful optima the turntable
         can carry (excluded rows are never ranked)."""

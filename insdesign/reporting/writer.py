@@ -17,8 +17,9 @@ from ..output import Progress, atomic_path, check_writable, dumps
 from ..presentation.format import fmt
 from . import analyses, sections as S
 from .context import ReportContext, reason_phrase
-from .document import FAIL_COLOR, NOTE_COLOR, PAGE_H, PASS_COLOR, Document, rc_context
-from .provenance import provenance
+from .document import (FAIL_COLOR, NOTE_COLOR, PAGE_H, PAGE_W, PASS_COLOR, Document,
+                       rc_context, wrap_text)
+from .provenance import UNKNOWN, provenance
 from .requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
 
 #: metric name -> (section key it comes from, analysis that computes it)
@@ -120,7 +121,7 @@ def _title_page(doc: Document, design, prov: dict, verdicts, outline=None,
     rows = [("design source", prov["design_source"], sans),
             ("overrides", ", ".join(prov["overrides"]) or "(none)", sans),
             ("insdesign version", prov["insdesign_version"], sans),
-            ("git commit", prov["git_commit"] or "not from a git checkout",
+            ("git commit", prov["git_commit"] or UNKNOWN,
              mono if prov["git_commit"] else sans)]
     if prov["git_commit"] and prov.get("git_commit_source"):
         rows.append(("", f"({prov['git_commit_source']})", sans))
@@ -130,16 +131,25 @@ def _title_page(doc: Document, design, prov: dict, verdicts, outline=None,
     y = 5.5
     for k, v, family in rows:
         fig.text(0.30, 1 - y / PAGE_H, k, ha="right", va="top", fontsize=9, color="#555555")
-        fig.text(0.32, 1 - y / PAGE_H, v, ha="left", va="top", fontsize=9, family=family)
-        y += 0.27
+        # a long value (many overrides) wraps within the page instead of running off it
+        lines = wrap_text(str(v), 9, (0.93 - 0.32) * PAGE_W) if family == sans else [str(v)]
+        for i, line in enumerate(lines[:4]):
+            more = " ..." if i == 3 and len(lines) > 4 else ""
+            fig.text(0.32, 1 - y / PAGE_H, line + more, ha="left", va="top", fontsize=9,
+                     family=family)
+            y += 0.17 if i < len(lines[:4]) - 1 else 0.27
     if outline:
-        y = 8.3
+        # the last line ends above the footnote at 10.9 in with a clear gap (issue 22:
+        # it touched it), moving up from 8.3 in as far as the rows above allow
+        step, last = 0.2, 10.55
+        y = max(min(8.3, last - 0.27 - step * len(outline)), y + 0.25)
+        step = min(step, (last - 0.27 - y) / max(len(outline), 1))
         fig.text(0.22, 1 - y / PAGE_H, "Contents", fontsize=10, weight="bold", va="top")
         y += 0.27
         for title, page in outline:
             fig.text(0.24, 1 - y / PAGE_H, title, fontsize=9, va="top")
             fig.text(0.78, 1 - y / PAGE_H, f"page {page}", fontsize=9, va="top", ha="right")
-            y += 0.2
+            y += step
     fig.text(0.5, 1 - 10.9 / PAGE_H, "design digest: SHA-256 of the normalised design "
              "('insdesign check'); every number in this report is also in the JSON file "
              "beside it.", ha="center", va="top", fontsize=7.5, color="#555555")
@@ -344,8 +354,7 @@ def _layout_doc(design, prov, verdicts, order, outline, bad_law=False) -> Docume
     _title_page(doc, design, prov, verdicts, outline, bad_law)
     for sec in order:
         doc.start_section(sec.title)
-        for b in sec.blocks:
-            doc.add(b)
+        doc.add_all(sec.blocks)
     return doc
 
 
