@@ -56,7 +56,7 @@ def test_the_casadi_objective_is_the_navigation_objective_term_by_term(short, ax
     tabulated law (measured below 5e-14 relative, here and on the default flight)."""
     d = short.with_overrides([f"rotation.axis={axis}"])
     fo = FreeformObjective(d)
-    ob = NavigationObjective(d)
+    ob = NavigationObjective(d, phases=1)      # the graph is the law's phase 0
     rng = np.random.default_rng(20)
     T, N = 317.0, 20
     a = _knots(N, T, rng)

@@ -211,7 +211,7 @@ def test_an_unwritable_timeseries_path_is_an_error_without_a_file(tmp_path):
     code, out, err = run("covariance", "-q", *SET, "--timeseries", str(blocker / "x.csv"))
     assert (code, out) == (2, "")
     assert err.startswith("insdesign: error: invalid command line: --timeseries: cannot "
-                          "write") and err.endswith("nothing was written")
+                          "write") and "is a file, not a folder" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
 
 

@@ -94,6 +94,16 @@ def test_optimum_amplitude_is_the_j0_zero_and_shifts_with_the_period():
     assert amp[2400.0] - J0_ZERO / DEG > 0.3
 
 
+def shortest_sinusoid(tt, axis, amplitude):
+    """Shortest period [s] of ``amplitude sin(2 pi t / T)`` within the torque and rate
+    limits of ``tt`` (closed form; the brute force's own, apart from the optimiser's)."""
+    p = tt.axis(axis)
+    J, b, Tc = p["inertia"], p["viscous_friction"], p["coulomb_friction"]
+    r = (p["max_torque"] - Tc) / amplitude
+    w2 = (-b * b + math.sqrt(b ** 4 + 4 * J * J * r * r)) / (2 * J * J)
+    return 2 * math.pi / min(math.sqrt(w2), p["max_rate"] / amplitude)
+
+
 def _grid_best(prob, nA=21, nT=31):
     """Brute force over (amplitude, period) in the feasible set, including its edge:
     for each amplitude the periods run from the shortest feasible one upwards."""

@@ -163,10 +163,16 @@ def _start(design, objective, tt, motion, sinusoid=None):
 
 def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
                 initial: InitialState | None = None, backoff: float = BACKOFF,
-                factors: dict | None = None) -> tuple[np.ndarray, dict]:
+                factors: dict | None = None, phases: int = 1) -> tuple[np.ndarray, dict]:
     """One IPOPT solve of the knots at a fixed period from ``a0``; returns the knots
     [rad] and IPOPT's stats. ``factors`` (``torque``, ``rate``, ``power``, ``range``)
-    scale the limits the NLP holds (the tightening after a failed turntable check)."""
+    scale the limits the NLP holds (the tightening after a failed turntable check).
+
+    ``phases`` > 1: the mean of the variance over the law started at ``p T / phases``
+    (the objective's robust statistic, :mod:`insdesign.objective.phases`; the alignment
+    term of the unshifted law for every phase, as the objective has it), exact when the
+    shift is a whole number of knots (``N`` a multiple of ``phases``), else phase 0
+    alone."""
     f = {"torque": 1.0, "rate": 1.0, "power": 1.0, "range": 1.0, **(factors or {})}
     N = a0.size
     B0, B1, _ = fo.basis(period, N)
@@ -174,9 +180,13 @@ def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
     C0, C1, C2 = spline_basis(period, N, tc)
     opti = ca.Opti()
     a = opti.variable(N)
-    alpha = ca.mtimes(ca.DM(B0), a)
-    dalpha = ca.mtimes(ca.DM(B1), a)
-    var = fo.total(alpha, dalpha, initial)
+    P = int(phases) if phases > 1 and N % int(phases) == 0 else 1
+    var = 0.0
+    for p in range(P):
+        sh = p * N // P
+        ap = a if sh == 0 else ca.vertcat(a[sh:], a[:sh])    # started T p / P later
+        var = var + fo.total(ca.mtimes(ca.DM(B0), ap), ca.mtimes(ca.DM(B1), ap),
+                             initial) / P
     v0 = float(ca.Function("v0", [a], [var])(a0))
     # ---- objective: the navigation objective's variance, scaled to 1 at the start
     opti.minimize(var / v0)
@@ -226,13 +236,44 @@ def _tighten(factors: dict, violations, lim: dict) -> dict:
     return f
 
 
-def _initial_state(terms) -> InitialState | None:
-    """The objective's initial-state terms at a law (``initial_state_terms(law)``: an
-    :class:`InitialState`, a mapping of its fields, or None for a perfect alignment)."""
+#: Sensor-state prefix of the error-state layout -> the free-form graph's constant source.
+_CONSTANT_SOURCE = {"bg": "gyro.bias", "ba": "accel.bias", "sfg": "gyro.scale_factor",
+                    "sfa": "accel.scale_factor", "asg": "gyro.scale_factor_asymmetry",
+                    "mg": "gyro.misalignment", "ma": "accel.misalignment"}
+
+
+def _initial_state(terms, fo=None) -> InitialState | None:
+    """The objective's initial-state terms at a law as the graph's :class:`InitialState`.
+
+    ``terms`` is an :class:`InitialState`, None (a perfect alignment), or the mapping of
+    :meth:`insdesign.objective.NavigationObjective.initial_state_terms` (``response``
+    ``Y_j`` at the end ``times`` with their ``weights``, ``P_nn``, ``P_nz`` on the
+    ``sensor_names``): then ``A`` is ``sqrt(w_j) Y_j`` at the end times of the graph
+    ``fo`` (the same times on both grids), and ``P_nz`` keeps the columns of the random
+    constants (the Gauss-Markov states' cross terms are left out of the graph; the final
+    value is the objective's own, which has them). None if the end times differ."""
     if terms is None or isinstance(terms, InitialState):
         return terms
-    return InitialState(np.asarray(terms["A"], float), np.asarray(terms["P_nn"], float),
-                        dict(terms.get("P_nz", {})))
+    if "A" in terms:
+        return InitialState(np.asarray(terms["A"], float), np.asarray(terms["P_nn"], float),
+                            dict(terms.get("P_nz", {})))
+    times = np.asarray(terms["times"], float)
+    want = fo.ends.times
+    idx = np.searchsorted(times, want)
+    if idx.max(initial=0) >= times.size or not np.allclose(times[idx], want, atol=1e-6):
+        return None
+    Y = np.asarray(terms["response"], float)[idx]                     # (M, 2, 9)
+    A = (np.sqrt(fo.ends.weights)[:, None, None] * Y).reshape(-1, Y.shape[-1])
+    P_nz = np.asarray(terms["P_nz"], float)
+    cols = {}
+    axes = "xyz"
+    for c, name in enumerate(terms["sensor_names"]):
+        kind, _, sub = name.partition("_")
+        src = _CONSTANT_SOURCE.get(kind)
+        if src is None or not np.any(P_nz[:, c]):
+            continue
+        cols[(src,) + tuple(axes.index(ch) for ch in sub)] = P_nz[:, c]
+    return InitialState(A, np.asarray(terms["P_nn"], float), cols)
 
 
 def knot_law(period: float, knots: np.ndarray, axis: str) -> Tabulated:
@@ -346,9 +387,10 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
         stats, its = {}, 0
         factors = {}
         for outer in range(OUTER_ITERATIONS if callable(hook) else 1):
-            init = _initial_state(hook(knot_law(T, a, axis))) if callable(hook) else None
+            init = _initial_state(hook(knot_law(T, a, axis)), fo) if callable(hook) else None
             for _ in range(TIGHTEN):
-                a, stats = solve_knots(fo, T, a, lim, init, factors=factors)
+                a, stats = solve_knots(fo, T, a, lim, init, factors=factors,
+                                       phases=getattr(ob, "phases", 1))
                 its += int(stats.get("iter_count", 0))
                 load = _check(knot_law(T, a, axis), tt, motion, CHECK_SAMPLES)
                 if load.feasible:

@@ -419,7 +419,8 @@ def optimum_units(opt: Any) -> dict:
     out["improvement"] = {"absolute": "m", "relative": "1"}
     out["failures"] = {"start_objective": "m", "objective": "m"}
     out["search"] = {"evaluations": "1", "scan_points": "1", "points": "1",
-                     "ipopt_runs": "1",
+                     "ipopt_runs": "1", "options": "1 (IPOPT's options, counts and "
+                                                   "tolerances)",
                      "spacing": {"step": "1 (scale log: a ratio's excess over 1; lin: "
                                          "the record's unit)"},
                      "finest": {"step": "1 (scale log: a ratio's excess over 1; lin: "
@@ -495,7 +496,9 @@ def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict
         out["objective_settings"] = st
         out["objective_text"] += ". " + alignment_text(st)
         out["units"]["objective_settings"] = {"window": "1", "step": "s",
-                                              "end_times": "s", "weights": "1"}
+                                              "end_times": "s", "weights": "1",
+                                              "phases": "1", "substeps": "1",
+                                              "abs_smoothing": "rad/s"}
     if phase_values is not None:
         v = [float(x) for x in phase_values]
         out["phase_values"] = v
