@@ -49,7 +49,12 @@ __all__ = ["jit", "radii", "gravity", "earth_rate", "transport_rate", "nav_terms
            "baro_loop", "segment_sweep", "objective_sums", "gyrocompass_filter"]
 
 
-def jit(fn: Callable | None = None, *, inline: bool = False):
+#: The fast-math flags of ``jit(reassociate=True)``: reordered sums and fused
+#: multiply-adds, nothing that changes the handling of NaN, infinity or signed zeros.
+REASSOCIATE = ("reassoc", "contract")
+
+
+def jit(fn: Callable | None = None, *, inline: bool = False, reassociate: bool = False):
     """Compile ``fn`` with the package's numba policy.
 
     Parameters
@@ -59,12 +64,19 @@ def jit(fn: Callable | None = None, *, inline: bool = False):
     inline : bool
         Inline the function into its compiled callers (``inline="always"``), for small
         scalar helpers called inside hot loops.
+    reassociate : bool
+        Let the compiler reorder sums and fuse multiply-adds (LLVM ``reassoc``,
+        ``contract``: :data:`REASSOCIATE`), so that dot-product loops vectorise. The
+        results change by rounding only (a few 1e-15 relative); no assumption about
+        NaN or infinity is made. For the linear-algebra loops of the objective only.
 
     Returns
     -------
     numba dispatcher (or a decorator)
     """
     opts = dict(cache=True, nogil=True)
+    if reassociate:
+        opts["fastmath"] = set(REASSOCIATE)
     if inline:
         opts["inline"] = "always"
     if fn is None:
@@ -495,7 +507,7 @@ def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, h
     return dp, dg, white, gm
 
 
-@jit
+@jit(reassociate=True)
 def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     """The covariance of a stationary alignment filter (the gyrocompass of
     :mod:`insdesign.objective.gyrocompass`), on its blocks.
