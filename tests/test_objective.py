@@ -159,6 +159,52 @@ def test_fast_gyrocompass_equals_align():
         assert np.max(np.abs(fast.P_nz - ref.P_nz)) < 1e-9 * np.max(np.abs(ref.P_nz))
 
 
+def _dense_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
+    """The filter of kernels.gyrocompass_filter on the dense augmented matrices, in the
+    Joseph form (numpy, written apart from the compiled loop)."""
+    N, nn, nz = Bz.shape
+    P = np.block([[Pnn, Pnz], [Pnz.T, Pzz]])
+    H = np.zeros((iv.size, nn + nz))
+    H[np.arange(iv.size), iv] = hv
+    R = r * np.eye(iv.size)
+    for k in range(N):
+        Phi = np.block([[A, Bz[k]], [np.zeros((nz, nn)), np.diag(d)]])
+        Q = np.block([[Qnn[min(k, len(Qnn) - 1)], Qnz[min(k, len(Qnz) - 1)]],
+                      [Qnz[min(k, len(Qnz) - 1)].T, np.diag(qzz)]])
+        P = Phi @ P @ Phi.T + Q
+        K = np.linalg.solve(H @ P @ H.T + R, H @ P).T
+        J = np.eye(nn + nz) - K @ H
+        P = J @ P @ J.T + K @ R @ K.T
+    return P[:nn, :nn], P[:nn, nn:]
+
+
+def test_compiled_gyrocompass_filter_equals_the_dense_filter():
+    """kernels.gyrocompass_filter (compiled with reordered sums, on its blocks) against
+    the dense Joseph-form filter on seeded random inputs (Gauss-Markov and constant
+    sensor states, per-step noise): measured 5e-16 in P_nn, 1.8e-15 in P_nz (relative to the
+    largest entry); tolerance 2e-14."""
+    from insdesign import kernels
+    rng = np.random.default_rng(20261222)
+    N, nn, nz = 60, 5, 7
+    A = np.eye(nn) + 0.05 * rng.standard_normal((nn, nn))
+    Bz = 0.1 * rng.standard_normal((N, nn, nz))
+    G = 0.01 * rng.standard_normal((N, nn, nn))
+    Qnn = G @ np.swapaxes(G, 1, 2)
+    d = np.r_[np.ones(nz - 2), 0.99, 0.95]
+    qzz = np.r_[np.zeros(nz - 2), 1e-4, 3e-4]
+    Qnz = np.zeros((N, nn, nz))
+    Qnz[:, :, -2:] = 1e-5 * rng.standard_normal((N, nn, 2))
+    L = rng.standard_normal((nn + nz, nn + nz))
+    P0 = L @ L.T / (nn + nz) + np.eye(nn + nz)
+    iv, hv, r = np.array([1, 2, 3]), np.array([1.0, 2.0, 0.5]), 0.01
+    want = _dense_filter(A, Bz, Qnn, Qnz, d, qzz, P0[:nn, :nn], P0[:nn, nn:],
+                         P0[nn:, nn:], iv, hv, r)
+    got = kernels.gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, P0[:nn, :nn].copy(),
+                                     P0[:nn, nn:].copy(), P0[nn:, nn:].copy(), iv, hv, r)
+    for g, w in zip(got, want):
+        assert np.max(np.abs(g - w)) < 2e-14 * np.max(np.abs(w))
+
+
 def test_the_law_alignment_depends_on_the_law_and_none_does_not():
     d = load_design(overrides=STATIONARY + ['mission.duration=1 h',
                                             'alignment.mode=gyrocompass', 'alignment.rotation=law'])
