@@ -159,6 +159,32 @@ def test_fast_gyrocompass_equals_align():
         assert np.max(np.abs(fast.P_nz - ref.P_nz)) < 1e-9 * np.max(np.abs(ref.P_nz))
 
 
+def test_merged_sensor_states_equal_the_unmerged_filter(monkeypatch):
+    """A level block turning about the vertical senses the constant g on its
+    accelerometers: each accelerometer bias and the scale factor or misalignment that
+    senses g drive the filter alike, so the fast gyrocompass filters their sum (3 states
+    fewer on the default design). The cross covariances it returns equal those of the
+    unmerged filter: measured 7.5e-15 in P_nn, 9.3e-13 in P_nz (relative to the largest
+    entry; the g the block senses is constant to rounding); tolerance 5e-12."""
+    from insdesign.objective import gyrocompass as G
+    d = load_design(overrides=GYRO_LAW)
+    spec = ImuSpec.from_design(d)
+    law = Sinusoidal(2.4, 120.0)
+    merged = InitialAlignment(d, spec, "baro-damped").for_law(law)
+    assert merged.settings["states_merged"] == 3
+
+    def unmerged(rows, vals, live, const):
+        cols = np.flatnonzero(live)
+        owner = np.full(rows.size, -1)
+        owner[cols] = np.arange(cols.size)
+        return cols, owner, np.where(live, 1.0, 0.0)
+    monkeypatch.setattr(G, "_merge_proportional", unmerged)
+    ref = InitialAlignment(d, spec, "baro-damped").for_law(law)
+    assert ref.settings["states_merged"] == 0
+    assert np.max(np.abs(merged.P_nn - ref.P_nn)) < 5e-12 * np.max(np.abs(ref.P_nn))
+    assert np.max(np.abs(merged.P_nz - ref.P_nz)) < 5e-12 * np.max(np.abs(ref.P_nz))
+
+
 def _dense_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     """The filter of kernels.gyrocompass_filter on the dense augmented matrices, in the
     Joseph form (numpy, written apart from the compiled loop)."""

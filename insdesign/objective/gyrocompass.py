@@ -21,17 +21,27 @@ one law after another:
 * sensor states whose ``Bz`` column and Gauss-Markov noise are zero over the whole
   alignment (e.g. the horizontal accelerometer scale factors of a level block turning
   about the vertical, the turntable angle sensor) are dropped: their cross covariance
-  with the navigation error stays exactly zero (prior and propagation alike).
+  with the navigation error stays exactly zero (prior and propagation alike);
+* random constants that drive the same sensor axis by proportional signals (a level
+  block turning about the vertical senses a constant ``g``: each accelerometer's bias
+  and the scale factor or misalignment that senses ``g``) enter ``Bz`` alike, so the
+  filter carries their weighted sum ``w = sum_c lam_c z_c`` (prior variance
+  ``sum_c lam_c^2 sigma_c^2``) and returns ``cov(x, z_c) = cov(x, w) lam_c sigma_c^2 /
+  var w``, exactly (the rest of ``z_c`` is independent of everything the filter sees);
+* the filter's dot products are compiled with reordered sums (``jit(reassociate=
+  True)``), so that they vectorise.
 
 Agreement with :func:`insdesign.alignment.align` is tested (``tests/test_objective.py``:
 6e-14 in ``P_nn``, 3e-11 in ``P_nz``, relative to the largest entry). Cost on the
 default design (a 10-min alignment at 1 s, 27 of 34 sensor states live for a sinusoid
-about the vertical): about 14 ms CPU per law (the filter about half of it, the step
-quadrature a third), against about 130 ms for ``align``.
+about the vertical, 24 filter states after merging): about 7 ms CPU per law under load
+(the filter about half of it, the step quadrature a fifth), against about 130 ms for
+``align``.
 """
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -43,6 +53,71 @@ from ..error_model.engine import (QUADRATURE_NODES, _in_block, _of_block, _step_
 from ..error_model.pinson import nav_indices, nav_matrix
 
 __all__ = ["FastGyrocompass"]
+
+
+#: Largest relative departure from proportionality of two signals merged into one state.
+MERGE_TOLERANCE = 1e-12
+_PROJECTIONS: dict = {}
+
+
+def _merge_proportional(rows, vals, live, const):
+    """The filter's sensor states: the live states, with the random constants that drive
+    the same sensor axis by proportional signals (e.g. an accelerometer's bias and the
+    misalignment that senses the constant ``g`` of a level block) merged into one.
+
+    Parameters
+    ----------
+    rows : ndarray of int (nz,)
+        The sensor axis each state drives (:meth:`ErrorStateLayout.sensor_coupling_sparse`).
+    vals : ndarray (n_nodes, nz)
+        Its signal at the alignment's quadrature nodes.
+    live, const : ndarray of bool (nz,)
+        States that reach the navigation error; states that are random constants.
+
+    Returns
+    -------
+    cols : ndarray of int (nl,)
+        The representative state of each filter state (its signal is the filter's).
+    owner : ndarray of int (nz,)
+        The filter state of each state (-1: not live).
+    lam : ndarray (nz,)
+        ``signal_c = lam_c signal_rep`` (1 for a representative), so that the filter
+        state is ``w = sum_c lam_c z_c`` over its states (exact: ``Bz`` is linear in
+        the signal).
+    """
+    nz = rows.size
+    owner = np.full(nz, -1, np.int64)
+    lam = np.ones(nz)
+    keep = live.copy()
+    cand = np.flatnonzero(live & const)
+    # two fixed projections of every signal screen the pairs (proportional signals have
+    # proportional projections); a screened pair is then checked on every node
+    n = vals.shape[0]
+    r = _PROJECTIONS.get(n)
+    if r is None:
+        r = _PROJECTIONS[n] = np.cos(np.outer(np.arange(n) + 0.5, (1.0, 2.0 ** 0.5)))
+    p = (vals[:, cand].T @ r).tolist() if cand.size else []
+    row = rows[cand].tolist()
+    kept = [True] * cand.size
+    for i in range(1, cand.size):
+        a0, a1 = p[i]
+        for j in range(i):
+            b0, b1 = p[j]
+            if row[j] != row[i] or not kept[j] or b0 == 0.0 or abs(a0 * b1 - a1 * b0) > \
+                    1e-9 * math.hypot(a0, a1) * math.hypot(b0, b1):
+                continue
+            ci, cj, x = cand[i], cand[j], a0 / b0
+            if np.max(np.abs(vals[:, ci] - x * vals[:, cj])) <= \
+                    MERGE_TOLERANCE * np.max(np.abs(vals[:, ci])):
+                kept[i] = keep[ci] = False
+                owner[ci], lam[ci] = cj, x
+                break
+    cols = np.flatnonzero(keep)
+    pos = np.full(nz, -1, np.int64)
+    pos[cols] = np.arange(cols.size)
+    owner = np.where(owner >= 0, pos[np.maximum(owner, 0)], pos)
+    lam[~live] = 0.0
+    return cols, owner, lam
 
 
 class FastGyrocompass:
@@ -133,7 +208,7 @@ class FastGyrocompass:
         # the states that stay exactly uncorrelated with the navigation error: no signal
         # over the whole alignment (their Bz column is zero) and no driving noise
         live = np.any(vals != 0.0, axis=0) | (qgm > 0)
-        cols = np.flatnonzero(live)
+        cols, owner, lam = _merge_proportional(rows, vals, live, (qgm == 0) & (L["d"] == 1))
         nl = cols.size
         gm = bool(np.any(qgm))
         Bz = np.empty((N, nn, nl))
@@ -148,14 +223,22 @@ class FastGyrocompass:
                         np.ascontiguousarray(L["ez"][:, cols]), self.w, h, self.keep,
                         self.qw, L["qgm1"][cols], L["qgm2"][cols], True, not self.iso, gm,
                         Gam, Bz, Qnn, Qnz if gm else np.zeros((1, 1, 1)))
-        prior_z = L["prior_z"][cols]
-        Pnn, Pnz = kernels.gyrocompass_filter(
+        # the prior of a merged state w_g = sum_c lam_c z_c: var sum_c lam_c^2 sigma_c^2
+        var_z = L["prior_z"] ** 2
+        mine = owner >= 0
+        var_w = np.bincount(owner[mine], weights=lam[mine] ** 2 * var_z[mine],
+                            minlength=nl)
+        Pnn, Pnw = kernels.gyrocompass_filter(
             self.A, Bz, Qnn, Qnz, np.ascontiguousarray(L["d"][cols]),
             np.ascontiguousarray(L["qzz"][cols]), np.diag(L["prior_n"] ** 2),
-            np.zeros((nn, nl)), np.diag(prior_z ** 2), L["iv"], np.ones(L["iv"].size),
+            np.zeros((nn, nl)), np.diag(var_w), L["iv"], np.ones(L["iv"].size),
             float(a.velocity_noise) ** 2)
+        # z_c = (lam_c sigma_c^2 / var w_g) w_g + a part independent of everything the
+        # filter sees: cov(x, z_c) = cov(x, w_g) lam_c sigma_c^2 / var w_g
         P_nz = np.zeros((nn, nz))
-        P_nz[:, cols] = Pnz
+        vw = var_w[owner[mine]]
+        P_nz[:, mine] = Pnw[:, owner[mine]] * np.divide(
+            lam[mine] * var_z[mine], vw, out=np.zeros(vw.size), where=vw > 0)
         P_nav = Pnn
         names = layout.names
         settings = {"mode": "gyrocompass", "feedback": "navigation-reset",
@@ -165,6 +248,7 @@ class FastGyrocompass:
                     "prior_tilt": float(a.prior_tilt),
                     "prior_heading": float(a.prior_heading),
                     "position_sigma": float(a.position), "filter": "compiled",
-                    "states_dropped": int(nz - cols.size)}
+                    "states_dropped": int(nz - np.count_nonzero(mine)),
+                    "states_merged": int(np.count_nonzero(mine) - nl)}
         return SimpleNamespace(P_nav=0.5 * (P_nav + P_nav.T), P_nz=P_nz,
                                sensor_names=tuple(names[nn:]), settings=settings)
