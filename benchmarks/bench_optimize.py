@@ -58,7 +58,12 @@ def main(argv=None):
     laws = [law_from_design(d)] * 8
     from insdesign.rotation import Sinusoidal
     for name, o in (("design objective", ob),
+                    ("perfect alignment, one phase", NavigationObjective(
+                        d.with_overrides(["alignment.mode=perfect"]), phases=1)),
                     ("one phase", NavigationObjective(d, phases=1)),
+                    ("4 phases, alignment.rotation=none", NavigationObjective(
+                        d.with_overrides(["alignment.mode=gyrocompass",
+                                          "alignment.rotation=none"]), phases=4)),
                     ("one phase, alignment.rotation=law", NavigationObjective(
                         d.with_overrides(["alignment.rotation=law"]), phases=1)),
                     ("4 phases, alignment.rotation=law", NavigationObjective(
