@@ -127,7 +127,12 @@ def alignment_term(ob, s: Sums, t: int | None = None) -> NDArray:
     for n, st in enumerate(s.initial):
         if st.zero:
             continue
-        out[n] = np.einsum("mai,ij,mbj->mab", Y, st.P_nn, Y)
+        key = ("YPY", id(ob))                 # shared by the phases of one law
+        ypy = st.cache.get(key)
+        if ypy is None:
+            ypy = st.cache[key] = np.einsum("mai,ij,mbj->mab", Y, st.P_nn, Y,
+                                            optimize=True)
+        out[n] = ypy
         g = _gather(ob, st)
         if g is None:
             continue

@@ -102,7 +102,10 @@ class InitialState:
     @property
     def zero(self) -> bool:
         """True for a perfect alignment (nothing to add)."""
-        return not (np.any(self.P_nn) or np.any(self.P_nz))
+        z = self.cache.get("zero")
+        if z is None:
+            z = self.cache["zero"] = not (np.any(self.P_nn) or np.any(self.P_nz))
+        return z
 
 
 class InitialAlignment:
