@@ -547,6 +547,7 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     Wn = np.empty((nn, nm))
     Wz = np.empty((nz, nm))
     S = np.empty((nm, nm))
+    Si = np.empty((nm, nm))
     for k in range(N):
         kq = 0 if Qnn.shape[0] == 1 else k
         kz = 0 if Qnz.shape[0] == 1 else k
@@ -598,7 +599,23 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
             for m2 in range(nm):
                 S[m, m2] = Un[iv[m], m2] * hv[m]      # hv_m P[v_m, v_m2] hv_m2
             S[m, m] += r
-        Si = np.linalg.inv(S)
+        if nm == 3:                    # the zero-velocity update: the 3 x 3 inverse by
+            s00, s01, s02 = S[0, 0], S[0, 1], S[0, 2]      # cofactors (no LAPACK call)
+            s10, s11, s12 = S[1, 0], S[1, 1], S[1, 2]
+            s20, s21, s22 = S[2, 0], S[2, 1], S[2, 2]
+            c00 = s11 * s22 - s12 * s21
+            c01 = s12 * s20 - s10 * s22
+            c02 = s10 * s21 - s11 * s20
+            det = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
+            Si[0, 0], Si[1, 0], Si[2, 0] = c00 * det, c01 * det, c02 * det
+            Si[0, 1] = (s02 * s21 - s01 * s22) * det
+            Si[1, 1] = (s00 * s22 - s02 * s20) * det
+            Si[2, 1] = (s01 * s20 - s00 * s21) * det
+            Si[0, 2] = (s01 * s12 - s02 * s11) * det
+            Si[1, 2] = (s02 * s10 - s00 * s12) * det
+            Si[2, 2] = (s00 * s11 - s01 * s10) * det
+        else:
+            Si[:, :] = np.linalg.inv(S)
         for i in range(nn):
             for m in range(nm):
                 acc = 0.0
