@@ -4,7 +4,8 @@ Policy
 ------
 numba is a hard dependency. Every compiled function in the package is made with
 :func:`jit` (``numba.njit(cache=True, nogil=True)``): compiled on first use, cached on
-disk beside its module, and free of the GIL. There is no environment switch, no size
+disk beside its module, and free of the GIL (the gyrocompass filter's dot products also
+with reordered sums: ``jit(reassociate=True)``). There is no environment switch, no size
 threshold and no pure-Python fallback; a numba failure is a bug to report, not a path to
 take silently.
 
