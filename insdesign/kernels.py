@@ -4,7 +4,8 @@ Policy
 ------
 numba is a hard dependency. Every compiled function in the package is made with
 :func:`jit` (``numba.njit(cache=True, nogil=True)``): compiled on first use, cached on
-disk beside its module, and free of the GIL. There is no environment switch, no size
+disk beside its module, and free of the GIL (the gyrocompass filter's dot products also
+with reordered sums: ``jit(reassociate=True)``). There is no environment switch, no size
 threshold and no pure-Python fallback; a numba failure is a bug to report, not a path to
 take silently.
 
@@ -64,7 +65,12 @@ __all__ = ["jit", "radii", "gravity", "earth_rate", "transport_rate", "nav_terms
            "baro_loop", "segment_sweep", "objective_sums", "gyrocompass_filter"]
 
 
-def jit(fn: Callable | None = None, *, inline: bool = False):
+#: The fast-math flags of ``jit(reassociate=True)``: reordered sums and fused
+#: multiply-adds, nothing that changes the handling of NaN, infinity or signed zeros.
+REASSOCIATE = ("reassoc", "contract")
+
+
+def jit(fn: Callable | None = None, *, inline: bool = False, reassociate: bool = False):
     """Compile ``fn`` with the package's numba policy.
 
     Parameters
@@ -74,12 +80,19 @@ def jit(fn: Callable | None = None, *, inline: bool = False):
     inline : bool
         Inline the function into its compiled callers (``inline="always"``), for small
         scalar helpers called inside hot loops.
+    reassociate : bool
+        Let the compiler reorder sums and fuse multiply-adds (LLVM ``reassoc``,
+        ``contract``: :data:`REASSOCIATE`), so that dot-product loops vectorise. The
+        results change by rounding only (a few 1e-15 relative); no assumption about
+        NaN or infinity is made. For the linear-algebra loops of the objective only.
 
     Returns
     -------
     numba dispatcher (or a decorator)
     """
     opts = dict(cache=True, nogil=True)
+    if reassociate:
+        opts["fastmath"] = set(REASSOCIATE)
     if inline:
         opts["inline"] = "always"
     if fn is None:
@@ -567,7 +580,7 @@ def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, h
     return dp, dg, white, gm
 
 
-@jit
+@jit(reassociate=True)
 def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     """The covariance of a stationary alignment filter (the gyrocompass of
     :mod:`insdesign.objective.gyrocompass`), on its blocks.
@@ -607,6 +620,7 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     Wn = np.empty((nn, nm))
     Wz = np.empty((nz, nm))
     S = np.empty((nm, nm))
+    Si = np.empty((nm, nm))
     for k in range(N):
         kq = 0 if Qnn.shape[0] == 1 else k
         kz = 0 if Qnz.shape[0] == 1 else k
@@ -658,7 +672,23 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
             for m2 in range(nm):
                 S[m, m2] = Un[iv[m], m2] * hv[m]      # hv_m P[v_m, v_m2] hv_m2
             S[m, m] += r
-        Si = np.linalg.inv(S)
+        if nm == 3:                    # the zero-velocity update: the 3 x 3 inverse by
+            s00, s01, s02 = S[0, 0], S[0, 1], S[0, 2]      # cofactors (no LAPACK call)
+            s10, s11, s12 = S[1, 0], S[1, 1], S[1, 2]
+            s20, s21, s22 = S[2, 0], S[2, 1], S[2, 2]
+            c00 = s11 * s22 - s12 * s21
+            c01 = s12 * s20 - s10 * s22
+            c02 = s10 * s21 - s11 * s20
+            det = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
+            Si[0, 0], Si[1, 0], Si[2, 0] = c00 * det, c01 * det, c02 * det
+            Si[0, 1] = (s02 * s21 - s01 * s22) * det
+            Si[1, 1] = (s00 * s22 - s02 * s20) * det
+            Si[2, 1] = (s01 * s20 - s00 * s21) * det
+            Si[0, 2] = (s01 * s12 - s02 * s11) * det
+            Si[1, 2] = (s02 * s10 - s00 * s12) * det
+            Si[2, 2] = (s00 * s11 - s01 * s10) * det
+        else:
+            Si[:, :] = np.linalg.inv(S)
         for i in range(nn):
             for m in range(nm):
                 acc = 0.0
