@@ -316,6 +316,63 @@ def initial_errors(design, err: ImuErrors, *, law: RotationLaw | None = None,
     x0[[NAV_STATES.index(n) for n in al.state_names]] = x
     return x0, err, s, mode
 
+#: Output instants per block of the comparison with the truth (:func:`_compare_with_truth`):
+#: its work arrays (the full true state, the direction cosine matrices) take about
+#: 1 kB per output, so the blocks keep them to about 2 MB whatever the number of outputs.
+COMPARE_OUTPUTS = 1 << 11
+
+
+def _wrap(x: NDArray) -> NDArray:
+    return np.mod(x + np.pi, 2 * np.pi) - np.pi
+
+
+def _compare_with_truth(traj, tt: NDArray, nav, q_out: NDArray, inner_m: NDArray,
+                        outer_m: NDArray | None) -> dict[str, NDArray]:
+    """The navigation errors (computed minus true, see the module docstring) at the output
+    instants ``tt`` [s], in blocks of :data:`COMPARE_OUTPUTS` outputs.
+
+    Every operation is per output instant, so the blocks give the errors bit for bit as
+    one evaluation over all the outputs would, with work arrays bounded by the block.
+
+    Parameters
+    ----------
+    traj : Trajectory
+    tt : (M,) [s]
+    nav : NavigationOutput
+        The computed navigation at ``tt``.
+    q_out : (M, 4)
+        True ``C_ns`` (Rodrigues-Hamilton parameters) at ``tt``.
+    inner_m, outer_m : (M,) [rad]
+        Angle-sensor readings of the turntable (``outer_m`` None for one axis).
+    """
+    m = tt.shape[0]
+    out = {k: np.empty((m, 3)) for k in ("position_error_n", "velocity_error_n",
+                                         "attitude_error_n", "body_attitude_error_n")}
+    out.update({k: np.empty(m) for k in ("heading_error", "pitch_error", "roll_error")})
+    for j0 in range(0, m, COMPARE_OUTPUTS):
+        s = slice(j0, min(m, j0 + COMPARE_OUTPUTS))
+        ref = traj.sample(tt[s], full=True)
+        rm, rn = earth.principal_radii(ref.lat, ref.alt)
+        dlon = np.mod(nav.lon[s] - ref.lon + np.pi, 2 * np.pi) - np.pi
+        out["position_error_n"][s] = np.stack(
+            [dlon * rn * np.cos(ref.lat), (nav.lat[s] - ref.lat) * rm, nav.alt[s] - ref.alt],
+            axis=-1)
+        out["velocity_error_n"][s] = nav.V_n[s] - ref.V_n
+        C_ns_c = quat_to_dcm(nav.q_ns[s])
+        C_ns_t = quat_to_dcm(q_out[s])
+        out["attitude_error_n"][s] = quat_to_rotvec(
+            dcm_to_quat(C_ns_c @ np.swapaxes(C_ns_t, -1, -2)))
+        D_c = C_ns_c @ np.swapaxes(
+            C_bs_from_angles(inner_m[s], None if outer_m is None else outer_m[s]), -1, -2)
+        out["body_attitude_error_n"][s] = quat_to_rotvec(
+            dcm_to_quat(D_c @ np.swapaxes(ref.C_nb, -1, -2)))
+        hc, pc, rc = euler_from_dcm(D_c)
+        ht, pt, rt = euler_from_dcm(ref.C_nb)
+        out["heading_error"][s] = _wrap(hc - ht)
+        out["pitch_error"][s] = pc - pt
+        out["roll_error"][s] = _wrap(rc - rt)
+    return out
+
 
 def simulate(design, errors: Any = "spec", seed: int | None = None, quiet: bool = True, *,
              law: RotationLaw | None = None, vertical: str | None = None,
@@ -427,7 +484,7 @@ def simulate(design, errors: Any = "spec", seed: int | None = None, quiet: bool 
                                   vertical=vertical, every=every)
             m = k1 - k0
             mech.run(dth, dv, truth.alt[:m + 1], truth.V_n[:m + 1, 2])
-            sel = np.flatnonzero((idx >= k0) & (idx <= k1))
+            sel = np.arange(np.searchsorted(idx, k0), np.searchsorted(idx, k1, "right"))
             q_out[sel] = q_ns[idx[sel] - k0]
             inner_out[sel] = inner[idx[sel] - k0]
             if outer is not None:
@@ -441,24 +498,13 @@ def simulate(design, errors: Any = "spec", seed: int | None = None, quiet: bool 
             prog.update()
         nav = mech.result()
         prog.stage("comparison with the truth")
-        # ---- compare with the truth at the output instants
         tt = idx / rate_hz
-        ref = traj.sample(tt, full=True)
-        rm, rn = earth.principal_radii(ref.lat, ref.alt)
-        dlon = np.mod(nav.lon - ref.lon + np.pi, 2 * np.pi) - np.pi
-        pos = np.stack([dlon * rn * np.cos(ref.lat), (nav.lat - ref.lat) * rm,
-                        nav.alt - ref.alt], axis=-1)
-        vel = nav.V_n - ref.V_n
-        C_ns_c = quat_to_dcm(nav.q_ns)
-        C_ns_t = quat_to_dcm(q_out)
-        phi = quat_to_rotvec(dcm_to_quat(C_ns_c @ np.swapaxes(C_ns_t, -1, -2)))
         inner_m, outer_m = err.angle_readings(inner_out, outer_out)
-        D_c = C_ns_c @ np.swapaxes(C_bs_from_angles(inner_m, outer_m), -1, -2)
-        phi_b = quat_to_rotvec(dcm_to_quat(D_c @ np.swapaxes(ref.C_nb, -1, -2)))
-        hc, pc, rc = euler_from_dcm(D_c)
-        ht, pt, rt = euler_from_dcm(ref.C_nb)
+        # only the outputs stay (not the last chunk's work arrays)
+        del idx, inner_out, outer_out, incs, errs, mech, t, truth, inner, outer, dth, dv, q_ns
+        cmp = _compare_with_truth(traj, tt, nav, q_out, inner_m, outer_m)
+        del q_out, inner_m, outer_m
         prog.update()
-    wrap = lambda x: np.mod(x + np.pi, 2 * np.pi) - np.pi  # noqa: E731
     timings["total"] = time.perf_counter() - t0
     info = {"law": law.describe(), "trajectory": repr(traj), "imu_rate": rate_hz,
             "steps": n, "output_step": every * h, "vertical_channel": vertical,
@@ -467,10 +513,7 @@ def simulate(design, errors: Any = "spec", seed: int | None = None, quiet: bool 
             "alignment_seed": init_seed,
             "error_scenario": design.analysis.error_scenario,
             "lever_arm_s": np.asarray(lever, float).tolist()}
-    return SimulationResult(t=tt, position_error_n=pos, velocity_error_n=vel,
-                            attitude_error_n=phi, body_attitude_error_n=phi_b,
-                            heading_error=wrap(hc - ht), pitch_error=pc - pt,
-                            roll_error=wrap(rc - rt), lat=nav.lat, lon=nav.lon, alt=nav.alt,
+    return SimulationResult(t=tt, **cmp, lat=nav.lat, lon=nav.lon, alt=nav.alt,
                             alpha=nav.alpha, seed=err.seed, errors=err, info=info)
 
 
