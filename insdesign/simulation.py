@@ -11,7 +11,10 @@ The mission streams through these stages in chunks of :data:`CHUNK_STEPS` IMU st
 (:class:`insdesign.imu.IncrementStream`, :class:`insdesign.imu.ErrorStream`,
 :class:`insdesign.strapdown.Mechanizer`), and only the output instants are kept: memory
 is O(outputs), whatever the mission's length or IMU rate, and the results do not depend
-on the chunk size.
+on the chunk size. The comparison with the truth runs in blocks of
+:data:`COMPARE_OUTPUTS` output instants too (30-day stationary mission at 10 Hz and
+10-s outputs: a peak resident set of about 284 MB, of which 162 MB are the imports;
+``benchmarks/bench_memory.py``).
 
 Error conventions (the same as :mod:`insdesign.error_model`; all *computed minus true*)
 ---------------------------------------------------------------------------------------
@@ -315,6 +318,7 @@ def initial_errors(design, err: ImuErrors, *, law: RotationLaw | None = None,
     x0 = np.zeros(9)
     x0[[NAV_STATES.index(n) for n in al.state_names]] = x
     return x0, err, s, mode
+
 
 #: Output instants per block of the comparison with the truth (:func:`_compare_with_truth`):
 #: its work arrays (the full true state, the direction cosine matrices) take about
