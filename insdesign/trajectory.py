@@ -421,8 +421,13 @@ class Trajectory:
                 f"{90 - math.degrees(MAX_LATITUDE):g} deg of a pole. Start further from the "
                 f"pole, shorten the mission or change the headings", "mission.segments")
         self._pos = pos
-        V_n = self._state(self._grid, rates=False)[0]
-        self._dpos = self._rhs(pos[:, 0], pos[:, 2], V_n)
+        # the position rates at the nodes, in chunks of nodes (per node: the same values
+        # as over the whole grid at once, with bounded work arrays)
+        self._dpos = np.empty_like(pos)
+        for i0 in range(0, n + 1, POSITION_CHUNK):
+            s = slice(i0, min(n + 1, i0 + POSITION_CHUNK))
+            V_n = self._state(self._grid[s], rates=False)[0]
+            self._dpos[s] = self._rhs(pos[s, 0], pos[s, 2], V_n)
 
     def _position(self, t: NDArray):
         if self.stationary:

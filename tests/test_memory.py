@@ -58,3 +58,28 @@ def test_last_output_after_a_partial_output_step(monkeypatch):
     np.testing.assert_array_equal(r.t, np.r_[np.arange(31) * 2.0, 61.3])
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(r, name), getattr(w, name), err_msg=name)
+
+
+@pytest.mark.parametrize("case", ["flight", "ship"])
+def test_position_grid_in_chunks_equals_one_chunk(case, monkeypatch):
+    """The trajectory's position nodes and their rates computed in chunks of 1000 nodes
+    are bit for bit those of one chunk over the whole grid (the rates of a 10-day ship
+    mission took 40 MB of work arrays at once)."""
+    from pathlib import Path
+
+    import insdesign
+    import insdesign.trajectory as tr
+    if case == "ship":
+        d = load_design(Path(insdesign.__file__).parent / "data" / "ship.toml",
+                        ['mission.duration="49 h"'])
+    else:
+        d = load_design(None, ['mission.duration="3 h"'])
+    monkeypatch.setattr(tr, "POSITION_CHUNK", 1 << 30)
+    whole = tr.build_trajectory(d)
+    monkeypatch.setattr(tr, "POSITION_CHUNK", 1000)
+    chunked = tr.build_trajectory(d)
+    assert whole._grid.size > 10 * 1000
+    for name in ("_grid", "_pos", "_dpos"):
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name),
+                                      err_msg=name)
+    assert np.ptp(whole._pos[:, 0]) > 0               # the route moves
