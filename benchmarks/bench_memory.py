@@ -20,6 +20,24 @@ simulate        ``simulate`` at ``imu.rate = 10 Hz`` (30 d: 25.9 M IMU steps; th
 
 ``--repo PATH`` runs the cases against the insdesign of another checkout, for a
 before/after table (e.g. ``git archive main | tar -x -C /tmp/main`` first).
+
+Measured (2 shared cores, load 3-10; imports alone 162 MB; a case's first run after a
+change of its compiled kernels also compiles them: run twice):
+
+===========================  ======  ======  ======  ======
+peak [MB]                    3 h     1 d     10 d    30 d
+===========================  ======  ======  ======  ======
+simulate, before blocking     233     243     325     510
+simulate, after               233     243     255     284
+covariance (unchanged)        225     232     276     294
+===========================  ======  ======  ======  ======
+
+``--profile ship``: simulate 269 / 307 MB at 3 d / 10 d before, 269 / 301 MB after
+(the rest is the trajectory's position grid, 56 bytes a node, at most
+``trajectory.MAX_POSITION_NODES``). ``simulate`` before: the comparison with the truth
+over every output at once (about 1 kB of work per output); now in blocks of
+``simulation.COMPARE_OUTPUTS``. The covariance keeps ``P_nav`` (M, 9, 9) at every output
+(32 MB at the 50 000-output cap): a public field, so left as it is.
 """
 
 from __future__ import annotations
