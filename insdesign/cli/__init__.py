@@ -217,8 +217,10 @@ def _check_scheduler(address: str) -> None:
 
 
 def _estimate(design, args):
-    """The up-front estimate of ``montecarlo`` and ``report`` (:mod:`insdesign.estimate`):
-    refused beyond reason, else said on a terminal before the work (not with -q)."""
+    """The up-front estimate of ``montecarlo``, ``report`` and ``optimize``
+    (:mod:`insdesign.estimate`): refused beyond reason (the Monte Carlo's), else said on
+    a terminal before the work (not with -q). The optimize estimate builds the design's
+    objective (once per process), which the command then reuses."""
     from .. import estimate as E
     if args.command == "montecarlo":
         est = E.montecarlo_estimate(design, getattr(args, "runs", None),
@@ -229,6 +231,13 @@ def _estimate(design, args):
         eff = report_effort(design)
         est = E.report_estimate(design, eff.monte_carlo_rate, eff.output_step)
         key = "analysis.monte_carlo_runs"
+    elif args.command == "optimize":
+        est = E.optimize_estimate(design, getattr(args, "family", None),
+                                  getattr(args, "workers", None))
+        args.estimate = est          # the total of the search's progress
+        if not args.quiet and sys.stderr.isatty():
+            print(f"insdesign: {est.sentence()}", file=sys.stderr, flush=True)
+        return est
     else:
         return None
     E.check(est, key)

@@ -8,6 +8,8 @@ formatting of their own.
 
 from __future__ import annotations
 
+import contextlib
+
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -126,8 +128,10 @@ def optimize(design, args) -> CommandResult:
     check = bool(getattr(args, "check_grid", False))
     out_path = getattr(args, "write_design", None)
     if family == "all":
-        table = trade_table(design, certify=check, executor=_executor(design, args),
-                            freeform=True)
+        from ..optimization.trade import _objective
+        with _counting(_objective(design), args, "optimize (this process)"):
+            table = trade_table(design, certify=check, executor=_executor(design, args),
+                                freeform=True)
         best = table.best()
         data = popt.trade_json(table, search_effort(design))
         files = []
@@ -138,7 +142,13 @@ def optimize(design, args) -> CommandResult:
     if family == "freeform" or (family is None and design.rotation.law == "tabulated"):
         from ..optimization.trade import _objective
         return _freeform(design, _objective(design), out_path)
-    out = optimize_design(design, family, check_grid=check)
+    from ..optimization.study import design_problem
+    from ..optimization.trade import _objective
+    # the objective of the estimate (built once per process, as the trade table's)
+    ob = _objective(design)
+    with _counting(ob, args, "optimize"):
+        out = optimize_design(design, family, check_grid=check,
+                              problem=design_problem(design, family, objective=ob))
     res = out.result
     ob = out.problem.objective
     breakdown = ob.breakdown(res.law) if res.law else {}
@@ -152,6 +162,36 @@ def optimize(design, args) -> CommandResult:
         popt.optimize_text(res, res.paper_amplitude, out.effort, out.relaxed, ob.settings(),
                            phases[1]),
         0 if res.success else 1, files=files)
+
+
+@contextlib.contextmanager
+def _counting(objective, args, label: str):
+    """Progress of the search in objective evaluations, against the estimate's count
+    (``args.estimate``, :func:`insdesign.estimate.optimize_estimate`), with an ETA: the
+    objective's ``sigmas`` counted on this instance for the block (the search itself is
+    unchanged). Rows run by worker processes of ``--family all`` are counted by the
+    executor's own bar (``trade table rows``)."""
+    from ..output import Progress
+    est = getattr(args, "estimate", None)
+    total = getattr(est, "evaluations", 0)
+    if not total:
+        yield
+        return
+    import os
+    main = os.getpid()
+    with Progress(total, label, _quiet(args, False)) as bar:
+        inner = objective.sigmas
+
+        def sigmas(laws, *a, **kw):
+            out = inner(laws, *a, **kw)
+            if os.getpid() == main:        # a forked worker's copy counts nothing
+                bar.update(min(len(laws), max(total - bar.done, 0)))
+            return out
+        objective.sigmas = sigmas
+        try:
+            yield
+        finally:
+            del objective.sigmas
 
 
 def _freeform(design, ob, out_path) -> CommandResult:
