@@ -232,8 +232,11 @@ def _estimate(design, args):
         est = E.report_estimate(design, eff.monte_carlo_rate, eff.output_step)
         key = "analysis.monte_carlo_runs"
     elif args.command == "optimize":
-        est = E.optimize_estimate(design, getattr(args, "family", None),
-                                  getattr(args, "workers", None))
+        try:
+            est = E.optimize_estimate(design, getattr(args, "family", None),
+                                      getattr(args, "workers", None))
+        except InsDesignError:
+            return None          # the command itself says what is wrong, as it would
         args.estimate = est          # the total of the search's progress
         if not args.quiet and sys.stderr.isatty():
             print(f"insdesign: {est.sentence()}", file=sys.stderr, flush=True)
