@@ -6,13 +6,15 @@ the mission's IMU steps (``mission.duration * imu.rate``) and keeps its time ser
 ``duration / output_step + 1`` samples in the main process. The model is
 
 * time = runs x steps per run x :data:`SECONDS_PER_STEP` / workers (+ :data:`REPORT_BASE`
-  for the report's other analyses);
+  for the report's other analyses), times the load factor of :func:`load_factor` (the
+  machine's other work, from its 1-min load average);
 * memory = runs x samples x :data:`BYTES_PER_SAMPLE`.
 
 :data:`SECONDS_PER_STEP` was measured on a 2-core machine (1.0 us per IMU step per
 run, the default 3-h flight); a machine shared with other work takes up to about 3x
 longer, so the time is an order of magnitude, and the progress bar's ETA (per completed
-run) refines it. :func:`check` refuses work whose estimate exceeds :data:`MAX_SECONDS`
+run) refines it. The load factor scales the model to the load at the start (measured:
+the default report on 2 cores at a load of 5-10 took 4x the unloaded estimate). :func:`check` refuses work whose estimate exceeds :data:`MAX_SECONDS`
 or half the memory this machine has available.
 
 ``optimize`` is estimated apart (:func:`optimize_estimate`): its cost is the number of
@@ -29,7 +31,7 @@ from dataclasses import dataclass
 from .errors import DesignError
 
 __all__ = ["SECONDS_PER_STEP", "BYTES_PER_SAMPLE", "MAX_SECONDS", "REPORT_BASE",
-           "WorkEstimate", "montecarlo_estimate", "report_estimate", "check",
+           "WorkEstimate", "load_factor", "montecarlo_estimate", "report_estimate", "check",
            "available_memory", "OptimizeEstimate", "optimize_estimate", "IPOPT_FILL",
            "FREEFORM_EVALUATIONS", "CALIBRATION_LAWS"]
 
@@ -54,6 +56,18 @@ def available_memory() -> float:
     except OSError:
         pass
     return math.inf
+
+
+def load_factor(workers: int) -> float:
+    """How much longer work of ``workers`` processes takes on this machine now than on
+    idle cores: ``(load + workers) / cores`` when that exceeds 1 (each process gets its
+    share of the cores), with ``load`` the 1-min load average (the other work), else 1."""
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return 1.0
+    cores = os.cpu_count() or 1
+    return max(1.0, (load + workers) / cores)
 
 
 def _duration(seconds: float) -> str:
@@ -101,6 +115,7 @@ class WorkEstimate:
     workers: int
     seconds: float
     memory: float
+    load: float = 1.0
 
     def sentence(self) -> str:
         """E.g. ``'montecarlo: 40 runs x 1.08 M IMU steps on 2 workers: about 22 s,
@@ -109,18 +124,20 @@ class WorkEstimate:
                 f"on {self.workers} worker{'s' if self.workers != 1 else ''}")
         if self.command == "report":
             what = f"every analysis, with {what}"
-        return (f"{self.command}: {what}: about {_duration(self.seconds)} "
+        load = f" at {self.load:.2g}x for this machine's load" if self.load > 1.05 else ""
+        return (f"{self.command}: {what}: about {_duration(self.seconds)}{load} "
                 f"(an order of magnitude), {_bytes(self.memory)} of results")
 
     def as_dict(self) -> dict:
         return {"runs": self.runs, "steps_per_run": self.steps_per_run,
                 "samples_per_run": self.samples_per_run, "workers": self.workers,
                 "seconds": self.seconds, "memory": self.memory,
-                "seconds_per_step": SECONDS_PER_STEP}
+                "seconds_per_step": SECONDS_PER_STEP, "load_factor": self.load}
 
     #: units of :meth:`as_dict` (for a JSON envelope)
     UNITS = {"seconds": "s", "memory": "1 (bytes)", "seconds_per_step": "s",
-             "steps_per_run": "1", "samples_per_run": "1", "runs": "1", "workers": "1"}
+             "steps_per_run": "1", "samples_per_run": "1", "runs": "1", "workers": "1",
+             "load_factor": "1"}
 
 
 def _workers(design, workers: int | None) -> int:
@@ -141,9 +158,10 @@ def montecarlo_estimate(design, runs: int | None = None, workers: int | None = N
     steps = int(math.ceil(T * rate))
     samples = int(math.floor(T / step)) + 1
     w = min(_workers(design, workers), max(runs, 1))
-    seconds = runs * steps * SECONDS_PER_STEP / w
+    f = load_factor(w)
+    seconds = runs * steps * SECONDS_PER_STEP / w * f
     return WorkEstimate(command, runs, steps, samples, w, seconds,
-                        float(runs) * samples * BYTES_PER_SAMPLE)
+                        float(runs) * samples * BYTES_PER_SAMPLE, f)
 
 
 def report_estimate(design, monte_carlo_rate: float, output_step: float) -> WorkEstimate:
@@ -154,7 +172,8 @@ def report_estimate(design, monte_carlo_rate: float, output_step: float) -> Work
     mc = montecarlo_estimate(design, rate=monte_carlo_rate, output_step=output_step,
                              command="report")
     return WorkEstimate("report", mc.runs, mc.steps_per_run, mc.samples_per_run,
-                        mc.workers, mc.seconds + REPORT_BASE, mc.memory)
+                        mc.workers, mc.seconds + REPORT_BASE * mc.load, mc.memory,
+                        mc.load)
 
 
 def check(estimate: WorkEstimate, key: str = "--runs") -> None:
@@ -167,13 +186,14 @@ def check(estimate: WorkEstimate, key: str = "--runs") -> None:
         :data:`MAX_SECONDS` or the memory half of :func:`available_memory`.
     """
     avail = available_memory()
-    too_long = estimate.seconds > MAX_SECONDS
+    seconds = estimate.seconds / max(estimate.load, 1.0)    # idle cores: deterministic
+    too_long = seconds > MAX_SECONDS
     too_big = estimate.memory > 0.5 * avail
     if not (too_long or too_big):
         return
     why = []
     if too_long:
-        why.append(f"about {_duration(estimate.seconds)} of work (at most "
+        why.append(f"about {_duration(seconds)} of work (at most "
                    f"{_duration(MAX_SECONDS)} is accepted)")
     if too_big:
         why.append(f"{_bytes(estimate.memory)} of results in memory (this machine has "
@@ -326,7 +346,8 @@ def optimize_estimate(design, family: str | None = None, workers: int | None = N
       laws of the family's coarse scan (their alignment, phases and mission length are
       those of the search), under the machine's present load;
     * for ``--family all``: the rows shared by the workers, each of which builds its
-      own objective once.
+      own objective once, slowed by their share of the loaded cores
+      (``load_factor(workers) / load_factor(1)``, :func:`load_factor`).
 
     It does not count the interpreter's start and imports (about 5 s), the relaxed
     re-solves of active limits (IPOPT runs from the optimum, one per active limit),
@@ -367,7 +388,10 @@ def optimize_estimate(design, family: str | None = None, workers: int | None = N
     if name == "all":
         w = min(_workers(design, workers), max(len(probs), 1))
     rows = 1 if name == "freeform" else len(probs) + (1 if name == "all" else 0)
-    seconds = build + evals * per / w + (build if w > 1 else 0.0)
+    # the calibration ran in one process under the present load; w processes share the
+    # cores with it
+    share = load_factor(w) / load_factor(1) if w > 1 else 1.0
+    seconds = build + (evals * per / w + (build if w > 1 else 0.0)) * share
     return OptimizeEstimate("optimize", name, rows, options, int(evals), steps, per, build,
                             w, seconds)
 

@@ -500,7 +500,9 @@ def test_the_estimate_is_in_the_json_with_its_units(capsys, monkeypatch):
         __import__("insdesign.design", fromlist=["load_design"]).load_design(None), 40, 2)
     # an independent count: 3 h at 100 Hz, 10-s outputs
     assert (est.steps_per_run, est.samples_per_run) == (3 * 3600 * 100, 3 * 360 + 1)
-    assert est.seconds == pytest.approx(40 * 1.08e6 * estimate.SECONDS_PER_STEP / 2)
+    assert est.seconds == pytest.approx(40 * 1.08e6 * estimate.SECONDS_PER_STEP / 2
+                                        * est.load)     # the machine's load factor >= 1
+    assert est.load >= 1.0
     assert est.memory == 40 * 1081 * estimate.BYTES_PER_SAMPLE
 
 
