@@ -128,10 +128,9 @@ def optimize(design, args) -> CommandResult:
     check = bool(getattr(args, "check_grid", False))
     out_path = getattr(args, "write_design", None)
     if family == "all":
-        from ..optimization.trade import _objective
-        with _counting(_objective(design), args, "optimize (this process)"):
-            table = trade_table(design, certify=check, executor=_executor(design, args),
-                                freeform=True)
+        # (its progress: the executor's bar of the rows, "trade table rows")
+        table = trade_table(design, certify=check, executor=_executor(design, args),
+                            freeform=True)
         best = table.best()
         data = popt.trade_json(table, search_effort(design))
         files = []
@@ -169,8 +168,8 @@ def _counting(objective, args, label: str):
     """Progress of the search in objective evaluations, against the estimate's count
     (``args.estimate``, :func:`insdesign.estimate.optimize_estimate`), with an ETA: the
     objective's ``sigmas`` counted on this instance for the block (the search itself is
-    unchanged). Rows run by worker processes of ``--family all`` are counted by the
-    executor's own bar (``trade table rows``)."""
+    unchanged). ``--family all`` shows the executor's own bar of its rows instead
+    (``trade table rows``)."""
     from ..output import Progress
     est = getattr(args, "estimate", None)
     total = getattr(est, "evaluations", 0)
