@@ -14,8 +14,9 @@ the mission's IMU steps (``mission.duration * imu.rate``) and keeps its time ser
 run, the default 3-h flight); a machine shared with other work takes up to about 3x
 longer, so the time is an order of magnitude, and the progress bar's ETA (per completed
 run) refines it. The load factor scales the model to the load at the start (measured:
-the default report on 2 cores at a load of 5-10 took 4x the unloaded estimate). :func:`check` refuses work whose estimate exceeds :data:`MAX_SECONDS`
-or half the memory this machine has available.
+the default report on 2 cores at a load of 7-10 took 2.7x the idle-core estimate).
+:func:`check` refuses work whose idle-core estimate exceeds :data:`MAX_SECONDS` or half
+the memory this machine has available.
 
 ``optimize`` is estimated apart (:func:`optimize_estimate`): its cost is the number of
 objective evaluations its search makes times the cost of one evaluation, calibrated in
@@ -31,9 +32,9 @@ from dataclasses import dataclass
 from .errors import DesignError
 
 __all__ = ["SECONDS_PER_STEP", "BYTES_PER_SAMPLE", "MAX_SECONDS", "REPORT_BASE",
-           "WorkEstimate", "load_factor", "montecarlo_estimate", "report_estimate", "check",
-           "available_memory", "OptimizeEstimate", "optimize_estimate", "IPOPT_FILL",
-           "FREEFORM_EVALUATIONS", "CALIBRATION_LAWS"]
+           "WorkEstimate", "load_factor", "montecarlo_estimate", "report_estimate",
+           "check", "available_memory", "OptimizeEstimate", "optimize_estimate",
+           "IPOPT_FILL", "FREEFORM_EVALUATIONS", "CALIBRATION_LAWS"]
 
 #: Wall time of one IMU step of one nonlinear run in one process [s] (measured on 2 cores).
 SECONDS_PER_STEP = 1.0e-6
