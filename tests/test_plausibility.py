@@ -94,7 +94,7 @@ def test_a_turntable_rate_in_rad_per_s():
     with pytest.raises(DesignError) as err:
         load_design(None, ["turntable.max_rate=20 rad/s"])
     assert str(err.value).startswith(
-        "turntable.max_rate: 20 rad/s is 1146 deg/s, beyond the plausible 0.1..1000 deg/s "
+        "turntable.max_rate: 20 rad/s is 1146 deg/s, beyond the plausible 0.01..1000 deg/s "
         "of a turntable; did you mean 20 deg/s?")
 
 

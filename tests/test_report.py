@@ -111,7 +111,7 @@ def test_numbers_in_the_json_are_the_numbers_in_the_pdf(short_report):
     for c in opt["constraints"]:
         assert " ".join(c["worth"].split()) in " ".join(text.split()), c["name"]
     laws = secs["comparison"]["numbers"]["laws"]
-    assert len(laws) == 6
+    assert len(laws) == 7          # the six laws compared and this design's own
     for r in laws:
         assert fmt(r["peak_torque"], "N*m", 3) in text, r["name"]
         assert fmt(r["swing"], "deg", 4) in text, r["name"]

@@ -99,7 +99,7 @@ def test_the_report_sends_its_independent_analyses_to_a_dask_cluster(monkeypatch
             assert {"covariance", "simulation", "montecarlo"} <= set(ctx.background)
             remote = {n: ctx.get(n) for n in ("covariance", "simulation", "montecarlo")}
             rows = [k for k in ctx.background if k.startswith("comparison:")]
-            assert len(rows) == 5
+            assert len(rows) == 6       # five laws and this design's own
             comp = ctx.get("comparison")
         finally:
             analyses.stop_background(ctx)

@@ -155,7 +155,7 @@ def test_a_job_the_worker_has_not_started_is_taken_back_and_skipped_there(monkey
             assert time.monotonic() < deadline
             time.sleep(0.02)
         rows = [k for k in bg if k.startswith("comparison:")]
-        assert len(rows) == 5
+        assert len(rows) == 6           # five laws and this design's own
         claimed = [k for k in rows if bg[k].claim()]
         assert len(claimed) >= 3                         # at most two queued in the pipe
         for k in rows:                                   # claimed: skipped, no covariance

@@ -14,7 +14,8 @@ from insdesign.errors import DesignError
 from insdesign.rotation import MIN_SAMPLES, MIN_STEPS
 
 UNLIMITED = "turntable.angle_range=unlimited"
-FAST = ["turntable.max_rate=30000 deg/s", "turntable.max_torque=1e4 N*m", UNLIMITED]
+FAST = ["turntable.max_rate=30000 deg/s", "turntable.max_torque=1e4 N*m", UNLIMITED,
+        "analysis.allow_implausible=true"]      # a table fast enough for any law
 
 # (overrides that make one interval too short at a 1 s step and 100 Hz, the key named,
 #  the same law with the interval long enough)

@@ -75,8 +75,8 @@ def optimization_section(design, ctx) -> Section:
                 if own.get("feasible"):
                     s.put("optimum_improvement", float(own["objective"] - opt["objective"]),
                           unit)
-        s.numbers["search_evaluations"] = int((res.get("search") or {}).get("evaluations",
-                                                                            0))
+        s.put("search_evaluations", int((res.get("search") or {}).get("evaluations", 0)),
+              "1")
         fails = failures_text(res)
         s.numbers["failed_subsolves"] = fails
         if fails:
