@@ -17,8 +17,8 @@ import os
 import statistics
 import time
 
-from insdesign.error_budget import error_budget
-from insdesign.covariance_analysis import covariance_analysis
+from insdesign.analyses.budget import error_budget
+from insdesign.analyses.covariance import covariance_analysis
 from insdesign.design import load_design
 
 

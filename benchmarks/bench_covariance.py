@@ -6,7 +6,7 @@ or loads its cache there). Targets from issue 4: a 3-h covariance at a 1 s step 
 21 states in 0.2 s or less; the 3-h response to a constant bias for 181 sinusoidal
 amplitudes in 2 s or less. The machine is shared: the load average is printed too.
 The end-to-end flight figures include building the flight trajectory (about 0.02 s,
-:mod:`insdesign.trajectory`); the "core" flight case builds it once, outside the timing.
+:mod:`insdesign.models.trajectory`); the "core" flight case builds it once, outside the timing.
 The long cases (72 h, stationary and the built-in ship) show the windowed engine; the
 30-day case and its memory are in ``bench_long.py`` (a fresh process per case).
 """
@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from insdesign import error_model as em
-from insdesign.covariance_analysis import covariance_analysis, propagate_covariance
-from insdesign.trajectory import build_trajectory
+from insdesign.models import error_model as em
+from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
+from insdesign.models.trajectory import build_trajectory
 from insdesign.design import load_design
-from insdesign.rotation import law_from_design
-from insdesign.sensors import ImuSpec
+from insdesign.models.rotation import law_from_design
+from insdesign.models.imu.spec import ImuSpec
 
 # the figure-1 sweep is the study's own function (studies/ is a folder of scripts)
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "studies"))

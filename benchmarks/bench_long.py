@@ -45,25 +45,25 @@ from pathlib import Path
 CASES = {
     "sim3h": """
         from insdesign.design import load_design
-        from insdesign.simulation import simulate
+        from insdesign.analyses.simulation import simulate
         r = simulate(load_design())
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "stat3h": """
         from insdesign.design import load_design
-        from insdesign.simulation import simulate
+        from insdesign.analyses.simulation import simulate
         r = simulate(load_design(None, ["mission.profile=stationary", 'mission.duration="3 h"']))
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "stat24h": """
         from insdesign.design import load_design
-        from insdesign.simulation import simulate
+        from insdesign.analyses.simulation import simulate
         r = simulate(load_design(None, ["mission.profile=stationary", 'mission.duration="24 h"']))
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "cov30d": """
         from insdesign.design import load_design
-        from insdesign.covariance_analysis import covariance_analysis
+        from insdesign.analyses.covariance import covariance_analysis
         import time
         d = load_design(None, ["mission.profile=stationary", 'mission.duration="720 h"']
                         + {output_step})
@@ -182,8 +182,8 @@ def main(argv=None) -> int:
                     ("linear Monte Carlo, 200 runs, 3 h stationary", """
                         import time
                         from insdesign.design import load_design
-                        from insdesign.executor import get_executor
-                        from insdesign.montecarlo import monte_carlo
+                        from insdesign.runtime.executor import get_executor
+                        from insdesign.analyses.montecarlo import monte_carlo
                         d = load_design(None, ["mission.profile=stationary"])
                         monte_carlo(d, runs=2, duration=600.0, executor=get_executor(1))
                         for n in (1, 2):
@@ -195,8 +195,8 @@ def main(argv=None) -> int:
                         import time
                         import numpy as np
                         from insdesign.design import load_design
-                        from insdesign.executor import get_executor
-                        from insdesign.simulation import amplitude_sweep
+                        from insdesign.runtime.executor import get_executor
+                        from insdesign.analyses.simulation import amplitude_sweep
                         d = load_design(None, ['turntable.angle_range="unlimited"'])
                         amps = np.radians([0, 60, 90, 120, 137.79, 180])
                         for n in (1, 2):

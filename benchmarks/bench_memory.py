@@ -74,11 +74,11 @@ CASES = {
         law_problem(d)
     """,
     "covariance": """
-        from insdesign.covariance_analysis import covariance_analysis
+        from insdesign.analyses.covariance import covariance_analysis
         r = covariance_analysis(d)
     """,
     "simulate": """
-        from insdesign.simulation import simulate
+        from insdesign.analyses.simulation import simulate
         r = simulate(d)
     """,
 }

@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/bench_montecarlo.py [--runs 200] [--workers 2]``. One warm-up
 run first (numba loads its caches, the truth of the mission is built), then the timed
-ensemble through :func:`insdesign.montecarlo.nonlinear_monte_carlo` in worker processes.
+ensemble through :func:`insdesign.analyses.montecarlo.nonlinear_monte_carlo` in worker processes.
 Prints the wall time, the time per run, the statistics with their confidence intervals
 and whether the covariance lies within them. Target (issue 10): 200 runs in at most
 120 s on a 2-core machine. The machine is shared: run it once, when ``uptime`` shows a
@@ -16,7 +16,7 @@ import os
 import time
 
 from insdesign.design import load_design
-from insdesign.montecarlo import nonlinear_monte_carlo
+from insdesign.analyses.montecarlo import nonlinear_monte_carlo
 from insdesign.presentation.montecarlo import agreement_text, interval_text
 
 

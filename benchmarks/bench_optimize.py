@@ -93,8 +93,8 @@ def per_law(n: int) -> None:
     """The objective's cost per law (in this process): the design's objective, one phase,
     and the alignment turned by the law (recomputed for each distinct law)."""
     from insdesign import load_design
-    from insdesign.objective import NavigationObjective
-    from insdesign.rotation import Sinusoidal, law_from_design
+    from insdesign.analyses.objective import NavigationObjective
+    from insdesign.models.rotation import Sinusoidal, law_from_design
     d = load_design()
     laws = [law_from_design(d)] * 8
 

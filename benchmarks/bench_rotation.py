@@ -18,9 +18,16 @@ import time
 
 import numpy as np
 
-from insdesign.modulation import analyze
-from insdesign.rotation import (Continuous, Indexing, LaggedReversing, NoRotation, Reversing,
-                                Sinusoidal, Tabulated, TrapezoidalReversing, scheme_positions)
+from insdesign.analyses.modulation import analyze
+from insdesign.models.rotation import (Continuous,
+    Indexing,
+    LaggedReversing,
+    NoRotation,
+    Reversing,
+    Sinusoidal,
+    Tabulated,
+    TrapezoidalReversing,
+    scheme_positions)
 
 D = math.pi / 180.0
 

@@ -45,7 +45,7 @@ FRESH = r"""
 import time
 t0 = time.perf_counter()
 from insdesign.design import load_design
-from insdesign.simulation import simulate
+from insdesign.analyses.simulation import simulate
 t1 = time.perf_counter()
 r = simulate(load_design())
 t2 = time.perf_counter()
@@ -62,12 +62,12 @@ def main(argv=None):
     p.add_argument("--no-sweep", action="store_true", help="skip the 19-amplitude sweep")
     args = p.parse_args(argv)
     from insdesign.design import load_design
-    from insdesign.imu import ImuErrors, body_terms, synthesize_increments
-    from insdesign.rotation import Sinusoidal, law_from_design
-    from insdesign.sensors import ImuSpec
-    from insdesign.simulation import clear_truth_cache, imu_truth, simulate
-    from insdesign.strapdown import mechanize
-    from insdesign.frames import C_ne_from_position
+    from insdesign.models.imu.errors import ImuErrors, body_terms, synthesize_increments
+    from insdesign.models.rotation import Sinusoidal, law_from_design
+    from insdesign.models.imu.spec import ImuSpec
+    from insdesign.analyses.simulation import clear_truth_cache, imu_truth, simulate
+    from insdesign.models.strapdown import mechanize
+    from insdesign.core.frames import C_ne_from_position
 
     d = load_design()
     cmd = "python benchmarks/bench_strapdown.py"
@@ -133,7 +133,7 @@ def main(argv=None):
           f"imports {imp:.3f} s, process wall {wall:.3f} s   (target <= 2 s); peak memory "
           f"{mb:.0f} MB (target <= 300 MB)")
     print(f"# load average at end: {os.getloadavg()[0]:.2f}")
-    print(f"#   fresh-process command: {sys.executable} -c '<import insdesign.simulation; "
+    print(f"#   fresh-process command: {sys.executable} -c '<import insdesign.analyses.simulation; "
           f"simulate(load_design())>' (see FRESH in {__file__})")
 
 

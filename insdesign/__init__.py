@@ -8,7 +8,7 @@ Vectors and matrices
     A vector ``v`` resolved in frame ``a`` is ``v_a``. A direction-cosine matrix that
     projects from frame ``b`` to frame ``a`` is ``C_ab`` (``v_a = C_ab @ v_b``). An
     angular rate of frame ``b`` relative to frame ``a``, resolved in ``c``, is
-    ``omega_ab_c``. ``R_x, R_y, R_z`` (:func:`insdesign.frames.rot`) are the DCMs
+    ``omega_ab_c``. ``R_x, R_y, R_z`` (:func:`insdesign.core.frames.rot`) are the DCMs
     ``C_ab`` of a frame ``b`` turned from ``a`` by a right-handed angle about the axis.
     The paper's matrices are: ``A = C_ns`` (block to navigation), ``B = C_ne`` (Earth to
     navigation), ``C = C_sb`` (body to block, from the angle sensor) and ``D = C_nb``,
@@ -23,7 +23,7 @@ Attitude
     ``C_nb = R_z(-psi) @ R_x(theta) @ R_y(gamma)``.
 Units
     SI inside the package (m, s, rad, kg, N*m). Quantities a person types are strings
-    with units ("0.01 deg/h"), parsed by :mod:`insdesign.units`.
+    with units ("0.01 deg/h"), parsed by :mod:`insdesign.core.units`.
 
 The paper's equation numbers (1)-(13) refer to the founding article on forced
 rotation of the sensor block of an aircraft SINS (a Russian-language journal article; see
@@ -54,13 +54,16 @@ Each takes a :class:`~insdesign.design.Design`, a design-file path or None, and
 
 import importlib
 
-from .conventions import frames_rst as _frames_rst
+from insdesign.core.conventions import frames_rst as _frames_rst
 
 __doc__ = __doc__.replace("{frames}", _frames_rst())
 
-from ._version import __version__
-from .errors import (DesignError, InfeasibleDesignError, InfeasibleLawWarning,
-                     InsDesignError, UnitError)
+from insdesign._version import __version__
+from insdesign.core.errors import (DesignError,
+    InfeasibleDesignError,
+    InfeasibleLawWarning,
+    InsDesignError,
+    UnitError)
 
 #: The top-level API, in the order of the docs (functions of :mod:`insdesign.api`).
 _API = ("load_design", "simulate", "covariance", "budget", "monte_carlo", "optimize",

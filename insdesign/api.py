@@ -12,14 +12,14 @@ design file, or None for the built-in default design; ``overrides`` (``["rotatio
 s"]``) are applied on top, as ``--set`` does on the command line. Each returns the result
 object of its analysis, whose numbers are SI and which has ``.to_pandas()``,
 ``.export(path)`` (CSV or Parquet) and ``.plot()`` (display units), see
-:mod:`insdesign.results`.
+:mod:`insdesign.core.tables`.
 
 The names and the modules
 -------------------------
 No module of the package has the name of a top-level function: the modules behind
-them are :mod:`insdesign.design`, :mod:`insdesign.simulation`,
-:mod:`insdesign.covariance_analysis`, :mod:`insdesign.error_budget`,
-:mod:`insdesign.montecarlo`, :mod:`insdesign.optimization` and
+them are :mod:`insdesign.design`, :mod:`insdesign.analyses.simulation`,
+:mod:`insdesign.analyses.covariance`, :mod:`insdesign.analyses.budget`,
+:mod:`insdesign.analyses.montecarlo`, :mod:`insdesign.optimization` and
 :mod:`insdesign.reporting`, so ``insdesign.covariance`` is always this module's function,
 whatever was imported before.
 
@@ -27,14 +27,14 @@ A law the turntable cannot carry
 --------------------------------
 The kinematic and what-if analyses compute on a design whose rotation law the turntable
 cannot carry (they assume the table follows the law): :func:`simulate` and
-:func:`covariance` warn with an :class:`~insdesign.errors.InfeasibleLawWarning` that names
+:func:`covariance` warn with an :class:`~insdesign.core.errors.InfeasibleLawWarning` that names
 the exceeded limits, and ``strict=True`` makes it an
-:class:`~insdesign.errors.InfeasibleDesignError` before anything is computed. The CLI does
+:class:`~insdesign.core.errors.InfeasibleDesignError` before anything is computed. The CLI does
 the same (a warning on stderr and in the JSON ``warnings``; ``--strict`` exits 2), through
 :func:`check_law`. :func:`optimize` looks for a law that fits, so the design's own law does
 not matter to it; :func:`report` states the infeasible law on its title page and summary.
-The building blocks (:func:`insdesign.covariance_analysis.covariance_analysis`,
-:func:`insdesign.simulation.simulate`, :func:`insdesign.modulation.analyze`) never consult
+The building blocks (:func:`insdesign.analyses.covariance.covariance_analysis`,
+:func:`insdesign.analyses.simulation.simulate`, :func:`insdesign.analyses.modulation.analyze`) never consult
 the turntable: they compute what they are given, as the CLI does.
 
 Importing :mod:`insdesign` stays fast: these functions, and the modules behind them, are
@@ -47,11 +47,53 @@ import os
 import warnings
 from typing import Any, Sequence
 
-from .design import Design, load_design
-from .errors import ArgumentError, InfeasibleDesignError, InfeasibleLawWarning
+from insdesign.design import Design
+from insdesign.design import load_design as _load_fields
+from insdesign.core.errors import ArgumentError, InfeasibleDesignError, InfeasibleLawWarning
 
 __all__ = ["load_design", "simulate", "covariance", "budget", "monte_carlo", "optimize",
            "report", "as_design", "check_law", "law_problem", "law_warning_text"]
+
+
+def load_design(path: str | os.PathLike | None = None, overrides: Sequence[str] = (), *,
+                law_swing: bool = True) -> Design:
+    """A design read, checked key by key and checked against its models.
+
+    :func:`insdesign.design.load_design` (every key, and the checks of several keys that
+    need no model), then :func:`insdesign.models.check.check_design` (the law built from
+    its parameters, its swing on the cable, the turntable's axes).
+
+    Parameters
+    ----------
+    path : str, path-like or None
+        A TOML design file, or the name of a built-in example (``"ship"``); None gives the
+        built-in default design (the paper's case).
+    overrides : str, mapping or sequence of str
+        ``KEY=VALUE`` strings (``"rotation.period=60 s"``), as ``--set`` takes them.
+    law_swing : bool
+        Check the swing of the design's law against ``turntable.angle_range`` (default);
+        ``insdesign optimize`` loads with False, since finding a law that fits is its job.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    DesignError
+        For anything wrong with the file or an override; the message names the key.
+
+    Examples
+    --------
+    >>> import insdesign
+    >>> d = insdesign.load_design(None, ["rotation.period=60 s"])
+    >>> d.rotation.law, d.rotation.period                 # SI inside: s
+    ('sinusoidal', 60.0)
+    """
+    from insdesign.models.check import check_design
+    design = _load_fields(path, overrides)
+    check_design(design, law_swing)
+    return design
 
 
 def as_design(design: Design | str | os.PathLike | None = None,
@@ -80,7 +122,12 @@ def as_design(design: Design | str | os.PathLike | None = None,
         If ``design`` is none of these.
     """
     if isinstance(design, Design):
-        return design.with_overrides(overrides) if overrides else design
+        if not overrides:
+            return design
+        from insdesign.models.check import check_design
+        derived = design.with_overrides(overrides)
+        check_design(derived)
+        return derived
     if design is None or isinstance(design, (str, os.PathLike)):
         return load_design(design, overrides)
     raise ArgumentError(f"design must be a Design (from insdesign.load_design), the path "
@@ -97,7 +144,7 @@ def law_problem(design: Design) -> InfeasibleDesignError | None:
         Its message names each exceeded limit (``turntable.max_torque`` ...), the peak the
         law needs, the limit, and when in the period it is exceeded.
     """
-    from .turntable import check_feasible
+    from insdesign.models.turntable import check_feasible
     try:
         check_feasible(design)
     except InfeasibleDesignError as exc:
@@ -158,7 +205,7 @@ def simulate(design: Design | str | os.PathLike | None = None,
         ``KEY=VALUE`` strings applied on top (``"imu.rate=50 Hz"``).
     errors : {'spec', 'none'}, ImuErrors or dict
         ``'spec'`` draws one realisation of the design's sensor errors (seeded);
-        ``'none'`` is an error-free IMU; an :class:`~insdesign.imu.ImuErrors` injects
+        ``'none'`` is an error-free IMU; an :class:`~insdesign.models.imu.errors.ImuErrors` injects
         given errors.
     seed : int, optional
         Seed of every random draw; default ``analysis.seed``. Recorded in the result.
@@ -167,11 +214,11 @@ def simulate(design: Design | str | os.PathLike | None = None,
     quiet : bool
         No progress on the terminal.
     **options
-        ``law``, ``vertical``, ``rate`` of :func:`insdesign.simulation.simulate`.
+        ``law``, ``vertical``, ``rate`` of :func:`insdesign.analyses.simulation.simulate`.
 
     Returns
     -------
-    insdesign.simulation.SimulationResult
+    insdesign.analyses.simulation.SimulationResult
         Errors at ``analysis.output_step`` [SI]; ``.to_pandas()``, ``.export(path)``,
         ``.plot()``, ``.to_timeresponse()``.
 
@@ -186,9 +233,9 @@ def simulate(design: Design | str | os.PathLike | None = None,
     sinusoidal law and without rotation:
 
     >>> import insdesign
-    >>> from insdesign.imu import ImuErrors
-    >>> from insdesign.rotation import NoRotation
-    >>> from insdesign.units import DEG_PER_H
+    >>> from insdesign.models.imu.errors import ImuErrors
+    >>> from insdesign.models.rotation import NoRotation
+    >>> from insdesign.core.units import DEG_PER_H
     >>> short = ["mission.profile=stationary", "mission.segments=[]",
     ...          "mission.duration=1 h", "imu.rate=20 Hz"]
     >>> bias = ImuErrors.constant(gyro_bias_s=(0.0, 0.01 * DEG_PER_H, 0.0))
@@ -200,7 +247,7 @@ def simulate(design: Design | str | os.PathLike | None = None,
     ...       f"{res.final_horizontal_error:.1f} m with it")
     1353 m without rotation, 8.7 m with it
     """
-    from .simulation import simulate as run
+    from insdesign.analyses.simulation import simulate as run
     d = as_design(design, overrides)
     check_law(d, strict)
     return run(d, errors, seed, quiet, **options)
@@ -225,11 +272,11 @@ def covariance(design: Design | str | os.PathLike | None = None,
     **options
         ``trajectory``, ``law``, ``terms``, ``step``, ``output_step``,
         ``initial_attitude_sigma``, ``duration`` of
-        :func:`insdesign.covariance_analysis.covariance_analysis`.
+        :func:`insdesign.analyses.covariance.covariance_analysis`.
 
     Returns
     -------
-    insdesign.covariance_analysis.CovarianceResult
+    insdesign.analyses.covariance.CovarianceResult
         Sigmas of every navigation state, horizontal sigma and CEP [SI];
         ``.to_pandas()``, ``.export(path)``, ``.plot()``, ``.to_timeresponse()``.
 
@@ -248,7 +295,7 @@ def covariance(design: Design | str | os.PathLike | None = None,
     >>> bool(res.final_cep < res.final_horizontal_sigma)   # m: CEP ~ 1.18 sigma / sqrt(2)
     True
     """
-    from .covariance_analysis import covariance_analysis
+    from insdesign.analyses.covariance import covariance_analysis
     d = as_design(design, overrides)
     check_law(d, strict)
     return covariance_analysis(d, quiet=quiet, **options)
@@ -273,11 +320,11 @@ def budget(design: Design | str | os.PathLike | None = None,
         No progress on the terminal.
     **options
         ``trajectory``, ``law``, ``terms``, ``step``, ``output_step``, ``duration``,
-        ``alignment``, ``full`` of :func:`insdesign.error_budget.error_budget`.
+        ``alignment``, ``full`` of :func:`insdesign.analyses.budget.error_budget`.
 
     Returns
     -------
-    insdesign.error_budget.BudgetResult
+    insdesign.analyses.budget.BudgetResult
         Contributions over time [SI]; ``.shares()``, ``.dominant()``, ``.table()``,
         ``.to_pandas()``, ``.export(path)``, ``.plot()`` (stacked, display units).
 
@@ -297,7 +344,7 @@ def budget(design: Design | str | os.PathLike | None = None,
     >>> b.dominant("source")[0] in shares
     True
     """
-    from .error_budget import error_budget
+    from insdesign.analyses.budget import error_budget
     d = as_design(design, overrides)
     check_law(d, strict)
     return error_budget(d, quiet=quiet, **options)
@@ -327,11 +374,11 @@ def monte_carlo(design: Design | str | os.PathLike | None = None,
         No progress on the terminal.
     **options
         ``seed``, ``workers``, ``scheduler``, ``executor``, ``law``, ``covariance``,
-        ``rate``, ``output_step`` of :func:`insdesign.montecarlo.nonlinear_monte_carlo`.
+        ``rate``, ``output_step`` of :func:`insdesign.analyses.montecarlo.nonlinear_monte_carlo`.
 
     Returns
     -------
-    insdesign.montecarlo.NonlinearMonteCarloResult
+    insdesign.analyses.montecarlo.NonlinearMonteCarloResult
         The runs' horizontal errors [m]; ``.statistics()`` (CEP50/CEP95 of the final and
         maximum error with order-statistic confidence intervals, against the
         covariance), ``.to_pandas()``, ``.export(path)``, ``.plot()``.
@@ -353,7 +400,7 @@ def monte_carlo(design: Design | str | os.PathLike | None = None,
     >>> bool(st["final"]["cep50"]["low"] <= st["final"]["cep50"]["value"])
     True
     """
-    from .montecarlo import nonlinear_monte_carlo
+    from insdesign.analyses.montecarlo import nonlinear_monte_carlo
     d = as_design(design, overrides)
     check_law(d, strict)
     return nonlinear_monte_carlo(d, runs, quiet=quiet, **options)
@@ -405,9 +452,9 @@ def optimize(design: Design | str | os.PathLike | None = None,
     """
     d = as_design(design, overrides)
     if family == "freeform":        # the error-optimal free-form law, its own NLP
-        from .optimization.freeform import freeform_optimum
+        from insdesign.optimization.freeform import freeform_optimum
         return freeform_optimum(d, **options)
-    from .optimization import optimize_rotation
+    from insdesign.optimization import optimize_rotation
     return optimize_rotation(d, family, **options)
 
 
@@ -453,7 +500,7 @@ def report(design: Design | str | os.PathLike | None = None,
     True
     >>> folder.cleanup()
     """
-    from .reporting import write_report
+    from insdesign.reporting import write_report
     return write_report(as_design(design, overrides), path, quiet=quiet,
                         command=_command("report", design, overrides, path))
 

@@ -13,32 +13,32 @@ Scalar kernels
 --------------
 Scalar physics that both the compiled loops and the numpy code need is written once, in
 plain arithmetic that works on floats and arrays alike, in the module that owns it, and
-compiled here with ``jit(inline=True)`` so that the loops of :mod:`insdesign.strapdown`,
-:mod:`insdesign.imu` and :mod:`insdesign.trajectory` inline it:
+compiled here with ``jit(inline=True)`` so that the loops of :mod:`insdesign.models.strapdown`,
+:mod:`insdesign.models.imu.errors` and :mod:`insdesign.models.trajectory` inline it:
 
-* WGS-84 (:mod:`insdesign.earth`): :func:`radii`, :func:`gravity`, :func:`earth_rate`,
+* WGS-84 (:mod:`insdesign.core.earth`): :func:`radii`, :func:`gravity`, :func:`earth_rate`,
   :func:`transport_rate`, and :func:`nav_terms` built from them;
-* quaternions (:mod:`insdesign.frames`): :func:`qmul`, :func:`q_rotate`,
+* quaternions (:mod:`insdesign.core.frames`): :func:`qmul`, :func:`q_rotate`,
   :func:`q_rotate_t`, plus the scalar-only :func:`qrotvec`, :func:`q_axis`,
   :func:`qmul_axis` and :func:`inv_i_plus_skew`;
-* the baro loop (gains from :func:`insdesign.error_model.pinson.baro_gains`):
+* the baro loop (gains from :func:`insdesign.models.error_model.pinson.baro_gains`):
   :func:`baro_loop`.
 
 Loops
 -----
 The objective's pass over the grid (:func:`objective_sums`), its backward sweep of
 the transition matrices (:func:`segment_sweep`) and the gyrocompass of a candidate law
-(:func:`gyrocompass_filter`), for :class:`insdesign.objective.NavigationObjective`.
+(:func:`gyrocompass_filter`), for :class:`insdesign.analyses.objective.NavigationObjective`.
 
 Interrupts
 ----------
 The loops are called through :func:`interruptible`: a signal received under the command
-line's policy (:mod:`insdesign.interrupt`) stops the next call before it starts, and the
+line's policy (:mod:`insdesign.runtime.interrupt`) stops the next call before it starts, and the
 ``SystemError`` that numba's dispatcher raises when a ``KeyboardInterrupt`` arrives while
 it prepares a call is the interrupt again, never an analysis failure.
 
 A damaged cache file (a ``*.nbi`` index or ``*.nbc`` data file that cannot be read, e.g.
-after a write cut short) is a cache miss: an :class:`~insdesign.errors.InsDesignWarning`
+after a write cut short) is a cache miss: an :class:`~insdesign.core.errors.InsDesignWarning`
 names the file, which is removed, and the kernel is compiled again.
 
 numba's on-disk cache of a loop does not notice a change of an inlined function in
@@ -58,7 +58,7 @@ import numba
 import numpy as np
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 
-from . import earth, frames
+from insdesign.core import earth, frames
 
 __all__ = ["jit", "radii", "gravity", "earth_rate", "transport_rate", "nav_terms", "qmul",
            "q_rotate", "q_rotate_t", "qrotvec", "q_axis", "qmul_axis", "inv_i_plus_skew",
@@ -138,7 +138,7 @@ class _CheckedCache(FunctionCache):
 def _damaged(path: str, exc: BaseException) -> None:
     import warnings
 
-    from .errors import InsDesignWarning
+    from insdesign.core.errors import InsDesignWarning
     with contextlib.suppress(OSError):
         if os.path.isfile(path):
             os.unlink(path)
@@ -159,13 +159,13 @@ def _checked_cache(dispatcher):
 
 # ---------------------------------------------------------------- WGS-84 (earth's text)
 
-#: ``(M + h, N + h)`` [m] from ``sin lat`` and altitude: :func:`insdesign.earth.radii_sinlat`.
+#: ``(M + h, N + h)`` [m] from ``sin lat`` and altitude: :func:`insdesign.core.earth.radii_sinlat`.
 radii = jit(earth.radii_sinlat, inline=True)
-#: Normal gravity [m/s^2]: :func:`insdesign.earth.gravity_sinlat`.
+#: Normal gravity [m/s^2]: :func:`insdesign.core.earth.gravity_sinlat`.
 gravity = jit(earth.gravity_sinlat, inline=True)
-#: ``(north, up)`` Earth rate [rad/s]: :func:`insdesign.earth.earth_rate_sinlat`.
+#: ``(north, up)`` Earth rate [rad/s]: :func:`insdesign.core.earth.earth_rate_sinlat`.
 earth_rate = jit(earth.earth_rate_sinlat, inline=True)
-#: Transport rate ``omega_en_n`` [rad/s]: :func:`insdesign.earth.transport_rate_sinlat`.
+#: Transport rate ``omega_en_n`` [rad/s]: :func:`insdesign.core.earth.transport_rate_sinlat`.
 transport_rate = jit(earth.transport_rate_sinlat, inline=True)
 
 
@@ -192,7 +192,7 @@ def nav_terms(sl, cl, alt, ve, vn, vu):
 # ---------------------------------------------------------------- quaternions
 
 #: Hamilton product of two scalar-first quaternions given as components:
-#: :func:`insdesign.frames.quat_product`.
+#: :func:`insdesign.core.frames.quat_product`.
 qmul = jit(frames.quat_product, inline=True)
 _dcm = jit(frames.quat_dcm_elements, inline=True)
 
@@ -273,12 +273,12 @@ def baro_loop(dalt, h, k1, k2):
     """One step ``h`` [s] of the baro-damped vertical loop on ``dalt = h - h_baro`` [m]:
     the decrements ``(h K1 dalt, h K2 dalt)`` of the altitude [m] and the vertical
     velocity [m/s] (``h' -= K1 dalt``, ``v_U' -= K2 dalt``; gains from
-    :func:`insdesign.error_model.pinson.baro_gains`)."""
+    :func:`insdesign.models.error_model.pinson.baro_gains`)."""
     return h * k1 * dalt, h * (k2 * dalt)
 
 
 # ---------------------------------------------------------------- the objective's loops
-# The objective (:mod:`insdesign.objective`) factors its kernels through the 9 error
+# The objective (:mod:`insdesign.analyses.objective`) factors its kernels through the 9 error
 # states at the end times: for step k in segment s (``seg_end[s-1] <= k < seg_end[s]``,
 # the segments ending at the end times), ``W_jk = P_s[j] Z_k``, with ``Z_k = Phi(t_e,
 # t_k+1) Gamma_k B C_nb,k`` (9 x 3, ``t_e = seg_end[s] dt``) and ``P_s`` the weighted
@@ -325,7 +325,7 @@ def segment_sweep(Phi, seg_end):
 def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, has_beta,
                    sub_w, eps, gm_block, gm_rho, gm_rate, white_on):
     """The kernel vectors and quadratic forms of
-    :class:`insdesign.objective.NavigationObjective` for a batch of laws, in one pass
+    :class:`insdesign.analyses.objective.NavigationObjective` for a batch of laws, in one pass
     over the grid.
 
     For each law ``n``, step ``k`` and node ``s`` (weight ``w_s``):
@@ -344,7 +344,7 @@ def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, h
       ``(a, b)`` = (E, E), (N, N), (E, N) of end ``j`` (only where ``white_on[t]``);
     * ``gm[t, n, i, j, :] = sum_ab x_a y_b rho^|a-b|`` over the block sums of ``w_s P
       E_i`` over ``gm_block[t, i]`` steps (``rho = gm_rho[t, i]``) for the same row
-      pairs, by the recursion of :func:`insdesign.objective.gm_quadratic`.
+      pairs, by the recursion of :func:`insdesign.analyses.objective.gm_quadratic`.
 
     Parameters
     ----------
@@ -583,7 +583,7 @@ def objective_sums(Z, P, seg_end, V, ca, sa, dalpha, cb, sb, dbeta, has_alpha, h
 @jit(reassociate=True)
 def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
     """The covariance of a stationary alignment filter (the gyrocompass of
-    :mod:`insdesign.objective.gyrocompass`), on its blocks.
+    :mod:`insdesign.analyses.objective.gyrocompass`), on its blocks.
 
     Per step ``k``: ``P <- Phi P Phi^T + Q`` with ``Phi = [[A, Bz_k], [0, diag d]]``,
     ``Q = [[Qnn_k, Qnz_k], [Qnz_k^T, diag qzz]]``, then the update with the measurement
@@ -727,9 +727,9 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
 
 def interruptible(kernel):
     """``kernel`` (a compiled loop) behind a Python call that honours interrupts (see
-    the module docstring): :func:`insdesign.interrupt.check` before the call, and after
+    the module docstring): :func:`insdesign.runtime.interrupt.check` before the call, and after
     a ``SystemError`` of the dispatcher. The compiled dispatcher is ``.compiled``."""
-    from . import interrupt
+    from insdesign.runtime import interrupt
 
     @functools.wraps(kernel.py_func)
     def call(*args):

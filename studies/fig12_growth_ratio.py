@@ -8,9 +8,9 @@ over the mission; the figures plot the ratio of the growth with rotation to that
 against phi_m, from two independent paths:
 
 * the linear error model (5)-(7), :func:`growth_ratio_vs_amplitude` here, on the engine
-  of :mod:`insdesign.error_model` (every amplitude from 0 to 180 deg, 1 deg apart;
+  of :mod:`insdesign.models.error_model` (every amplitude from 0 to 180 deg, 1 deg apart;
   ``--fast``: 5 deg apart);
-* the nonlinear SINS (1)-(4), :func:`insdesign.simulation.simulate`, at a few amplitudes
+* the nonlinear SINS (1)-(4), :func:`insdesign.analyses.simulation.simulate`, at a few amplitudes
   (``--fast``: six amplitudes, IMU at 10 Hz instead of 100 Hz).
 
 |J0(phi_m)| (eq. 13) is overlaid; it reaches zero at the first zero of J0, 137.79 deg,
@@ -44,13 +44,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from scipy.special import j0  # noqa: E402
 
-from insdesign.error_model import (ErrorStateLayout, discretize, fitted_slope,  # noqa: E402
-                                   propagate)
-from insdesign.errors import ArgumentError  # noqa: E402
-from insdesign.modulation import J0_ZERO  # noqa: E402
-from insdesign.output import dumps, write_text_atomic  # noqa: E402
-from insdesign.rotation import NoRotation, Sinusoidal  # noqa: E402
-from insdesign.trajectory import stationary_trajectory  # noqa: E402
+from insdesign.models.error_model import ErrorStateLayout, discretize, fitted_slope, propagate
+from insdesign.core.errors import ArgumentError  # noqa: E402
+from insdesign.analyses.modulation import J0_ZERO  # noqa: E402
+from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.models.rotation import NoRotation, Sinusoidal  # noqa: E402
+from insdesign.models.trajectory import stationary_trajectory  # noqa: E402
 
 DEG = math.pi / 180.0
 LAT = 55.0 * DEG
@@ -111,10 +110,10 @@ def growth_ratio_vs_amplitude(amplitudes, *, period: float = PERIOD, lat: float 
     non-rotating growth isolates the mean (secular) part of the modulated bias; by (13)
     it is ``J0(phi_m)``, up to the small ripple and start-up transient of the periodic part.
 
-    Built on the engine: :func:`insdesign.error_model.discretize` gives each law's step
+    Built on the engine: :func:`insdesign.models.error_model.discretize` gives each law's step
     matrices (stationary and periodic, so one period of ``T / step`` steps holds every
     distinct step, as in the engine's own periodic compaction), and
-    :func:`insdesign.error_model.propagate` runs all amplitudes at once.
+    :func:`insdesign.models.error_model.propagate` runs all amplitudes at once.
 
     Parameters
     ----------
@@ -201,9 +200,9 @@ def linear(amps: np.ndarray, duration: float) -> dict:
 def nonlinear(amps: np.ndarray, duration: float, rate: float) -> dict:
     """Growth ratios from the nonlinear simulation (1)-(4), constant horizontal gyro bias."""
     from insdesign.design import load_design
-    from insdesign.imu import ImuErrors
-    from insdesign.rotation import NoRotation, Sinusoidal
-    from insdesign.simulation import simulate
+    from insdesign.models.imu.errors import ImuErrors
+    from insdesign.models.rotation import NoRotation, Sinusoidal
+    from insdesign.analyses.simulation import simulate
     d = load_design(None, ["mission.profile=stationary", "mission.segments=[]",
                            f'mission.duration="{duration:.0f} s"', 'mission.latitude="55 deg"',
                            'mission.altitude="0 m"', 'mission.heading="0 deg"',

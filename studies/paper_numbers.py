@@ -2,10 +2,10 @@
 
 1. **137.79 deg** - the first zero of J0 (eq. 13), the amplitude phi_m of the sinusoidal
    law (12) that cancels a constant horizontal bias; checked by numeric averaging of
-   the law with :func:`insdesign.modulation.analyze`.
+   the law with :func:`insdesign.analyses.modulation.analyze`.
 2. **22 %** - the residual of the paper's real uniform law: reversing at 6 deg/s with a
    first-order rate lag tau = 10 s, reversal commanded on reaching the angle limits
-   0 / 360 deg (:class:`insdesign.rotation.LaggedReversing`, ``reversal="angle"``). The
+   0 / 360 deg (:class:`insdesign.models.rotation.LaggedReversing`, ``reversal="angle"``). The
    timer rule (a reversal every sweep / rate = 60 s) gives another number, shown too.
 3. **0.765** (the "23 % lower" mean rate) - ``4 phi_m / 720 deg`` at phi_m = 137.79 deg,
    checked against the mean |rate| of the two laws at equal periods.
@@ -41,11 +41,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from insdesign import __version__  # noqa: E402
-from insdesign.modulation import (J0_ZERO, analyze, compensating_amplitudes,  # noqa: E402
-                                  mean_rate_ratio, sinusoidal_residual)
-from insdesign.output import atomic_path, dumps  # noqa: E402
+from insdesign.analyses.modulation import (J0_ZERO,
+    analyze,
+    compensating_amplitudes,
+    mean_rate_ratio,
+    sinusoidal_residual)
+from insdesign.runtime.files import atomic_path, dumps  # noqa: E402
 from insdesign.reporting.provenance import git_commit  # noqa: E402
-from insdesign.rotation import LaggedReversing, Reversing, Sinusoidal  # noqa: E402
+from insdesign.models.rotation import LaggedReversing, Reversing, Sinusoidal  # noqa: E402
 
 DEG = math.pi / 180.0
 RATE = 6.0 * DEG        # the paper's uniform-law rate [rad/s]

@@ -8,7 +8,7 @@ channel held (PSINS' ``rsinsst`` resets height and vertical velocity each step:
 (``alignment.mode = "perfect"``), 10 Hz IMU (``ts = 0.1 s``).
 
 PSINS turns its block about its own y and z; this package's outer axis is the body x. The
-frames are matched by a quarter turn about the vertical (:func:`insdesign.rotation.
+frames are matched by a quarter turn about the vertical (:func:`insdesign.models.rotation.
 indexing._gimbal_rows`): the body faces west (``mission.heading = 270 deg``) so that the
 outer axis points north, as PSINS' y does, and the deterministic biases ``(e, e, e)`` on
 PSINS' block axes are ``(e, -e, e)`` on this package's.
@@ -22,7 +22,7 @@ biases (the ``nominal`` scenario of the nonlinear simulation, the PSINS experime
 
 Then the Schuler trap: the ``psins-16`` sequence stretched (every rotate time and dwell
 times one factor) over cycle lengths ``P`` from 0.25 to 4.5 Schuler periods, with the
-24-h peak horizontal sigma, against the warning of :func:`insdesign.modulation.
+24-h peak horizontal sigma, against the warning of :func:`insdesign.analyses.modulation.
 schuler_cycle_resonances` (the criterion is derived there): near each whole number of
 Schuler periods the cycle lengths whose error exceeds half the resonance's peak, and
 the warned ones.
@@ -55,13 +55,13 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from insdesign import earth  # noqa: E402
-from insdesign.covariance_analysis import covariance_analysis  # noqa: E402
+from insdesign.core import earth  # noqa: E402
+from insdesign.analyses.covariance import covariance_analysis  # noqa: E402
 from insdesign.design import load_design  # noqa: E402
-from insdesign.modulation import modulation_metrics, schuler_cycle_warnings  # noqa: E402
-from insdesign.output import dumps, write_text_atomic  # noqa: E402
-from insdesign.rotation import NoRotation, scheme_law  # noqa: E402
-from insdesign.simulation import simulate  # noqa: E402
+from insdesign.analyses.modulation import modulation_metrics, schuler_cycle_warnings  # noqa: E402
+from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.models.rotation import NoRotation, scheme_law  # noqa: E402
+from insdesign.analyses.simulation import simulate  # noqa: E402
 
 DEG = math.pi / 180.0
 LAT = 34.0 * DEG

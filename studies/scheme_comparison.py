@@ -4,11 +4,11 @@ For each scheme - none, continuous rotation, ideal reversing, lagged reversing (
 paper's real uniform law), the sinusoidal law at the first zero of J0, 4- and 8-position
 indexing about the vertical, and the dual-axis 16-position scheme - the study computes
 
-* from :mod:`insdesign.modulation`: the horizontal and vertical residual fractions of a
+* from :mod:`insdesign.analyses.modulation`: the horizontal and vertical residual fractions of a
   constant sensor bias (eq. 11), the rectified drift per ppm of gyro scale factor and per
   urad of misalignment, the mean and peak rates and the swing (cable or slip rings);
-* from :mod:`insdesign.turntable`: the peak torque on the default turntable;
-* from the linear error model (:func:`insdesign.error_model.constant_error_response`):
+* from :mod:`insdesign.models.turntable`: the peak torque on the default turntable;
+* from the linear error model (:func:`insdesign.models.error_model.constant_error_response`):
   the horizontal position error of a stationary IMU at 55 deg after the mission, for a
   0.01 deg/h bias on both horizontal gyros, and for 0.01 deg/h on every gyro (which only
   a dual-axis scheme can cancel).
@@ -41,13 +41,13 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from insdesign import rotation as R  # noqa: E402
+from insdesign.models import rotation as R  # noqa: E402
 from insdesign.design import load_design  # noqa: E402
-from insdesign.error_model import constant_error_response  # noqa: E402
-from insdesign.modulation import J0_ZERO, analyze, modulation_metrics  # noqa: E402
-from insdesign.output import dumps, write_text_atomic  # noqa: E402
-from insdesign.trajectory import build_trajectory  # noqa: E402
-from insdesign.turntable import Turntable, turntable_load  # noqa: E402
+from insdesign.models.error_model import constant_error_response  # noqa: E402
+from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics  # noqa: E402
+from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.models.trajectory import build_trajectory  # noqa: E402
+from insdesign.models.turntable import Turntable, turntable_load  # noqa: E402
 
 DEG = math.pi / 180.0
 DEG_H = DEG / 3600.0
@@ -112,7 +112,7 @@ def run(fast: bool = False) -> dict:
             "peak_torque": max(load.margin("torque", a).peak for a in law.axes),
             "final_error_horizontal_bias": float(h_hor[-1]),
             "final_error_all_gyro_bias": float(h_all[-1]),
-            # beyond the mean residual (insdesign.modulation.modulation_metrics)
+            # beyond the mean residual (insdesign.analyses.modulation.modulation_metrics)
             "resonances": [] if met is None else [
                 f"{r.band}: harmonic {r.harmonic} ({r.period:.0f} s), "
                 f"{100 * r.detuning:+.1f}%, amplitude {r.amplitude:.2f}"

@@ -4,7 +4,7 @@
   its unit, default and range, and what it is (one table per section);
 * ``.. insdesign-grades::`` - the values each IMU grade gives the ``imu`` keys;
 * ``.. insdesign-plausibility::`` - the plausibility bounds of the sensor and turntable
-  keys, per grade (:mod:`insdesign.plausibility`);
+  keys, per grade (:mod:`insdesign.design.plausibility`);
 * ``.. insdesign-laws::`` - the rotation laws of the registry and the keys each needs;
 * ``.. insdesign-cli::`` - ``insdesign COMMAND --help`` of every command;
 * ``.. insdesign-json-schema::`` - the JSON Schema of every command's ``--json``;
@@ -36,7 +36,7 @@ def _lit(text) -> str:
 
 
 def _quantity(value: float, unit: str) -> str:
-    from insdesign.presentation.format import format_quantity
+    from insdesign.core.format import format_quantity
     return format_quantity(float(value), unit)
 
 
@@ -119,7 +119,7 @@ def schema_rst() -> str:
 def grades_rst() -> str:
     """The values of each IMU grade."""
     from insdesign.design import SCHEMA
-    from insdesign.sensors import GRADE_NAMES, grade_values
+    from insdesign.models.imu.spec import GRADE_NAMES, grade_values
     grades = {g: grade_values(g) for g in GRADE_NAMES}
     keys = sorted({k for v in grades.values() for k in v}, key=list(SCHEMA).index)
     out = [".. list-table::", "   :header-rows: 1", "", "   * - key"]
@@ -134,8 +134,8 @@ def grades_rst() -> str:
 
 def plausibility_rst() -> str:
     """The plausibility bounds of each sensor key per grade, and of the turntable keys."""
-    from insdesign.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
-    from insdesign.sensors import GRADE_NAMES
+    from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
+    from insdesign.models.imu.spec import GRADE_NAMES
     out = [".. list-table::", "   :header-rows: 1", "", "   * - key", "     - unit"]
     out += [f"     - ``{g}``" for g in GRADE_NAMES] + ["     - any grade (refused beyond)"]
     for key in SENSOR_BANDS:
@@ -154,7 +154,7 @@ def plausibility_rst() -> str:
 
 def laws_rst() -> str:
     """Each registered rotation law and the rotation keys it needs and reads."""
-    from insdesign.rotation import LAWS
+    from insdesign.models.rotation import LAWS
     out = [".. list-table::", "   :header-rows: 1", "   :widths: 22 22 56", "",
            "   * - ``rotation.law``", "     - needs", "     - also reads"]
     for name, cls in LAWS.items():

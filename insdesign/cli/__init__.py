@@ -12,9 +12,9 @@ Exit codes (:data:`EXIT_CODES`): 0 success; 1 a ``--strict`` requirement of the 
 failed or an analysis could not finish; 2 an invalid design or command line, or with
 ``--strict`` a rotation law the turntable cannot carry (a one-paragraph message, never a
 traceback); 3 an analysis that does not handle this design
-(:class:`~insdesign.errors.AnalysisUnavailableError`, e.g. the optimiser on a two-axis
+(:class:`~insdesign.core.errors.AnalysisUnavailableError`, e.g. the optimiser on a two-axis
 scheme); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: the work stops within 2 s,
-every worker process is ended and no partial file is left (:mod:`insdesign.interrupt`).
+every worker process is ended and no partial file is left (:mod:`insdesign.runtime.interrupt`).
 
 A rotation law the turntable cannot carry (:func:`insdesign.api.law_problem`):
 ``check``, ``modulation``, ``covariance`` and ``simulate`` are kinematic or what-if
@@ -27,11 +27,11 @@ The top-level API behaves the same (:func:`insdesign.api.check_law`).
 
 The commands of :data:`PARALLEL` take ``--workers N`` (a local pool of N processes; the
 default is one per core) and ``--scheduler ADDRESS`` (a ``dask.distributed`` cluster, checked
-before any analysis) for their independent work (:mod:`insdesign.executor`); the results do
+before any analysis) for their independent work (:mod:`insdesign.runtime.executor`); the results do
 not depend on them.
 
 ``simulate`` and ``covariance`` take ``--timeseries PATH`` (``.csv``, or ``.parquet`` with
-the ``pandas`` extra): the result's time series (:meth:`insdesign.results.Tabular.export`),
+the ``pandas`` extra): the result's time series (:meth:`insdesign.core.tables.Tabular.export`),
 written whole or not at all.
 
 Output paths (``report -o``, ``--timeseries``) are checked before any analysis: a path
@@ -54,13 +54,17 @@ import sys
 import textwrap
 from typing import Sequence
 
-from .. import __version__
-from ..errors import (AnalysisUnavailableError, ClusterError, DesignError,
-                      InfeasibleDesignError, InsDesignError, OptionalDependencyError)
-from . import commands
-from .budget import budget as _budget
-from .commands import CommandResult
-from .montecarlo import montecarlo as _montecarlo
+from insdesign import __version__
+from insdesign.core.errors import (AnalysisUnavailableError,
+    ClusterError,
+    DesignError,
+    InfeasibleDesignError,
+    InsDesignError,
+    OptionalDependencyError)
+from insdesign.cli import commands
+from insdesign.cli.budget import budget as _budget
+from insdesign.cli.commands import CommandResult
+from insdesign.cli.montecarlo import montecarlo as _montecarlo
 
 __all__ = ["main", "COMMANDS", "EXIT_CODES", "CommandResult"]
 
@@ -75,7 +79,7 @@ EXIT_CODES = {0: "success",
 #: Commands that compute on any law (kinematic or what-if): an infeasible law is a
 #: warning, and an error with --strict.
 WHAT_IF = ("check", "modulation", "covariance", "simulate", "budget", "montecarlo")
-#: Commands that run independent work through insdesign.executor: --workers and
+#: Commands that run independent work through insdesign.runtime.executor: --workers and
 #: --scheduler (the design keys analysis.workers, analysis.scheduler). ``montecarlo``
 #: declares the two flags itself (:mod:`insdesign.cli.montecarlo`).
 PARALLEL = ("report", "optimize")
@@ -120,7 +124,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="print one JSON object (SI values, with their units)")
         s.add_argument("-q", "--quiet", action="store_true", help="no progress output")
         if name == "optimize":
-            from ..optimization.registry import FAMILIES
+            from insdesign.optimization.registry import FAMILIES
             s.add_argument("--family", metavar="NAME",
                            help=f"law family: {', '.join(FAMILIES)}, freeform (the "
                                 f"error-optimal periodic law of the design's axis), or "
@@ -178,7 +182,7 @@ def _check_timeseries(path: str) -> list:
     folders that writing it will create."""
     from pathlib import Path
 
-    from ..output import check_writable
+    from insdesign.runtime.files import check_writable
     p = Path(path)
     hint = "give --timeseries a .csv or .parquet path in a folder you can write to"
     if p.is_dir():
@@ -187,7 +191,7 @@ def _check_timeseries(path: str) -> list:
         raise DesignError(f"the file name must end in .csv or .parquet, got {path!r}",
                           "--timeseries")
     if p.suffix.lower() == ".parquet":
-        from .._optional import require
+        from insdesign.core.optional import require
         require("pyarrow", "--timeseries to a .parquet file")
     return check_writable(p, "--timeseries", "the time series", hint)
 
@@ -207,9 +211,9 @@ SCHEDULER_TIMEOUT = 5.0
 def _check_scheduler(address: str) -> None:
     """Refuse, before any analysis, a --scheduler that cannot take the work: malformed,
     unreachable, silent, not dask, or without a worker, each within
-    :data:`SCHEDULER_TIMEOUT` s (:mod:`insdesign.cluster`)."""
-    from ..errors import ArgumentError, ClusterError
-    from ..executor import DaskExecutor
+    :data:`SCHEDULER_TIMEOUT` s (:mod:`insdesign.runtime.cluster`)."""
+    from insdesign.core.errors import ArgumentError, ClusterError
+    from insdesign.runtime.executor import DaskExecutor
     try:
         DaskExecutor(address, timeout=SCHEDULER_TIMEOUT).close()
     except (ArgumentError, ClusterError) as exc:
@@ -218,16 +222,16 @@ def _check_scheduler(address: str) -> None:
 
 def _estimate(design, args):
     """The up-front estimate of ``montecarlo``, ``report`` and ``optimize``
-    (:mod:`insdesign.estimate`): refused beyond reason (the Monte Carlo's), else said on
+    (:mod:`insdesign.cli.estimate`): refused beyond reason (the Monte Carlo's), else said on
     a terminal before the work (not with -q). The optimize estimate builds the design's
     objective (once per process), which the command then reuses."""
-    from .. import estimate as E
+    from insdesign.cli import estimate as E
     if args.command == "montecarlo":
         est = E.montecarlo_estimate(design, getattr(args, "runs", None),
                                     getattr(args, "workers", None))
         key = "--runs" if getattr(args, "runs", None) else "analysis.monte_carlo_runs"
     elif args.command == "report":
-        from ..reporting.effort import report_effort
+        from insdesign.reporting.effort import report_effort
         eff = report_effort(design)
         est = E.report_estimate(design, eff.monte_carlo_rate, eff.output_step)
         key = "analysis.monte_carlo_runs"
@@ -252,14 +256,14 @@ def _estimate(design, args):
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (:data:`EXIT_CODES`).
 
-    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.interrupt`
+    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.runtime.interrupt`
     (exit 130 / 143, every worker process ended, no partial file). Run as the program
     (``argv`` None), an interrupted command ends the process at once
-    (:func:`insdesign.interrupt.leave`), without the interpreter's finalisation."""
+    (:func:`insdesign.runtime.interrupt.leave`), without the interpreter's finalisation."""
     import warnings
 
-    from .. import interrupt
-    from ..errors import InsDesignWarning
+    from insdesign.runtime import interrupt
+    from insdesign.core.errors import InsDesignWarning
     shown = warnings.showwarning
 
     def show(message, category, filename, lineno, file=None, line=None):
@@ -289,7 +293,7 @@ def _interrupted() -> int:
     """Say so, end every descendant process still alive, and give the exit code."""
     import signal as _signal
 
-    from .. import interrupt
+    from insdesign.runtime import interrupt
     sig = interrupt.received()
     interrupt.kill_descendants()
     name = _signal.Signals(sig).name if sig is not None else "SIGINT"
@@ -303,10 +307,9 @@ def _main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    from ..api import law_problem, law_warning_text
-    from ..design import load_design
-    from ..output import dumps
-    from ..presentation.envelope import envelope, warning
+    from insdesign.api import law_problem, law_warning_text, load_design
+    from insdesign.runtime.files import dumps
+    from insdesign.presentation.envelope import envelope, warning
     notes = []
     try:
         if getattr(args, "timeseries", None):
@@ -318,7 +321,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         if args.command == "report":     # -o checked before any analysis, as above
             from pathlib import Path
 
-            from ..reporting.writer import check_output, default_path
+            from insdesign.reporting.writer import check_output, default_path
             pdf = Path(args.output) if args.output else default_path(design)
             if pdf.suffix.lower() == ".pdf":   # (the writer words a wrong suffix)
                 _say_created(check_output(pdf), "the report", args)

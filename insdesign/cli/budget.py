@@ -1,11 +1,11 @@
 """``insdesign budget [DESIGN]``: the error budget of the design (adapter: design ->
-:func:`insdesign.error_budget.error_budget` -> :mod:`insdesign.presentation.budget`)."""
+:func:`insdesign.analyses.budget.error_budget` -> :mod:`insdesign.presentation.budget`)."""
 
 from __future__ import annotations
 
-from ..presentation import budget as pbud
-from ..presentation.covariance import validity_notes
-from .commands import CommandResult, _quiet
+from insdesign.presentation import budget as pbud
+from insdesign.presentation.covariance import validity_notes
+from insdesign.cli.commands import CommandResult, _quiet
 
 __all__ = ["budget"]
 
@@ -13,7 +13,7 @@ __all__ = ["budget"]
 def budget(design, args) -> CommandResult:
     """``insdesign budget``: what each error source contributes, by source and by sensor
     axis, at the mission end (``--json``: also every term and the settings)."""
-    from ..error_budget import error_budget
+    from insdesign.analyses.budget import error_budget
     res = error_budget(design, quiet=_quiet(args, False))
     return CommandResult(pbud.budget_json(res), pbud.budget_text(res, design.name),
                          result=res, warnings=validity_notes(res.settings))

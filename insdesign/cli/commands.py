@@ -13,14 +13,14 @@ import contextlib
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import AnalysisUnavailableError, DesignError
-from ..presentation import covariance as pcov
-from ..presentation import design as pdesign
-from ..presentation import modulation as pmod
-from ..presentation import optimum as popt
-from ..presentation import report as prep
-from ..presentation import simulation as psim
-from ..presentation.envelope import warning
+from insdesign.core.errors import AnalysisUnavailableError, DesignError
+from insdesign.presentation import covariance as pcov
+from insdesign.presentation import design as pdesign
+from insdesign.presentation import modulation as pmod
+from insdesign.presentation import optimum as popt
+from insdesign.presentation import report_command as prep
+from insdesign.presentation import simulation as psim
+from insdesign.presentation.envelope import warning
 
 
 @dataclass
@@ -38,7 +38,7 @@ class CommandResult:
     files : list of str
         Files the command wrote.
     result : object, optional
-        The analysis result (for ``--timeseries``: a :class:`~insdesign.results.Tabular`).
+        The analysis result (for ``--timeseries``: a :class:`~insdesign.core.tables.Tabular`).
     warnings : list of dict
         What the reader must know about the results (entries of
         :func:`insdesign.presentation.envelope.warning`: the JSON ``warnings`` and
@@ -59,11 +59,11 @@ def _quiet(args, default: bool = True) -> bool:
 
 def check(design, args) -> CommandResult:
     """``insdesign check``: the normalised design, once its route is known to be flyable."""
-    from ..trajectory import build_trajectory
+    from insdesign.models.trajectory import build_trajectory
     build_trajectory(design)  # the route must be flyable (bank, climb, poles)
-    from ..allan import imu_allan
-    from ..design import SCHEMA
-    from ..sensors import ImuSpec
+    from insdesign.models.imu.allan import imu_allan
+    from insdesign.design import SCHEMA
+    from insdesign.models.imu.spec import ImuSpec
     noise = imu_allan(ImuSpec.from_design(design))      # the sensor noise, Allan terms
     return CommandResult(pdesign.check_json(design, SCHEMA, noise),
                          pdesign.check_text(design, noise))
@@ -72,13 +72,13 @@ def check(design, args) -> CommandResult:
 def modulation(design, args) -> CommandResult:
     """``insdesign modulation``: the modulation analysis of the design's law, with the
     body level at the mission's initial heading."""
-    from ..frames import dcm_from_euler
-    from ..modulation import analyze
-    from ..rotation import law_from_design
+    from insdesign.core.frames import dcm_from_euler
+    from insdesign.analyses.modulation import analyze
+    from insdesign.models.rotation import law_from_design
     import math
 
-    from ..modulation import modulation_metrics
-    from ..trajectory import build_trajectory
+    from insdesign.analyses.modulation import modulation_metrics
+    from insdesign.models.trajectory import build_trajectory
     heading = design.mission.heading or 0.0
     law = law_from_design(design)
     res = analyze(law, C_nb=dcm_from_euler(heading, 0.0, 0.0),
@@ -98,8 +98,8 @@ def modulation(design, args) -> CommandResult:
 
 def covariance(design, args) -> CommandResult:
     """``insdesign covariance``: covariance analysis (8) and modal periods of the design."""
-    from ..covariance_analysis import covariance_analysis
-    from ..modal import modal_analysis
+    from insdesign.analyses.covariance import covariance_analysis
+    from insdesign.analyses.modal import modal_analysis
     res = covariance_analysis(design, quiet=_quiet(args))
     m = design.mission
     periods = modal_analysis(m.latitude, m.altitude).periods()
@@ -110,7 +110,7 @@ def covariance(design, args) -> CommandResult:
 
 def simulate(design, args) -> CommandResult:
     """``insdesign simulate``: one nonlinear run of the design with its sensor spec."""
-    from ..simulation import simulate as run
+    from insdesign.analyses.simulation import simulate as run
     res = run(design, errors="spec", quiet=_quiet(args, False))
     return CommandResult(psim.simulation_json(res), psim.simulation_text(res, design.name),
                          result=res)
@@ -123,7 +123,7 @@ def optimize(design, args) -> CommandResult:
     all``: the trade table of every family. The report runs the same computation
     (:func:`insdesign.optimization.optimize_design`). Exit 1 when the result is not a
     success."""
-    from ..optimization import optimize_design, search_effort, trade_table
+    from insdesign.optimization import optimize_design, search_effort, trade_table
     family = getattr(args, "family", None)
     check = bool(getattr(args, "check_grid", False))
     out_path = getattr(args, "write_design", None)
@@ -139,10 +139,10 @@ def optimize(design, args) -> CommandResult:
         return CommandResult(data, popt.trade_text(table, search_effort(design)),
                              0 if best is not None else 1, files=files)
     if family == "freeform" or (family is None and design.rotation.law == "tabulated"):
-        from ..optimization.trade import _objective
+        from insdesign.optimization.trade import _objective
         return _freeform(design, _objective(design), out_path)
-    from ..optimization.study import design_problem
-    from ..optimization.trade import _objective
+    from insdesign.optimization.study import design_problem
+    from insdesign.optimization.trade import _objective
     # the objective of the estimate (built once per process, as the trade table's)
     ob = _objective(design)
     with _counting(ob, args, "optimize"):
@@ -166,11 +166,11 @@ def optimize(design, args) -> CommandResult:
 @contextlib.contextmanager
 def _counting(objective, args, label: str):
     """Progress of the search in objective evaluations, against the estimate's count
-    (``args.estimate``, :func:`insdesign.estimate.optimize_estimate`), with an ETA: the
+    (``args.estimate``, :func:`insdesign.cli.estimate.optimize_estimate`), with an ETA: the
     objective's ``sigmas`` counted on this instance for the block (the search itself is
     unchanged). ``--family all`` shows the executor's own bar of its rows instead
     (``trade table rows``)."""
-    from ..output import Progress
+    from insdesign.runtime.files import Progress
     est = getattr(args, "estimate", None)
     total = getattr(est, "evaluations", 0)
     if not total:
@@ -196,8 +196,8 @@ def _counting(objective, args, label: str):
 def _freeform(design, ob, out_path) -> CommandResult:
     """``insdesign optimize --family freeform``: the error-optimal free-form law
     (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid."""
-    from ..optimization.freeform import freeform_optimum
-    from ..rotation import law_from_design
+    from insdesign.optimization.freeform import freeform_optimum
+    from insdesign.models.rotation import law_from_design
     res = freeform_optimum(design, ob)
     try:
         current = ob.sigma(law_from_design(design))
@@ -229,7 +229,7 @@ def _write_if(design, res, path, data: dict) -> list[str]:
 def _write_design(design, res, path, data: dict) -> str:
     """Write the design with the optimum's law (``--write-design``); records the path
     in ``data["written_design"]``."""
-    from ..optimization.export import write_design
+    from insdesign.optimization.export import write_design
     write_design(design, res, path)
     data["written_design"] = str(path)
     return str(path)
@@ -237,7 +237,7 @@ def _write_design(design, res, path, data: dict) -> str:
 
 def _executor(design, args):
     """The executor of ``--workers``/``--scheduler`` (default: one worker per core)."""
-    from ..executor import executor_for
+    from insdesign.runtime.executor import executor_for
     return executor_for(design, getattr(args, "workers", None),
                         getattr(args, "scheduler", None))
 
@@ -246,10 +246,10 @@ def report(design, args) -> CommandResult:
     """``insdesign report``: write the PDF and JSON; exit 1 under ``--strict`` if a
     requirement is not met or the design's law is infeasible on its turntable, and exit
     1 if an analysis failed unexpectedly. An invalid design, or an output path that
-    cannot be written, raises :class:`~insdesign.errors.DesignError` (exit 2) before
+    cannot be written, raises :class:`~insdesign.core.errors.DesignError` (exit 2) before
     anything is written."""
-    from ..reporting import write_report
-    from ..reporting.requirements import PASSED
+    from insdesign.reporting import write_report
+    from insdesign.reporting.requirements import PASSED
     res = write_report(design, getattr(args, "output", None), quiet=_quiet(args, False))
     strict = bool(getattr(args, "strict", False))
     not_met = [v for v in res.verdicts if v.status != PASSED]

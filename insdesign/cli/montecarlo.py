@@ -1,13 +1,13 @@
 """``insdesign montecarlo [DESIGN] --runs N [--workers N] [--scheduler ADDRESS]``: the
-nonlinear Monte Carlo (adapter: design -> :func:`insdesign.montecarlo.nonlinear_monte_carlo`
+nonlinear Monte Carlo (adapter: design -> :func:`insdesign.analyses.montecarlo.nonlinear_monte_carlo`
 -> :mod:`insdesign.presentation.montecarlo`)."""
 
 from __future__ import annotations
 
 import argparse
 
-from ..presentation import montecarlo as pmc
-from .commands import CommandResult, _quiet
+from insdesign.presentation import montecarlo as pmc
+from insdesign.cli.commands import CommandResult, _quiet
 
 __all__ = ["montecarlo", "add_arguments"]
 
@@ -24,7 +24,7 @@ def _positive(text: str) -> int:
 
 def _runs(text: str) -> int:
     """``--runs``: 1 to the cap of ``analysis.monte_carlo_runs``."""
-    from ..design import _ANALYSIS_REQUIREMENTS
+    from insdesign.design import _ANALYSIS_REQUIREMENTS
     hi = int(_ANALYSIS_REQUIREMENTS["analysis.monte_carlo_runs"].hi)
     n = _positive(text)
     if n > hi:
@@ -50,7 +50,7 @@ def montecarlo(design, args) -> CommandResult:
     """``insdesign montecarlo``: percentiles of the final and maximum horizontal error
     of the nonlinear SINS over seeded runs, with confidence intervals, against the
     covariance."""
-    from ..montecarlo import nonlinear_monte_carlo
+    from insdesign.analyses.montecarlo import nonlinear_monte_carlo
     res = nonlinear_monte_carlo(design, getattr(args, "runs", None),
                                 workers=getattr(args, "workers", None),
                                 scheduler=getattr(args, "scheduler", None),

@@ -3,10 +3,10 @@
 The paper fixes the amplitude of the sinusoidal law (12) from the constant-bias condition
 (11) alone, ``J0(phi_m) = 0``, i.e. 137.79 deg ("138 deg"), and leaves the rate open. Here
 each law family's parameters minimise the navigation-error objective of
-:class:`insdesign.objective.NavigationObjective` (a statistic of the horizontal position
+:class:`insdesign.analyses.objective.NavigationObjective` (a statistic of the horizontal position
 sigma over the mission, from the error model; ``analysis.objective``) subject to the
 turntable's torque, rate, power and angle-range limits, with the vehicle's manoeuvres
-(:mod:`insdesign.turntable`), for each family of :mod:`~insdesign.optimization.families`
+(:mod:`insdesign.models.turntable`), for each family of :mod:`~insdesign.optimization.families`
 on its own terms (``sinusoidal``, ``sinusoidal-dual``, ``continuous``,
 ``trapezoidal-reversing``, ``indexing``, ``indexing-dual``), optionally heading-isolated.
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import AnalysisUnavailableError, DesignError
-from ..rotation import scheme_axes
+from insdesign.core.errors import AnalysisUnavailableError, DesignError
+from insdesign.models.rotation import scheme_axes
 
 
 def table_axes(design) -> int:
@@ -16,7 +16,7 @@ def table_axes(design) -> int:
     n = getattr(design.turntable, "axes", None)
     if n is not None:
         return int(n)
-    from ..rotation.base import LAWS
+    from insdesign.models.rotation.base import LAWS
     r = design.rotation
     if r.law == "sinusoidal":
         return 2 if (r.outer_amplitude or 0.0) > 0 else 1
@@ -32,7 +32,7 @@ def table_axes(design) -> int:
 def design_x(family, design) -> np.ndarray | None:
     """The design's own law as decision variables of ``family`` (SI), or None when the
     design's law is not a law of this family and option."""
-    from .families import INDEXING_SCHEMES, design_family
+    from insdesign.optimization.families import INDEXING_SCHEMES, design_family
     try:
         name, option = design_family(design)
     except AnalysisUnavailableError:

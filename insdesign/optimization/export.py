@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import DesignError
+from insdesign.core.errors import DesignError
 
 __all__ = ["optimum_overrides", "write_design", "DIGITS"]
 
@@ -31,8 +31,8 @@ def optimum_overrides(design, opt) -> list[str]:
                 "sample_times": f"[{times}]", "sample_angles": f"[{angles}]",
                 "heading_isolation": "off"}
     else:
-        from ..turntable import Turntable
-        from .families import make_family
+        from insdesign.models.turntable import Turntable
+        from insdesign.optimization.families import make_family
         fam = make_family(opt.family, design, Turntable.from_design(design),
                           option=opt.option)
         keys = dict(fam.law_keys(opt.x_vector))
@@ -54,8 +54,9 @@ def write_design(design, opt, path: str | Path):
         When ``opt`` has no law (a failed solve), or ``path`` cannot be written (key
         ``--write-design``; nothing is written then).
     """
-    from ..design import load_design
-    from ..output import write_text_atomic
+    from insdesign.design import load_design
+    from insdesign.models.check import check_design
+    from insdesign.runtime.files import write_text_atomic
     if opt.get("law") is None:
         raise DesignError(f"the optimum has no law to write (status {opt.status}: "
                           f"{opt.message})", "--write-design")
@@ -71,4 +72,6 @@ def write_design(design, opt, path: str | Path):
     except OSError as exc:
         raise DesignError(f"cannot write {str(path)!r}: {exc.strerror or exc}; nothing "
                           f"was written", "--write-design") from None
-    return load_design(p)
+    written = load_design(p)
+    check_design(written)
+    return written

@@ -1,6 +1,6 @@
 """The law families the optimiser searches, each on its own terms.
 
-A family maps its decision variables ``x`` (SI) to a :class:`insdesign.rotation.RotationLaw`
+A family maps its decision variables ``x`` (SI) to a :class:`insdesign.models.rotation.RotationLaw`
 (:meth:`Family.law`; the objective evaluates the law itself, so the optimiser, the
 covariance engine and the simulation see the same table angles), to the peaks that the
 turntable limits bound, as closed forms that CasADi can differentiate
@@ -25,14 +25,14 @@ family                     variables                                     axes
 
 The torque of each axis is the law's own (``J q'' + b q' + T_c``, with the outer axis'
 inertia at its largest over the inner angles it turns at) plus the bound of the vehicle's
-and the coupling terms (:func:`insdesign.turntable.vehicle_torque_bounds`), so a law
+and the coupling terms (:func:`insdesign.models.turntable.vehicle_torque_bounds`), so a law
 that meets the constraint meets the limit at every manoeuvre and phase. An indexing turn
 is the cycloid ``theta (u - sin(2 pi u) / 2 pi)``, a smooth profile whose rotate time is
 bounded below by the torque (``2 pi J theta / t_r^2``) and the rate (``2 theta / t_r``).
 
 With heading isolation (``rotation.heading_isolation = "on"``) the inner axis also takes
 out the vehicle's yaw: its rate, swing and friction grow by the yaw's, its inertial
-torque loses the yaw acceleration (:mod:`insdesign.rotation.isolation`).
+torque loses the yaw acceleration (:mod:`insdesign.models.rotation.isolation`).
 """
 
 from __future__ import annotations
@@ -43,15 +43,21 @@ import sys
 
 import numpy as np
 
-from ..errors import AnalysisUnavailableError, DesignError
-from ..modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
-from ..rotation import (SCHEME_TIMINGS, SCHEMES, Continuous, Indexing, Sinusoidal,
-                        TrapezoidalReversing, scheme_axes, scheme_positions)
-from ..rotation.isolation import HeadingHistory, HeadingIsolated
-from ..turntable import Turntable, VehicleMotion, vehicle_torque_bounds
-from . import registry as _registry
-from .registry import family_axes, family_name  # noqa: F401 (re-exported)
-from .result import Infeasibility
+from insdesign.core.errors import AnalysisUnavailableError, DesignError
+from insdesign.analyses.modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
+from insdesign.models.rotation import (SCHEME_TIMINGS,
+    SCHEMES,
+    Continuous,
+    Indexing,
+    Sinusoidal,
+    TrapezoidalReversing,
+    scheme_axes,
+    scheme_positions)
+from insdesign.models.rotation.isolation import HeadingHistory, HeadingIsolated
+from insdesign.models.turntable import Turntable, VehicleMotion, vehicle_torque_bounds
+from insdesign.optimization import registry as _registry
+from insdesign.optimization.registry import family_axes, family_name  # noqa: F401 (re-exported)
+from insdesign.optimization.result import Infeasibility
 
 
 def _casadi():
@@ -77,13 +83,13 @@ def _amplitude_max(angle_range: float) -> float:
     return float(min(2 * math.pi, angle_range / 2))
 
 
-from .registry import FREEFORM  # noqa: F401 (re-exported)
+from insdesign.optimization.registry import FREEFORM  # noqa: F401 (re-exported)
 #: Accepted other names of families.
 ALIASES = _registry.ALIASES
 #: Axes of each indexing family.
 _FAMILY_AXES = {"indexing": ("z",), "indexing-dual": ("z", "x")}
 #: Indexing schemes each indexing family chooses among: the package's own sequences (a
-#: published scheme with its own timing, :data:`insdesign.rotation.SCHEME_TIMINGS`, is
+#: published scheme with its own timing, :data:`insdesign.models.rotation.SCHEME_TIMINGS`, is
 #: tuned only when a design names it).
 INDEXING_SCHEMES = {name: tuple(s for s in SCHEMES if scheme_axes(s) == axes
                                 and s not in SCHEME_TIMINGS)
@@ -210,7 +216,7 @@ class Family:
         return [f"rotation.{k}={v}" for k, v in keys.items()]
 
     def law(self, x):
-        """The :class:`~insdesign.rotation.RotationLaw` of ``x`` (SI), heading-isolated
+        """The :class:`~insdesign.models.rotation.RotationLaw` of ``x`` (SI), heading-isolated
         when the family is."""
         law = self.base_law(np.asarray(x, float))
         return HeadingIsolated(law, self.heading) if self.isolated else law

@@ -2,7 +2,7 @@
 
 The law is a periodic cubic spline through ``N`` knot angles ``a_i`` at ``t_i = i T / N``
 on the design's rotation axis (single axis), written as a
-:class:`~insdesign.rotation.Tabulated` law of those knots. For a period ``T`` it solves::
+:class:`~insdesign.models.rotation.Tabulated` law of those knots. For a period ``T`` it solves::
 
     minimise    sigma^2(a) / sigma_0^2          (the navigation objective, eq. 8,
                                                  :mod:`~insdesign.optimization.freeform_ocp`)
@@ -13,7 +13,7 @@ on the design's rotation axis (single axis), written as a
 
 at 8 points per knot interval (``alpha = B0 a`` etc.: the constraints are linear in the
 knots but for the power), with ``tau_vehicle`` the bound of the vehicle's and the
-coupling terms over the mission (:func:`insdesign.turntable.vehicle_torque_bounds`, the
+coupling terms over the mission (:func:`insdesign.models.turntable.vehicle_torque_bounds`, the
 one :mod:`~insdesign.optimization.families` adds), ``c`` a free centre and ``sigma_0`` the
 objective at the start. IPOPT gets the exact gradient (reverse-mode AD of the CasADi
 graph) and a limited-memory Hessian.
@@ -29,7 +29,7 @@ the turntable check on :data:`CHECK_SAMPLES` finds a limit exceeded between the 
 constraint points, that limit is tightened by its overshoot and the NLP re-solved (at
 most :data:`TIGHTEN` times), and only then is the law scaled about its centre.
 
-The final value always comes from :meth:`insdesign.objective.NavigationObjective.sigma`
+The final value always comes from :meth:`insdesign.analyses.objective.NavigationObjective.sigma`
 (whatever objective the package has, so the comparison with the sinusoid is on the same
 terms). If no candidate beats the sinusoid, the sinusoid's knots are returned with status
 ``NOT_IMPROVED`` (``success`` false: nothing better than the sinusoid was found).
@@ -40,7 +40,7 @@ objective has ``initial_state_terms(law)`` (an
 the terms are held fixed in one IPOPT solve and updated at the new law between
 :data:`OUTER_ITERATIONS` solves (a fixed-point loop).
 
-Verification (in the result): the turntable check of :func:`insdesign.turntable.
+Verification (in the result): the turntable check of :func:`insdesign.models.turntable.
 turntable_load` with the vehicle's manoeuvres on the samples of ``insdesign check
 --strict`` and on four times as many, and the objective on a grid of half the step
 (``mesh``). A law the check rejects is never called an optimum.
@@ -55,13 +55,16 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import OptimizeResult
 
-from ..errors import ArgumentError
-from ..objective import NavigationObjective
-from ..rotation import Sinusoidal, Tabulated
-from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
-from . import result as st
-from .freeform_ocp import FreeformObjective, InitialState, spline_basis
-from .result import Infeasibility
+from insdesign.core.errors import ArgumentError
+from insdesign.analyses.objective import NavigationObjective
+from insdesign.models.rotation import Sinusoidal, Tabulated
+from insdesign.models.turntable import (Turntable,
+    design_motion,
+    turntable_load,
+    vehicle_torque_bounds)
+from insdesign.optimization import result as st
+from insdesign.optimization.freeform_ocp import FreeformObjective, InitialState, spline_basis
+from insdesign.optimization.result import Infeasibility
 
 #: IPOPT settings (limited-memory Hessian: the objective's exact Hessian is dense in the
 #: knots and costs N reverse sweeps). The objective is flat near the optimum (the variance moves by a few 1e-3 over the
@@ -76,7 +79,7 @@ _IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
 #: Constraint points per knot interval.
 CONSTRAINT_POINTS = 8
 #: Samples over the period of the turntable check: those of ``insdesign check --strict``
-#: (:func:`insdesign.turntable.check_feasible`), and four times as many for the refined
+#: (:func:`insdesign.models.turntable.check_feasible`), and four times as many for the refined
 #: check in ``mesh``.
 CHECK_SAMPLES = 4000
 #: Default knots of the spline.
@@ -106,14 +109,14 @@ class FreeformResult(OptimizeResult):
 
     Attributes
     ----------
-    law : insdesign.rotation.Tabulated
+    law : insdesign.models.rotation.Tabulated
         The optimal law: the periodic cubic spline through ``knot_angles``.
     period : float
         [s]
     knot_times, knot_angles : ndarray (N,)
         [s], [rad]: the law's ``rotation.sample_times`` and ``rotation.sample_angles``.
     objective : float
-        :meth:`insdesign.objective.NavigationObjective.sigma` of the law [m].
+        :meth:`insdesign.analyses.objective.NavigationObjective.sigma` of the law [m].
     sinusoid : dict
         The best sinusoid on the same limits: ``amplitude`` [rad], ``period`` [s],
         ``objective`` [m], ``status``.
@@ -129,7 +132,7 @@ class FreeformResult(OptimizeResult):
         [N*m] (the turntable check on ``check_samples`` samples over the period and the
         manoeuvres, the one ``insdesign check --strict`` runs), ``peak_torque_refined``
         and ``feasible_refined`` (the same on four times as many samples).
-    load : insdesign.turntable.TurntableLoad
+    load : insdesign.models.turntable.TurntableLoad
         The turntable check of the law (margins with the vehicle's manoeuvres).
     peaks : dict
         ``torque`` [N*m], ``rate`` [rad/s], ``power`` [W], ``swing`` [rad], ``margin`` (1).
@@ -156,7 +159,7 @@ def _start(design, objective, tt, motion, sinusoid=None):
     """The best sinusoid on the design's limits (family ``sinusoidal``)."""
     if sinusoid is not None:
         return sinusoid
-    from .problem import RotationProblem
+    from insdesign.optimization.problem import RotationProblem
     prob = RotationProblem(design, "sinusoidal", objective, isolated=False, motion=motion)
     return prob.solve()
 
@@ -169,7 +172,7 @@ def solve_knots(fo: FreeformObjective, period: float, a0: np.ndarray, lim: dict,
     scale the limits the NLP holds (the tightening after a failed turntable check).
 
     ``phases`` > 1: the mean of the variance over the law started at ``p T / phases``
-    (the objective's robust statistic, :mod:`insdesign.objective.phases`; the alignment
+    (the objective's robust statistic, :mod:`insdesign.analyses.objective.phases`; the alignment
     term of the unshifted law for every phase, as the objective has it), exact when the
     shift is a whole number of knots (``N`` a multiple of ``phases``), else phase 0
     alone."""
@@ -246,7 +249,7 @@ def _initial_state(terms, fo=None) -> InitialState | None:
     """The objective's initial-state terms at a law as the graph's :class:`InitialState`.
 
     ``terms`` is an :class:`InitialState`, None (a perfect alignment), or the mapping of
-    :meth:`insdesign.objective.NavigationObjective.initial_state_terms` (``response``
+    :meth:`insdesign.analyses.objective.NavigationObjective.initial_state_terms` (``response``
     ``Y_j`` at the end ``times`` with their ``weights``, ``P_nn``, ``P_nz`` on the
     ``sensor_names``): then ``A`` is ``sqrt(w_j) Y_j`` at the end times of the graph
     ``fo`` (the same times on both grids), and ``P_nz`` keeps the columns of the random
@@ -277,7 +280,7 @@ def _initial_state(terms, fo=None) -> InitialState | None:
 
 
 def knot_law(period: float, knots: np.ndarray, axis: str) -> Tabulated:
-    """The :class:`~insdesign.rotation.Tabulated` law of ``knots`` [rad] at
+    """The :class:`~insdesign.models.rotation.Tabulated` law of ``knots`` [rad] at
     ``i * period / N``."""
     N = len(knots)
     return Tabulated(np.arange(N) * (period / N), np.asarray(knots, float), period=period,
@@ -484,8 +487,8 @@ def freeform_optimum(design, objective: NavigationObjective | None = None,
     ``"freeform"``), the result type of every family, for the CLI, the trade table and the
     report; the free-form details are its ``freeform`` dict (knots, the best sinusoid,
     the gain, the mesh check, the candidates)."""
-    from .families import J0_ZERO
-    from .result import RotationOptimum
+    from insdesign.optimization.families import J0_ZERO
+    from insdesign.optimization.result import RotationOptimum
     ob = objective or NavigationObjective(design)
     r = freeform_law(design, objective=ob, sinusoid=sinusoid, motion=motion, **kw)
     load, ax = r.load, r.axis

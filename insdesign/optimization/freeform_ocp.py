@@ -1,7 +1,7 @@
 """The navigation objective of a free-form periodic law as a CasADi expression of its knots.
 
 The horizontal error at end time ``t_j`` is a convolution of the sensor-frame error
-signals with a law-independent kernel (:mod:`insdesign.objective`, the adjoint form of
+signals with a law-independent kernel (:mod:`insdesign.analyses.objective`, the adjoint form of
 the founding paper's eq. 8)::
 
     dp_j = sum_k W_jk C_bs(alpha_k) u_k,
@@ -9,12 +9,12 @@ the founding paper's eq. 8)::
 so the objective's variance is a quadratic form in ``cos alpha_k``, ``sin alpha_k`` and
 the sensed rates (which carry ``alpha_k'``). Here the angle history is a periodic cubic
 spline through ``N`` knot angles ``a_i`` at ``t_i = i T / N`` (the
-:class:`~insdesign.rotation.Tabulated` law of those knots, exactly), so that on the
+:class:`~insdesign.models.rotation.Tabulated` law of those knots, exactly), so that on the
 objective's grid ``alpha = B0 a``, ``alpha' = B1 a`` and ``alpha'' = B2 a`` with fixed
 matrices ``B0, B1, B2`` (K x N, :func:`spline_basis`). :class:`FreeformObjective` builds
 the variance as a CasADi MX graph of ``a``: dense products with the kernels (2M x K per
 body axis), so IPOPT gets exact gradients by reverse-mode AD. The terms are those of
-:meth:`insdesign.objective.NavigationObjective.terms` (random constants, white noise,
+:meth:`insdesign.analyses.objective.NavigationObjective.terms` (random constants, white noise,
 Gauss-Markov on blocks of ``L`` steps) term by term, on the same grid, and they agree with
 it to rounding (``tests/test_freeform.py``).
 
@@ -40,10 +40,15 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ArgumentError
-from ..objective import (DEFAULT_WINDOW, OBJECTIVES, SOURCES, end_times, error_dynamics,
-                         horizontal_kernel, reference_path)
-from ..sensors import ImuSpec
+from insdesign.core.errors import ArgumentError
+from insdesign.analyses.objective import (DEFAULT_WINDOW,
+    OBJECTIVES,
+    SOURCES,
+    end_times,
+    error_dynamics,
+    horizontal_kernel,
+    reference_path)
+from insdesign.models.imu.spec import ImuSpec
 
 __all__ = ["FreeformObjective", "InitialState", "spline_basis"]
 
@@ -54,7 +59,7 @@ def spline_basis(period: float, knots: int, t: NDArray, derivatives=(0, 1, 2)
     the periodic cubic spline through ``knots`` angles at ``i * period / knots``.
 
     The spline is :class:`scipy.interpolate.CubicSpline` with ``bc_type="periodic"``,
-    the one :class:`~insdesign.rotation.Tabulated` evaluates: ``B_0 @ a`` is the tabulated
+    the one :class:`~insdesign.models.rotation.Tabulated` evaluates: ``B_0 @ a`` is the tabulated
     law of the knots ``a`` at ``t``. The spline is linear in its values, so column ``i``
     is the spline of the ``i``-th unit vector.
     """
@@ -80,7 +85,7 @@ class InitialState:
         Covariance of the navigation error at the mission start [m, m/s, rad].
     P_nz : dict
         ``(source, axis) -> (9,)``: the cross covariance of ``x_0`` with the constant
-        sensor error ``source`` (a name of :data:`insdesign.objective.SOURCES` with a
+        sensor error ``source`` (a name of :data:`insdesign.analyses.objective.SOURCES` with a
         constant signature: bias, scale factor, asymmetry, misalignment ``j`` of axis
         ``i`` as ``(name, i, j)``) [SI of the error].
     """
@@ -99,14 +104,14 @@ class FreeformObjective:
         Mission, IMU and analysis keys (the law is not read).
     dt : float, optional
         Objective step [s] (default ``analysis.covariance_step``), as
-        :class:`insdesign.objective.NavigationObjective`.
+        :class:`insdesign.analyses.objective.NavigationObjective`.
     axis : str, optional
         The turntable axis the law turns (default ``rotation.axis``).
     abs_smoothing : float
         ``eps`` [rad/s] of the rounded ``|omega|`` of the asymmetry term (the objective's).
     kind, window, sources : optional
         The statistic, its window and the error sources, as
-        :class:`~insdesign.objective.NavigationObjective` takes them (default the
+        :class:`~insdesign.analyses.objective.NavigationObjective` takes them (default the
         design's and every source).
 
     Attributes
@@ -244,7 +249,7 @@ class FreeformObjective:
         """Gauss-Markov instability on blocks of ``L = floor(tau / (100 dt))`` steps:
         ``sigma^2 sum_r b_r^T T b_r`` with ``b`` the block sums of the kernel rows
         applied to the signal and ``T_ij = rho^|i - j|`` (the objective's
-        :func:`~insdesign.objective.gm_quadratic` as a matrix)."""
+        :func:`~insdesign.analyses.objective.gm_quadratic` as a matrix)."""
         K = self.t.size
         total = 0.0
         for i in range(3):

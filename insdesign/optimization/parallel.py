@@ -1,7 +1,7 @@
 """Pareto points on an executor: each point solved on its own, then made monotone.
 
 :func:`pareto_points` is what :func:`insdesign.optimization.pareto_curve` runs when it is
-given an ``executor`` (:mod:`insdesign.executor`: a local process pool or a dask
+given an ``executor`` (:mod:`insdesign.runtime.executor`: a local process pool or a dask
 cluster). The sequential sweep of :func:`~insdesign.optimization.pareto_curve` starts each
 point from the previous optimum; here the most relaxed point is solved first (in this
 process), the points whose limits its optimum meets take it, and every other point is
@@ -20,9 +20,9 @@ import time
 
 import numpy as np
 
-from ..errors import InfeasibleDesignError
-from . import result as st
-from .problem import RotationProblem
+from insdesign.core.errors import InfeasibleDesignError
+from insdesign.optimization import result as st
+from insdesign.optimization.problem import RotationProblem
 
 __all__ = ["pareto_points"]
 
@@ -63,7 +63,7 @@ def pareto_points(design, parameter: str, values, family: str | None, executor,
         Its values [SI].
     family : str or None
         The law family (None: the design's own).
-    executor : insdesign.executor.Executor
+    executor : insdesign.runtime.executor.Executor
     problem : RotationProblem, optional
         The problem for the most relaxed point and the monotone pass in this process
         (built when not given).

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ArgumentError, InfeasibleDesignError
-from ..objective import NavigationObjective
-from ..results import Tabular
-from . import result as st
-from .problem import RotationProblem
+from insdesign.core.errors import ArgumentError, InfeasibleDesignError
+from insdesign.analyses.objective import NavigationObjective
+from insdesign.core.tables import Tabular
+from insdesign.optimization import result as st
+from insdesign.optimization.problem import RotationProblem
 
 #: Turntable parameters a curve can sweep, and their SI units.
 PARAMETERS = {"max_torque": "N*m", "max_rate": "rad/s", "max_power": "W",
@@ -35,7 +35,7 @@ RELAXING = ("max_torque", "max_rate", "max_power", "angle_range")
 class ParetoCurve(Tabular):
     """Best objective against one turntable parameter, for one law family.
 
-    A :class:`~insdesign.results.Tabular`: one row per parameter value (``.to_pandas()``
+    A :class:`~insdesign.core.tables.Tabular`: one row per parameter value (``.to_pandas()``
     is indexed by the parameter), ``.export(path)`` and ``.plot()``.
 
     Attributes
@@ -87,7 +87,7 @@ class ParetoCurve(Tabular):
         return self.parameter
 
     def _columns(self) -> tuple[dict, dict]:
-        from ..presentation.display import VARIABLE_UNITS, si_unit
+        from insdesign.core.display import VARIABLE_UNITS, si_unit
         cols = {self.parameter: self.values, "objective": self.objective,
                 "status": self.status,
                 "solver_status": np.array(self.solver_status, dtype=object).astype(str),
@@ -112,7 +112,7 @@ class ParetoCurve(Tabular):
         -------
         matplotlib.figure.Figure
         """
-        from ..presentation.plotting import Panel, Series, plot_panels
+        from insdesign.core.figures import Panel, Series, plot_panels
         bad = int(np.sum(~np.isfinite(self.objective)))
         return plot_panels(self.values, PARAMETERS[self.parameter],
                            f"turntable {self.parameter.replace('_', ' ')}", [
@@ -159,7 +159,7 @@ def pareto_curve(design, parameter: str = "max_torque", values=None,
     objective : NavigationObjective, optional
     problem : RotationProblem, optional
         A built problem to re-solve.
-    executor : insdesign.executor.Executor, optional
+    executor : insdesign.runtime.executor.Executor, optional
         Solve the points the most relaxed optimum does not settle as independent items
         on this executor (a local pool, a dask cluster;
         :func:`insdesign.optimization.parallel.pareto_points`), each worker building the
@@ -173,7 +173,7 @@ def pareto_curve(design, parameter: str = "max_torque", values=None,
         if objective is not None:
             raise ArgumentError("with an executor each worker builds the design's own "
                                 "objective; pass objective=None")
-        from .parallel import pareto_points
+        from insdesign.optimization.parallel import pareto_points
         prob = problem or RotationProblem(design, family)
         base = prob.tt.axis(prob.axes[0])[parameter]
         vals = base * np.geomspace(0.05, 4.0, 20) if values is None else values
@@ -236,7 +236,7 @@ def pareto_curves(design, parameter: str = "max_torque", values=None,
         Default :data:`~insdesign.optimization.FAMILIES`; families the turntable cannot carry
         at any value give curves of NaN.
     """
-    from .families import FAMILIES
+    from insdesign.optimization.families import FAMILIES
     ob = objective or NavigationObjective(design)
     out = {}
     for fam in families or FAMILIES:

@@ -2,7 +2,7 @@
 
 1. **Global stage.** The family's coarse grid (:meth:`~insdesign.optimization.families.
    Family.coarse`) is filtered by the closed-form peaks against the limits and scanned
-   on the objective (a batch evaluation of the laws, :class:`insdesign.objective.
+   on the objective (a batch evaluation of the laws, :class:`insdesign.analyses.objective.
    NavigationObjective`); its best points in distinct basins start IPOPT.
 2. **IPOPT** (CasADi Opti) from each start, on the scaled variables ``x / scale``::
 
@@ -31,18 +31,33 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..errors import AnalysisUnavailableError, ArgumentError, InfeasibleDesignError
-from ..objective import NavigationObjective
-from ..presentation.limits import LIMITS
-from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
-from . import result as st
-from .design_law import design_x, table_axes
-from .families import J0_ZERO, Family, design_family, family_name, family_options, \
-    make_family, num_max
-from .callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
-from .result import Infeasibility, RotationOptimum
-from .scan import TRUST_CELLS, ZOOM_BASINS, ZOOM_LEVELS, _basins, _spacing, _trust_box, \
-    _zoom  # noqa: F401 (the constants re-exported)
+from insdesign.core.errors import (AnalysisUnavailableError,
+    ArgumentError,
+    InfeasibleDesignError)
+from insdesign.analyses.objective import NavigationObjective
+from insdesign.presentation.limits import LIMITS
+from insdesign.models.turntable import (Turntable,
+    design_motion,
+    turntable_load,
+    vehicle_torque_bounds)
+from insdesign.optimization import result as st
+from insdesign.optimization.design_law import design_x, table_axes
+from insdesign.optimization.families import (J0_ZERO,
+    Family,
+    design_family,
+    family_name,
+    family_options,
+    make_family,
+    num_max)
+from insdesign.optimization.callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
+from insdesign.optimization.result import Infeasibility, RotationOptimum
+from insdesign.optimization.scan import (TRUST_CELLS,
+    ZOOM_BASINS,
+    ZOOM_LEVELS,
+    _basins,
+    _spacing,
+    _trust_box,
+    _zoom)  # noqa: F401 (the constants re-exported)
 
 # The objective is sampled on the grid of the error model: smooth in a law's parameters
 # between the instants where a phase boundary crosses a sample, and rippled by the
@@ -107,7 +122,7 @@ class RotationProblem:
     isolated : bool, optional
         Heading isolation; default ``rotation.heading_isolation``.
     motion : VehicleMotion, optional
-        The vehicle's manoeuvres (default :func:`insdesign.turntable.design_motion`).
+        The vehicle's manoeuvres (default :func:`insdesign.models.turntable.design_motion`).
 
     Turntable parameters can be changed per solve (:meth:`solve` keyword arguments,
     ``max_torque=0.3``; a scalar applies to every axis the family drives, a pair to the
@@ -130,8 +145,8 @@ class RotationProblem:
         self.isolated = bool(isolated)
         heading = None
         if self.isolated:
-            from ..rotation.isolation import HeadingHistory
-            from ..trajectory import build_trajectory
+            from insdesign.models.rotation.isolation import HeadingHistory
+            from insdesign.models.trajectory import build_trajectory
             heading = HeadingHistory(build_trajectory(design))
         self.heading = heading
         self.bounds = bounds
@@ -182,7 +197,7 @@ class RotationProblem:
                            self.heading, opt, self.step)
 
     def diagnose(self, fam: Family, tt: Turntable) -> None:
-        """Raise :class:`~insdesign.errors.InfeasibleDesignError` when no law of the
+        """Raise :class:`~insdesign.core.errors.InfeasibleDesignError` when no law of the
         family meets the limits.
 
         The test law is the least demanding one that still cancels the mean projection
@@ -233,8 +248,8 @@ class RotationProblem:
             ``feasible`` (it meets the limits: the family's closed forms for a law of a
             family, else the sampled load) and ``why`` (why not, in words).
         """
-        from ..rotation.base import LAWS
-        from ..rotation.from_design import isolate_heading
+        from insdesign.models.rotation.base import LAWS
+        from insdesign.models.rotation.from_design import isolate_heading
         tt = self.tt if tt is None else tt
         d = self.design
         r = d.rotation

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 
-from ..errors import DesignError
+from insdesign.core.errors import DesignError
 
 #: Family name -> (submodule of insdesign.optimization, class name), in the order of
 #: the trade table.
@@ -58,7 +58,7 @@ def family_class(name: str):
     """The :class:`~insdesign.optimization.families.Family` subclass of ``name``."""
     name = family_name(name)
     if name == FREEFORM:
-        from ..errors import AnalysisUnavailableError
+        from insdesign.core.errors import AnalysisUnavailableError
         raise AnalysisUnavailableError(
             "the free-form law is not a parametric family: it is solved by "
             "insdesign.optimization.freeform.freeform_optimum (insdesign optimize "

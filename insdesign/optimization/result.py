@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import OptimizeResult
 
-from ..errors import ArgumentError, InfeasibleDesignError
-from ..presentation.limits import infeasibility_message
-from ..results import Tabular
+from insdesign.core.errors import ArgumentError, InfeasibleDesignError
+from insdesign.presentation.limits import infeasibility_message
+from insdesign.core.tables import Tabular
 
 #: Peaks of :attr:`RotationOptimum.peaks` and their SI units.
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",
@@ -64,7 +64,7 @@ NOT_IMPROVED = -2
 INVALID_LAW = -3
 #: No law of the family meets the turntable limits (a scheme of an indexing family, a
 #: point of a Pareto curve, a row of a trade table; a single solve raises
-#: :class:`~insdesign.errors.InfeasibleDesignError` instead).
+#: :class:`~insdesign.core.errors.InfeasibleDesignError` instead).
 INFEASIBLE = -4
 
 #: Status code -> the solver's message.
@@ -91,7 +91,7 @@ STATUS_MESSAGES = {
 class RotationOptimum(OptimizeResult, Tabular):
     """Result of :func:`~insdesign.optimization.optimize_rotation` (an ``OptimizeResult``).
 
-    A :class:`~insdesign.results.Tabular` of one row (the optimum's variables, objective,
+    A :class:`~insdesign.core.tables.Tabular` of one row (the optimum's variables, objective,
     status, peaks and sensitivities, SI; optima of several families or designs concatenate
     with ``pandas.concat``): ``.to_pandas()``, ``.export(path)``; ``.plot()`` draws the
     optimal law over one period against the turntable's limits.
@@ -125,7 +125,7 @@ class RotationOptimum(OptimizeResult, Tabular):
         are those of failed sub-solves (``failures``): -1 :data:`NOT_CONVERGED`, -2
         :data:`NOT_IMPROVED`, -3 :data:`INVALID_LAW`, -4 :data:`INFEASIBLE`. Limits
         that neither any law of the family nor the design's own law can meet raise
-        :class:`~insdesign.errors.InfeasibleDesignError`.
+        :class:`~insdesign.core.errors.InfeasibleDesignError`.
     success : bool
         ``status >= 0``: a feasible law, the best of every law evaluated, the design's
         own included. It is **not** a certificate of global optimality (see
@@ -150,9 +150,9 @@ class RotationOptimum(OptimizeResult, Tabular):
     constraint_peaks : dict
         The peaks the constraints bound (closed forms with the vehicle bounds), by
         constraint name [SI].
-    law : insdesign.rotation.RotationLaw or None
+    law : insdesign.models.rotation.RotationLaw or None
         The optimal law (None for :data:`INVALID_LAW`).
-    load : insdesign.turntable.TurntableLoad or None
+    load : insdesign.models.turntable.TurntableLoad or None
         Its load on the turntable, with the vehicle's manoeuvres.
     search : dict
         What the search evaluated, all it claims: ``evaluations`` (objective
@@ -191,7 +191,7 @@ class RotationOptimum(OptimizeResult, Tabular):
 
     def __repr__(self) -> str:
         # scipy's OptimizeResult formatter fails on an empty nested dict (options)
-        from ..presentation.html import mapping_repr
+        from insdesign.core.html import mapping_repr
         return mapping_repr(self, f"{type(self).__name__} of the "
                                   f"{self.get('label', self.get('family', '?'))} family")
 
@@ -200,8 +200,8 @@ class RotationOptimum(OptimizeResult, Tabular):
                 f"{self.get('message', '')}")
 
     def _columns(self) -> tuple[dict, dict]:
-        from ..presentation.display import VARIABLE_UNITS, si_unit
-        from ..presentation.limits import LIMITS
+        from insdesign.core.display import VARIABLE_UNITS, si_unit
+        from insdesign.presentation.limits import LIMITS
         cols: dict = {"family": np.array([self.family])}
         units: dict = {}
         cols["label"] = np.array([self.get("label", self.family)])
@@ -244,7 +244,7 @@ class RotationOptimum(OptimizeResult, Tabular):
         ArgumentError
             When the result has no law (status ``INVALID_LAW``).
         """
-        from ..presentation.plotting import Panel, Series, plot_panels
+        from insdesign.core.figures import Panel, Series, plot_panels
         if self.get("load") is None:
             raise ArgumentError(f"this optimum has no law to plot (status {self.status}: "
                                 f"{self.message})")
@@ -299,7 +299,7 @@ class Infeasibility:
     law: dict = field(default_factory=dict)
 
     def error(self) -> InfeasibleDesignError:
-        """The :class:`~insdesign.errors.InfeasibleDesignError` to raise, with this
+        """The :class:`~insdesign.core.errors.InfeasibleDesignError` to raise, with this
         record as its ``infeasibility`` attribute."""
         exc = InfeasibleDesignError(infeasibility_message(self))
         exc.infeasibility = self

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .families import Family
+from insdesign.optimization.families import Family
 
 #: Zoom levels of the global stage: around its best basins, local grids of half the
 #: previous cell (5 points a variable for up to two variables, else 3).

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..objective import NavigationObjective
-    from .problem import RotationProblem
+    from insdesign.analyses.objective import NavigationObjective
+    from insdesign.optimization.problem import RotationProblem
 
 __all__ = ["OBJECTIVE_STEPS", "STEPS_PER_PERIOD", "SearchEffort", "search_effort",
            "design_problem", "DesignOptimum", "optimize_design"]
@@ -82,10 +82,10 @@ def design_problem(design, family: str | None = None, motion=None,
                    objective: "NavigationObjective | None" = None) -> "RotationProblem":
     """The :class:`RotationProblem` of ``family`` (default the design's own) at the
     effort of :func:`search_effort`, for the CLI and the report alike."""
-    from ..objective import NavigationObjective
-    from ..turntable import Turntable
-    from .families import design_family, make_family
-    from .problem import RotationProblem
+    from insdesign.analyses.objective import NavigationObjective
+    from insdesign.models.turntable import Turntable
+    from insdesign.optimization.families import design_family, make_family
+    from insdesign.optimization.problem import RotationProblem
     eff = search_effort(design)
     ob = objective or NavigationObjective(design, dt=eff.step)
     bounds = None
@@ -139,8 +139,8 @@ def optimize_design(design, family: str | None = None, check_grid: bool = False,
     InfeasibleDesignError
         When no law of the family, nor the design's own, meets the limits.
     """
-    from ..presentation.limits import LIMITS
-    from .problem import relaxed_solve
+    from insdesign.presentation.limits import LIMITS
+    from insdesign.optimization.problem import relaxed_solve
     prob = problem or design_problem(design, family, motion)
     r = prob.solve(certify=check_grid)
     relaxed = []

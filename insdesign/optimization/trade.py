@@ -17,14 +17,14 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
-from ..objective import NavigationObjective
-from ..turntable import design_motion
-from .design_law import table_axes
-from .families import FAMILIES, design_family
-from .problem import RotationProblem
-from .registry import family_axes
-from .study import design_problem, search_effort
+from insdesign.core.errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
+from insdesign.analyses.objective import NavigationObjective
+from insdesign.models.turntable import design_motion
+from insdesign.optimization.design_law import table_axes
+from insdesign.optimization.families import FAMILIES, design_family
+from insdesign.optimization.problem import RotationProblem
+from insdesign.optimization.registry import family_axes
+from insdesign.optimization.study import design_problem, search_effort
 
 
 @dataclass
@@ -97,13 +97,13 @@ class TradeTable:
     def plot(self, ax=None):
         """The trade chart: each family's optimum against the objective, ranked, with the
         limits that bind, and the families with no optimum shown as such
-        (:func:`insdesign.presentation.plotting.plot_trade`).
+        (:func:`insdesign.core.figures.plot_trade`).
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        from ..presentation.plotting import plot_trade
+        from insdesign.core.figures import plot_trade
         return plot_trade(self, ax=ax)
 
     def best(self) -> TradeRow | None:
@@ -186,7 +186,7 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
     budget : callable, optional
         ``budget(design, law) -> dict`` (error source -> sigma [m]); default the
         objective's breakdown.
-    executor : insdesign.executor.Executor, optional
+    executor : insdesign.runtime.executor.Executor, optional
         Where the rows run (one item per family and variant); default serially here.
 
     A family the turntable cannot carry (it needs two axes and ``turntable.axes`` is
@@ -238,8 +238,8 @@ def _turns(design) -> bool:
     """Whether the mission changes heading (so that heading isolation can matter)."""
     if design.mission.profile == "stationary":
         return False
-    from ..rotation.isolation import HeadingHistory
-    from ..trajectory import build_trajectory
+    from insdesign.models.rotation.isolation import HeadingHistory
+    from insdesign.models.trajectory import build_trajectory
     h = HeadingHistory(build_trajectory(design))
     t = np.linspace(0.0, h.duration, 2000)
     return bool(np.ptp(h(t)[0]) > 1e-6)
@@ -247,7 +247,7 @@ def _turns(design) -> bool:
 
 def _freeform_row(design, ob, motion, rows, budget) -> TradeRow:
     """The free-form law's row, started from the sinusoidal row's optimum."""
-    from .freeform import freeform_optimum
+    from insdesign.optimization.freeform import freeform_optimum
     t1 = time.perf_counter()
     sin = next((r.result for r in rows if r.family == "sinusoidal" and not r.isolated
                 and r.result is not None and r.result.success), None)

@@ -1,13 +1,13 @@
 """Presentation: every number and sentence a person reads, made from results' numbers.
 
-Results (:mod:`insdesign.covariance_analysis`, :mod:`insdesign.optimization`, ...) hold numbers,
+Results (:mod:`insdesign.analyses.covariance`, :mod:`insdesign.optimization`, ...) hold numbers,
 integer statuses and codes; this package turns them into text, JSON objects and report
 wording. It imports no model: its functions read the attributes of the result objects
 they are given, so the models, the CLI (:mod:`insdesign.cli`) and the report
 (:mod:`insdesign.reporting`) all depend on it and it depends on none of them.
 
-Leaf modules (they import nothing from insdesign but :mod:`insdesign.units` and
-:mod:`insdesign.errors`, so a model may use them to word an exception message or to draw
+Leaf modules (they import nothing from insdesign but :mod:`insdesign.core.units` and
+:mod:`insdesign.core.errors`, so a model may use them to word an exception message or to draw
 its ``.plot()``):
 
 :mod:`.format` -- number formatting, done one way
@@ -75,10 +75,23 @@ optimiser's from :func:`.optimum.constraint_rows`, :func:`.optimum.relaxing_buys
 :func:`.covariance.covariance_settings` and :func:`.simulation.simulation_info`.
 """
 
-from .format import denoise, fmt, fmt_entry, fmt_pct, fmt_seconds, format_quantity, number
-from .limits import (LIMITS, Limit, infeasibility_message, infeasible_law_message,
-                     load_verdict, margin_text)
-from .optimum import constraint_rows, pareto_status_texts, relaxing_buys, relaxing_text
+from insdesign.core.format import (denoise,
+    fmt,
+    fmt_entry,
+    fmt_pct,
+    fmt_seconds,
+    format_quantity,
+    number)
+from insdesign.presentation.limits import (LIMITS,
+    Limit,
+    infeasibility_message,
+    infeasible_law_message,
+    load_verdict,
+    margin_text)
+from insdesign.presentation.optimum import (constraint_rows,
+    pareto_status_texts,
+    relaxing_buys,
+    relaxing_text)
 
 __all__ = ["fmt", "number", "fmt_entry", "fmt_pct", "fmt_seconds", "format_quantity",
            "denoise", "LIMITS", "Limit", "margin_text", "load_verdict",

@@ -1,5 +1,5 @@
 """The Allan deviation of the specified sensors for people: the plot of
-:mod:`insdesign.allan`'s model curves (gyros in deg/h, accelerometers in ug, against the
+:mod:`insdesign.models.imu.allan`'s model curves (gyros in deg/h, accelerometers in ug, against the
 averaging time in s, log-log), with the asymptotes of each noise term and the bias
 instability (the Gauss-Markov peak, the datasheet floor) marked, and its table rows.
 """
@@ -11,8 +11,8 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..units import to_unit
-from .format import fmt
+from insdesign.core.units import to_unit
+from insdesign.core.format import fmt
 
 #: Display unit of the Allan deviation of each triad.
 ADEV_UNITS = {"gyro": "deg/h", "accel": "ug"}
@@ -81,7 +81,7 @@ def draw_allan(ax, model, tau: ArrayLike | None = None) -> None:
 
 def plot_allan(models: dict, axes: Sequence[Any] | None = None,
                tau: ArrayLike | None = None):
-    """The Allan deviation of the specified sensors (:func:`insdesign.allan.imu_allan`):
+    """The Allan deviation of the specified sensors (:func:`insdesign.models.imu.allan.imu_allan`):
     one panel per triad (gyros in deg/h, accelerometers in ug), log-log against tau [s].
 
     Parameters

@@ -1,4 +1,4 @@
-"""The error budget (:class:`insdesign.error_budget.BudgetResult`) for people: the names of the
+"""The error budget (:class:`insdesign.analyses.budget.BudgetResult`) for people: the names of the
 sources and axes, the one line "what dominates", the text of ``insdesign budget`` and its
 ``--json`` object.
 
@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from .covariance import alignment_text, covariance_settings, settings_units
-from .format import fmt, fmt_pct, number
+from insdesign.presentation.covariance import (alignment_text,
+    covariance_settings,
+    settings_units)
+from insdesign.core.format import fmt, fmt_pct, number
 
 #: Source code -> what a person reads.
 SOURCE_LABELS = {"bias": "turn-on bias", "gauss-markov": "Gauss-Markov bias",

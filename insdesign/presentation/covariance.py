@@ -1,4 +1,4 @@
-"""The covariance analysis (:class:`insdesign.covariance_analysis.CovarianceResult`) for people:
+"""The covariance analysis (:class:`insdesign.analyses.covariance.CovarianceResult`) for people:
 its settings in words, the sigmas in display units, the text of ``insdesign covariance``
 and its ``--json`` object.
 
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from .display import state_unit
-from .format import fmt, in_unit, number
+from insdesign.core.display import state_unit
+from insdesign.core.format import fmt, in_unit, number
 
 #: Setting -> code -> what it means.
 SETTING_TEXTS = {
@@ -57,7 +57,7 @@ def alignment_text(settings: dict) -> str:
 def validity_notes(settings: dict) -> list[dict]:
     """:func:`validity_warnings` as entries of the JSON ``warnings`` (code
     ``linear_model``)."""
-    from .envelope import warning
+    from insdesign.presentation.envelope import warning
     return [warning("linear_model", w) for w in validity_warnings(settings)]
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from .allan import sensor_noise_json, sensor_noise_lines
-from .display import si_unit
+from insdesign.presentation.allan import sensor_noise_json, sensor_noise_lines
+from insdesign.core.display import si_unit
 
 
 def si_units(schema: Mapping[str, Any], keys) -> dict:
@@ -29,7 +29,7 @@ def check_json(design: Any, schema: Mapping[str, Any], noise: dict | None = None
     """The body of ``insdesign check --json``: the normalised design as a person writes it
     (``normalized``, strings with units) and its SI values (``si``, dotted keys), with the
     SI unit of each in ``units["si"]`` (from the design ``schema``); with ``noise`` (the
-    :func:`insdesign.allan.imu_allan` models) also ``sensor_noise`` (SI, per axis) and
+    :func:`insdesign.models.imu.allan.imu_allan` models) also ``sensor_noise`` (SI, per axis) and
     ``units["sensor_noise"]``."""
     si = design.si()
     units = si_units(schema, si)

@@ -18,7 +18,7 @@ Every ``insdesign COMMAND --json`` prints one object::
   (SHA-256 of the normalised design, as ``insdesign check`` prints it and the report's
   title page shows it) and the ``--set`` ``overrides`` applied.
 * ``units`` maps a key of the body to the SI unit of its values (a unit expression that
-  :func:`insdesign.units.parse_unit` reads, with an optional note in parentheses such as
+  :func:`insdesign.core.units.parse_unit` reads, with an optional note in parentheses such as
   ``"m (ENU)"``), or to a map of the same kind for a nested object (a table's rows
   share one map; the report's requirement rows take the unit of their ``key``). Every
   number has a unit: ``"1"`` for the dimensionless ones (counts, probabilities, ratios,

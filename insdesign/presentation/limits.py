@@ -1,18 +1,18 @@
 """The one table of turntable limits, and the words about them.
 
-A leaf module: it imports nothing from insdesign but :mod:`insdesign.units` (through
-:mod:`.format`), so that the models (:mod:`insdesign.turntable`, :mod:`insdesign.optimization`)
+A leaf module: it imports nothing from insdesign but :mod:`insdesign.core.units` (through
+:mod:`.format`), so that the models (:mod:`insdesign.models.turntable`, :mod:`insdesign.optimization`)
 may use it to word their infeasibility errors.
 
 :data:`LIMITS` maps each limit's name (the name of a
-:class:`~insdesign.turntable.Margin` and of an optimiser constraint) to its turntable
+:class:`~insdesign.models.turntable.Margin` and of an optimiser constraint) to its turntable
 attribute, design key, display unit and the step that "what relaxing buys" quotes.
 
 Wording (from numbers, never stored in a result):
 
 * :func:`margin_text` - one margin, ``"peak torque 1.19 N*m > limit 0.4 N*m at t = 0.3 s
   (axis z)"``;
-* :func:`load_verdict` - the verdict on a :class:`~insdesign.turntable.TurntableLoad`
+* :func:`load_verdict` - the verdict on a :class:`~insdesign.models.turntable.TurntableLoad`
   (``TurntableLoad.summary()['message']``);
 * :func:`infeasible_law_message` - the error of a design whose own law the turntable
   cannot carry (``check_feasible``);
@@ -30,8 +30,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from ..units import parse_unit
-from .format import fmt, number
+from insdesign.core.units import parse_unit
+from insdesign.core.format import fmt, number
 
 __all__ = ["Limit", "LIMITS", "margin_text", "load_verdict", "infeasible_law_message",
            "infeasibility_message", "test_law_text"]
@@ -46,7 +46,7 @@ class Limit:
     name : str
         ``"torque"``, ``"rate"``, ``"power"`` or ``"angle_range"``.
     attribute : str
-        The :class:`~insdesign.turntable.Turntable` attribute (``"max_torque"``), also
+        The :class:`~insdesign.models.turntable.Turntable` attribute (``"max_torque"``), also
         the design key ``turntable.<attribute>``.
     unit : str
         Display unit (``"N*m"``, ``"deg/s"``, ``"W"``, ``"deg"``).
@@ -91,7 +91,7 @@ def margin_text(m: Any) -> str:
 
     Parameters
     ----------
-    m : insdesign.turntable.Margin
+    m : insdesign.models.turntable.Margin
         (any object with ``name``, ``axis``, ``peak``, ``limit`` [SI], ``time`` [s],
         ``ok``).
     """
@@ -125,7 +125,7 @@ def infeasible_law_message(margins: Iterable[Any], impulsive: bool = False) -> s
 
     Parameters
     ----------
-    margins : list of insdesign.turntable.Margin
+    margins : list of insdesign.models.turntable.Margin
     impulsive : bool
         The law is an ideal one whose rate jumps (``RotationLaw.impulsive``).
     """

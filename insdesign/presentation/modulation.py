@@ -1,4 +1,4 @@
-"""The modulation analysis (:class:`insdesign.modulation.ModulationResult`) for people:
+"""The modulation analysis (:class:`insdesign.analyses.modulation.ModulationResult`) for people:
 the text table of ``insdesign modulation`` and its ``--json`` object.
 
 Values below the analysis' own rounding bound (``ModulationResult.abserr``) are shown as
@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .format import fmt, number
+from insdesign.core.format import fmt, number
 
 _NAV = ("E", "N", "U")
 _PPM = 1e-6
@@ -92,7 +92,7 @@ def _ordinal(n: int) -> str:
 
 def resonance_warnings(m: Any) -> list[str]:
     """One warning per harmonic of the modulation near a natural period of the INS
-    (:class:`insdesign.modulation.ModulationMetrics`)."""
+    (:class:`insdesign.analyses.modulation.ModulationMetrics`)."""
     out = []
     for r in m.resonances:
         which = "fundamental" if r.harmonic == 1 else f"{_ordinal(r.harmonic)} harmonic"
@@ -107,7 +107,7 @@ def resonance_warnings(m: Any) -> list[str]:
 
 def schuler_cycle_lines(m: Any) -> list[str]:
     """One warning per harmonic of the law's cycle that the Schuler loop integrates over
-    the mission (:func:`insdesign.modulation.schuler_cycle_resonances`)."""
+    the mission (:func:`insdesign.analyses.modulation.schuler_cycle_resonances`)."""
     out = []
     for r in getattr(m, "schuler_cycles", []):
         which = "fundamental" if r.harmonic == 1 else f"{_ordinal(r.harmonic)} harmonic"

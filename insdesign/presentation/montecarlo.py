@@ -1,4 +1,4 @@
-"""The nonlinear Monte Carlo (:class:`insdesign.montecarlo.NonlinearMonteCarloResult`) for
+"""The nonlinear Monte Carlo (:class:`insdesign.analyses.montecarlo.NonlinearMonteCarloResult`) for
 people: its statistics with their confidence, the comparison with the covariance, the
 text of ``insdesign montecarlo`` and its ``--json`` object."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .format import fmt, fmt_pct, fmt_seconds
+from insdesign.core.format import fmt, fmt_pct, fmt_seconds
 
 #: Statistic code -> what a person reads.
 STATISTIC_LABELS = {"cep50": "CEP50 (median)", "cep95": "CEP95 (95th percentile)",

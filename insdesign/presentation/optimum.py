@@ -25,9 +25,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .display import PEAK_UNITS, VARIABLE_UNITS, si_unit
-from .format import fmt, number
-from .limits import LIMITS, infeasibility_message
+from insdesign.core.display import PEAK_UNITS, VARIABLE_UNITS, si_unit
+from insdesign.core.format import fmt, number
+from insdesign.presentation.limits import LIMITS, infeasibility_message
 
 #: Status code of a point where no law meets the limits (insdesign.optimization.INFEASIBLE).
 _INFEASIBLE = -4
@@ -476,7 +476,7 @@ def optimize_json(opt: Any, paper_amplitude: float, effort: Any, breakdown: dict
     """The body of ``insdesign optimize --json`` for one family (SI, with ``units``; the
     design's identity is the envelope's, :mod:`.envelope`). ``status_codes`` explains
     every status code in words. ``objective_settings``
-    (:meth:`insdesign.objective.NavigationObjective.settings`) and the chosen law's
+    (:meth:`insdesign.analyses.objective.NavigationObjective.settings`) and the chosen law's
     ``phase_values`` [m] at ``phase_offsets`` [s] are recorded when given."""
     out = optimum_json(opt, relaxed)
     own = getattr(opt, "design_law", None) or {}

@@ -1,11 +1,11 @@
-"""The nonlinear simulation (:class:`insdesign.simulation.SimulationResult`) for people:
+"""The nonlinear simulation (:class:`insdesign.analyses.simulation.SimulationResult`) for people:
 its assumptions in words, the text of ``insdesign simulate`` and its ``--json`` object."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from .format import fmt, number
+from insdesign.core.format import fmt, number
 
 #: Setting of ``SimulationResult.info`` -> code -> what it means.
 INFO_TEXTS = {

@@ -15,7 +15,7 @@ like any invalid design; so does an output path that cannot be written, which is
 before any analysis runs. Both files are written whole or not at all; a Ctrl-C before
 they are complete leaves neither, and once they are complete the run finishes.
 
-Every number is shown through :mod:`insdesign.presentation.format` and every sentence
+Every number is shown through :mod:`insdesign.core.format` and every sentence
 made from analysis numbers (the turntable's margins, what relaxing a limit is worth, the
 assumptions behind an analysis' codes) comes from :mod:`insdesign.presentation`; the
 report reads numbers and never parses text.
@@ -30,6 +30,6 @@ worker process), :mod:`~insdesign.reporting.sections` (a package, one module per
 
 from __future__ import annotations
 
-from .writer import ReportResult, default_path, write_report
+from insdesign.reporting.writer import ReportResult, default_path, write_report
 
 __all__ = ["write_report", "ReportResult", "default_path"]

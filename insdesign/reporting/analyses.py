@@ -6,7 +6,7 @@ depend on the result classes of the analysis modules. The analysis modules are i
 directly: an import error is a bug, never an "unavailable" notice. A provider raises
 :class:`~insdesign.reporting.context.Unavailable` only for an analysis that the design does
 not ask for (zero Monte Carlo runs); an analysis that cannot handle this design raises
-:class:`~insdesign.errors.AnalysisUnavailableError`, which the context words alike.
+:class:`~insdesign.core.errors.AnalysisUnavailableError`, which the context words alike.
 """
 
 from __future__ import annotations
@@ -21,23 +21,30 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from ..alignment import align
-from ..error_budget import error_budget
-from ..covariance_analysis import covariance_analysis
-from ..errors import InsDesignError
-from ..interrupt import check as check_interrupt, worker_init
-from ..modal import gyro_bias_frequency_response, modal_analysis
-from ..executor import SerialExecutor
-from ..modulation import J0_ZERO, analyze, modulation_metrics
-from ..montecarlo import monte_carlo, nonlinear_monte_carlo
-from ..objective import NavigationObjective
-from ..optimization import pareto_curve
-from ..rotation import Sinusoidal, law_from_design
-from ..simulation import simulate
-from ..trajectory import build_trajectory
-from ..turntable import Turntable, design_motion, turntable_load, vehicle_torque_bounds
-from .context import NOT_REQUESTED, UNAVAILABLE, ReportContext, Timed, Unavailable
-from .effort import ReportEffort, report_effort
+from insdesign.analyses.alignment import align
+from insdesign.analyses.budget import error_budget
+from insdesign.analyses.covariance import covariance_analysis
+from insdesign.core.errors import InsDesignError
+from insdesign.runtime.interrupt import check as check_interrupt, worker_init
+from insdesign.analyses.modal import gyro_bias_frequency_response, modal_analysis
+from insdesign.runtime.executor import SerialExecutor
+from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics
+from insdesign.analyses.montecarlo import monte_carlo, nonlinear_monte_carlo
+from insdesign.analyses.objective import NavigationObjective
+from insdesign.optimization import pareto_curve
+from insdesign.models.rotation import Sinusoidal, law_from_design
+from insdesign.analyses.simulation import simulate
+from insdesign.models.trajectory import build_trajectory
+from insdesign.models.turntable import (Turntable,
+    design_motion,
+    turntable_load,
+    vehicle_torque_bounds)
+from insdesign.reporting.context import (NOT_REQUESTED,
+    UNAVAILABLE,
+    ReportContext,
+    Timed,
+    Unavailable)
+from insdesign.reporting.effort import ReportEffort, report_effort
 
 
 # ------------------------------------------------------------------ rotation and table
@@ -47,15 +54,15 @@ def law(ctx: ReportContext):
 
 
 def motion(ctx: ReportContext):
-    """The vehicle's manoeuvres (:func:`insdesign.turntable.design_motion`)."""
+    """The vehicle's manoeuvres (:func:`insdesign.models.turntable.design_motion`)."""
     return design_motion(ctx.design)
 
 
 def turntable(ctx: ReportContext) -> dict:
-    """Torque, power and margins of the design's law (``insdesign.turntable``), over a
+    """Torque, power and margins of the design's law (``insdesign.models.turntable``), over a
     period on a still vehicle and at the mission's manoeuvres.
 
-    ``load`` is the :class:`~insdesign.turntable.TurntableLoad` itself, whose margins the
+    ``load`` is the :class:`~insdesign.models.turntable.TurntableLoad` itself, whose margins the
     sections read (and word through :func:`insdesign.presentation.load_verdict`);
     ``torque_fn`` gives the gimbal torques on a still vehicle, ``vehicle_bound`` [N*m]
     per axis the bound of the vehicle's and coupling terms over the mission (the
@@ -91,7 +98,7 @@ def law_load(design, lw, motion=None) -> dict:
     """Peak torque and exceeded limits of any law on the design's turntable, with the
     vehicle's manoeuvres when given.
 
-    ``violations`` is the list of :class:`~insdesign.turntable.Margin` that the law
+    ``violations`` is the list of :class:`~insdesign.models.turntable.Margin` that the law
     exceeds (empty when it is feasible).
     """
     load = turntable_load(lw, Turntable.from_design(design), motion=motion)
@@ -100,7 +107,7 @@ def law_load(design, lw, motion=None) -> dict:
 
 
 def metrics(ctx: ReportContext):
-    """The metrics beyond the mean residual (:func:`insdesign.modulation.
+    """The metrics beyond the mean residual (:func:`insdesign.analyses.modulation.
     modulation_metrics`): resonances, cycle-mean offset, coupling with manoeuvres."""
     lw = ctx.get("law")
     if not math.isfinite(lw.period):
@@ -113,7 +120,7 @@ def metrics(ctx: ReportContext):
 # ------------------------------------------------------------------ modulation
 
 def modulation(ctx: ReportContext) -> dict:
-    """``insdesign.modulation.analyze`` of the design's law, as a dict (SI)."""
+    """``insdesign.analyses.modulation.analyze`` of the design's law, as a dict (SI)."""
     design = ctx.design
     lw = ctx.get("law")
     idx = [0 if a == "z" else 1 for a in lw.axes]
@@ -129,7 +136,7 @@ def law_modulation(design, lw) -> dict:
 def residual_sweep(ctx: ReportContext):
     """Numeric residual of the sinusoidal law, mean(cos phi) (signed), at 25 amplitudes.
 
-    An independent check of the closed form J0 (eq. 13): ``insdesign.modulation``
+    An independent check of the closed form J0 (eq. 13): ``insdesign.analyses.modulation``
     averages ``C_ns`` numerically over a period.
     """
     amp = np.linspace(0.0, 360.0, 25)
@@ -172,7 +179,7 @@ def effort(ctx: ReportContext) -> ReportEffort:
 
 
 def covariance_view(design, lw=None, eff: ReportEffort | None = None) -> dict:
-    """``insdesign.covariance_analysis.covariance_analysis`` of a design (and law), as a dict,
+    """``insdesign.analyses.covariance.covariance_analysis`` of a design (and law), as a dict,
     with its outputs every ``eff.output_step``."""
     eff = report_effort(design) if eff is None else eff
     r = covariance_analysis(design, law=lw, output_step=eff.output_step)
@@ -194,7 +201,7 @@ def simulation(ctx: ReportContext) -> dict:
 
 
 def simulation_view(design, lw, eff: ReportEffort) -> dict:
-    """One nonlinear run (``insdesign.simulation.simulate``) with the spec's errors, at
+    """One nonlinear run (``insdesign.analyses.simulation.simulate``) with the spec's errors, at
     the report's IMU rate and output step (:mod:`insdesign.reporting.effort`)."""
     seed = int(design.analysis.seed)
     r = simulate(design, errors="spec", seed=seed, law=lw, rate=eff.simulation_rate,
@@ -212,7 +219,7 @@ def montecarlo(ctx: ReportContext) -> dict:
 
 
 def montecarlo_view(design, lw, eff: ReportEffort) -> dict:
-    """Seeded Monte Carlo runs of the linear model (``insdesign.montecarlo``), recorded
+    """Seeded Monte Carlo runs of the linear model (``insdesign.analyses.montecarlo``), recorded
     every ``eff.output_step``; in this process (the report runs it as one of its
     independent analyses, already in a worker)."""
     d = design
@@ -229,7 +236,7 @@ def montecarlo_view(design, lw, eff: ReportEffort) -> dict:
 
 
 def nonlinear_montecarlo(ctx: ReportContext) -> dict:
-    """The nonlinear Monte Carlo (``insdesign.montecarlo.nonlinear_monte_carlo``):
+    """The nonlinear Monte Carlo (``insdesign.analyses.montecarlo.nonlinear_monte_carlo``):
     ``analysis.monte_carlo_runs`` seeded runs of the nonlinear SINS in worker processes,
     with their percentiles and the covariance beside them."""
     d = ctx.design
@@ -246,14 +253,14 @@ def nonlinear_montecarlo(ctx: ReportContext) -> dict:
 # ------------------------------------------------------------------ budget and alignment
 
 def budget(ctx: ReportContext) -> dict:
-    """The error budget of the design's law (``insdesign.error_budget.error_budget``): the
+    """The error budget of the design's law (``insdesign.analyses.budget.error_budget``): the
     covariance analysis' total split by source and sensor axis."""
     return {"result": error_budget(ctx.design, law=ctx.get("law"),
                                    output_step=ctx.get("effort").output_step)}
 
 
 def alignment(ctx: ReportContext) -> dict:
-    """The initial alignment (``insdesign.alignment.align``) and what it does to the
+    """The initial alignment (``insdesign.analyses.alignment.align``) and what it does to the
     mission's CEP: with it, with a perfect one, and (a gyrocompass of a design whose law
     turns) with the block held and turning by the law during it, one of which is the
     design's own (``effect["held"]``, ``effect["turning"]``)."""
@@ -282,7 +289,7 @@ def rotation_problem(ctx: ReportContext):
     no family optimises is unavailable), built once for the optimum and the Pareto
     curve, exactly as ``insdesign optimize`` builds it
     (:func:`insdesign.optimization.design_problem`: one effort, stated)."""
-    from ..optimization import design_problem
+    from insdesign.optimization import design_problem
     return design_problem(ctx.design, motion=ctx.get("motion"))
 
 
@@ -299,13 +306,13 @@ def optimum(ctx: ReportContext) -> dict:
     """
     if ctx.design.rotation.law == "tabulated":
         return _freeform_optimum(ctx)
-    from ..optimization import optimize_design
+    from insdesign.optimization import optimize_design
     prob = ctx.get("rotation_problem")
     out = optimize_design(ctx.design, problem=prob)
     r, relaxed = out.result, out.relaxed
     fam = prob.families.get(r.option) if r.family == prob.family else None
     if fam is None:
-        from ..optimization import make_family
+        from insdesign.optimization import make_family
         fam = make_family(r.family, ctx.design, prob.tt, prob.motion, None, None, r.option,
                           prob.step)
     curves = _law_curves(r, prob.tt, prob.motion, fam.simultaneous)
@@ -346,8 +353,8 @@ def _freeform_optimum(ctx: ReportContext) -> dict:
     """The optimum of a design whose law is tabulated: the error-optimal free-form law
     (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid,
     on the report's objective step."""
-    from ..optimization.export import optimum_overrides
-    from ..optimization.freeform import freeform_optimum
+    from insdesign.optimization.export import optimum_overrides
+    from insdesign.optimization.freeform import freeform_optimum
     d = ctx.design
     eff = ctx.get("effort")
     ob = NavigationObjective(d, dt=eff.objective_step) if "objective_step" in eff.reduced \
@@ -404,7 +411,7 @@ COMPARISON_LAWS = (
     ("lagged reversing", ["rotation.law=lagged-reversing", 'rotation.rate="6 deg/s"',
                           'rotation.sweep="360 deg"', 'rotation.tau="10 s"',
                           "rotation.reversal=angle"]),
-    ("sinusoidal at the J0 zero", None),     # amplitude insdesign.modulation.J0_ZERO
+    ("sinusoidal at the J0 zero", None),     # amplitude insdesign.analyses.modulation.J0_ZERO
     ("this design's law", []),               # the design itself, beside its optimum
     ("optimum", None),                       # from insdesign.optimization
     ("4-position indexing", ["rotation.law=indexing", "rotation.scheme=4-position"]),
@@ -560,7 +567,7 @@ def start_background(ctx: ReportContext) -> None:
 
     The design's covariance, nonlinear simulation and Monte Carlo, then the covariance
     of every comparison law, are independent of each other and of the optimisation: they
-    run on the design's executor (:func:`insdesign.executor.executor_for`) while the main
+    run on the design's executor (:func:`insdesign.runtime.executor.executor_for`) while the main
     process builds and solves the optimisation (the long pole). On a dask cluster
     (``analysis.scheduler``, ``--scheduler``) each is a self-contained job of the
     design, the law and the report's effort (:mod:`insdesign.reporting.effort`); locally
@@ -573,7 +580,7 @@ def start_background(ctx: ReportContext) -> None:
 
     The local workers are forked at the submits with SIGINT blocked in the forking
     thread, so that a Ctrl-C in that instant cannot reach one before
-    :func:`insdesign.interrupt.worker_init` has made it ignore SIGINT (SIGTERM alike); in
+    :func:`insdesign.runtime.interrupt.worker_init` has made it ignore SIGINT (SIGTERM alike); in
     the main process the signal is delivered once unblocked.
     """
     if os.environ.get("INSDESIGN_REPORT_SERIAL"):
@@ -615,7 +622,7 @@ def start_background(ctx: ReportContext) -> None:
 
 def _start_on_cluster(ctx: ReportContext, eff: ReportEffort) -> None:
     """The independent analyses as jobs on the design's dask cluster."""
-    from ..executor import executor_for
+    from insdesign.runtime.executor import executor_for
     ex = executor_for(ctx.design)
     ctx.pool = ex
     d, lw = ctx.design, ctx.get("law")
@@ -662,7 +669,7 @@ def stop_background(ctx: ReportContext) -> None:
 def _terminate_workers(pool: ProcessPoolExecutor) -> None:
     """Terminate the pool's worker processes now (SIGTERM, SIGKILL for one still alive
     after 0.5 s); the pool then breaks and its manager thread ends. A worker's own pool
-    (the nonlinear Monte Carlo's) dies with it (:func:`insdesign.interrupt.worker_init`).
+    (the nonlinear Monte Carlo's) dies with it (:func:`insdesign.runtime.interrupt.worker_init`).
     Python 3.14 has ``ProcessPoolExecutor.terminate_workers`` for this; before it, the
     processes are the pool's ``_processes``."""
     procs = list((pool._processes or {}).values())
@@ -696,7 +703,7 @@ def comparison(ctx: ReportContext) -> list[dict]:
     Each row: ``name``, ``law`` (description), ``feasible``, and why not as data:
     ``cable`` (the design check's message when the law's swing is beyond the cable, or
     the law cannot be made at all) and ``violations`` (the other exceeded limits, as
-    :class:`~insdesign.turntable.Margin`); ``peak_torque`` [N*m], ``mean_rate`` [rad/s],
+    :class:`~insdesign.models.turntable.Margin`); ``peak_torque`` [N*m], ``mean_rate`` [rad/s],
     ``swing`` [rad],
     ``horizontal_residual_abserr`` (the precision of the residual) [-],
     ``horizontal_residual_fraction`` [-] and, when the covariance analysis is available,
@@ -771,7 +778,7 @@ def comparison(ctx: ReportContext) -> list[dict]:
 def _guarded(fn):
     """``fn`` such that an error left by an interrupt (a ``KeyboardInterrupt`` caught on
     the way, numba's ``SystemError`` of an interrupted kernel) is the interrupt again,
-    never an analysis failure (:func:`insdesign.interrupt.check`)."""
+    never an analysis failure (:func:`insdesign.runtime.interrupt.check`)."""
     def provider(ctx):
         try:
             return fn(ctx)

@@ -3,7 +3,7 @@
 Every section asks the context for the analyses it needs (``ctx.get("covariance")``), so
 that an analysis used by three sections runs once. An analysis that this version of
 insdesign cannot do for this design (it raises
-:class:`~insdesign.errors.AnalysisUnavailableError`, e.g. the optimiser on a dual-axis
+:class:`~insdesign.core.errors.AnalysisUnavailableError`, e.g. the optimiser on a dual-axis
 scheme) raises :class:`Unavailable` with the reason, and the section says it is "not
 available in this version"; one that the design does not ask for (zero Monte Carlo runs)
 says "not computed". An analysis that ran and failed says "could not be computed" (and,
@@ -13,7 +13,7 @@ optimisation that no law can satisfy says "infeasible on this turntable".
 knows which of these it is. The analysis modules themselves are imported directly
 (:mod:`insdesign.reporting.analyses`): an import error is a bug and stops the report.
 
-A :class:`~insdesign.errors.DesignError` raised by an analysis is about the design itself
+A :class:`~insdesign.core.errors.DesignError` raised by an analysis is about the design itself
 (a route that reaches a pole, a segment that cannot be flown): it is never turned into a
 section note, it propagates, and the report is not written, as for any invalid design.
 """
@@ -25,8 +25,10 @@ import traceback
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from ..errors import (AnalysisUnavailableError, DesignError, InfeasibleDesignError,
-                      InsDesignError)
+from insdesign.core.errors import (AnalysisUnavailableError,
+    DesignError,
+    InfeasibleDesignError,
+    InsDesignError)
 
 #: kinds of :class:`Reason`
 UNAVAILABLE, NOT_REQUESTED, NOT_COMPUTED, INFEASIBLE = (

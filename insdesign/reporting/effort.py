@@ -3,7 +3,7 @@
 A report runs every analysis of a design; for a mission of days some of them would grow
 with the mission (the nonlinear simulation with its IMU steps, the optimiser with its
 objective steps). :func:`report_effort` bounds them, and the report says what it did
-(:func:`insdesign.presentation.report.effort_sentences`):
+(:func:`insdesign.presentation.report_command.effort_sentences`):
 
 * the nonlinear simulation runs at most :data:`SIMULATION_STEPS` IMU steps: a longer
   mission is simulated at a lower IMU rate (the same sensor errors, drawn at that rate);
@@ -34,7 +34,7 @@ __all__ = ["SIMULATION_STEPS", "OBJECTIVE_STEPS", "OUTPUT_SAMPLES", "STEPS_PER_P
 
 #: Most IMU steps of the report's nonlinear simulation (24 h at 100 Hz).
 SIMULATION_STEPS = 8_640_000
-from ..optimization.study import OBJECTIVE_STEPS, STEPS_PER_PERIOD, search_effort
+from insdesign.optimization.study import OBJECTIVE_STEPS, STEPS_PER_PERIOD, search_effort
 #: Most samples of a time history in the report.
 OUTPUT_SAMPLES = 20_000
 #: Most IMU steps of the report's nonlinear Monte Carlo, over all its runs.

@@ -10,7 +10,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .document import FAIL_COLOR, subaxes
+from insdesign.reporting.document import FAIL_COLOR, subaxes
 
 Drawer = Callable
 
@@ -73,7 +73,7 @@ def residual_curve(amp_deg, j0, numeric_amp=None, numeric=None, design_amp=None,
         ax.plot(amp_deg, np.abs(j0), ":", color="grey", label="|J0(phi_m)|")
         if numeric is not None:
             ax.plot(numeric_amp, numeric, "o", ms=3.5, mfc="none",
-                    label="numeric period average (insdesign.modulation)")
+                    label="numeric period average (insdesign.analyses.modulation)")
         if zero_deg is not None:
             ax.axvline(zero_deg, color="k", lw=0.8, ls="--",
                        label=f"first zero {zero_deg:.2f} deg")

@@ -11,16 +11,22 @@ import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import DesignError
-from ..interrupt import check as check_interrupt
-from ..output import Progress, atomic_path, check_writable, dumps
-from ..presentation.format import fmt
-from . import analyses, sections as S
-from .context import ReportContext, reason_phrase
-from .document import (FAIL_COLOR, NOTE_COLOR, PAGE_H, PAGE_W, PASS_COLOR, Document,
-                       rc_context, wrap_text)
-from .provenance import UNKNOWN, provenance
-from .requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
+from insdesign.core.errors import DesignError
+from insdesign.runtime.interrupt import check as check_interrupt
+from insdesign.runtime.files import Progress, atomic_path, check_writable, dumps
+from insdesign.core.format import fmt
+from insdesign.reporting import analyses, sections as S
+from insdesign.reporting.context import ReportContext, reason_phrase
+from insdesign.reporting.document import (FAIL_COLOR,
+    NOTE_COLOR,
+    PAGE_H,
+    PAGE_W,
+    PASS_COLOR,
+    Document,
+    rc_context,
+    wrap_text)
+from insdesign.reporting.provenance import UNKNOWN, provenance
+from insdesign.reporting.requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
 
 #: metric name -> (section key it comes from, analysis that computes it)
 _METRIC_SECTION = {"cep": ("mission", "covariance"),
@@ -69,7 +75,7 @@ def check_output(pdf_path: Path) -> list[Path]:
     folder on the way to them must be a folder (not a file) in which a file can be
     created (this is tried, and the trial file removed). Missing folders are created
     only when the report is written (and removed again if it cannot be); they are
-    returned (:func:`insdesign.output.check_writable`).
+    returned (:func:`insdesign.runtime.files.check_writable`).
 
     Raises
     ------

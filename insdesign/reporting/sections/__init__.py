@@ -37,20 +37,21 @@ from __future__ import annotations
 
 from typing import Callable
 
-from .alignment import alignment_section
-from .budget import budget_section
-from .common import Section
-from .comparison import comparison_section
-from .design import design_section
-from .error_model import error_model_section
-from .law import rotation_law_section
-from .mission import mission_section
-from .modulation import modulation_section
-from .optimization import optimization_section
-from .reproducibility import ANALYSIS_NAMES, reproducibility_section
-from .statistics import statistics_section
-from .summary import law_infeasibility, summary
-from .title import title_page
+from insdesign.reporting.sections.alignment import alignment_section
+from insdesign.reporting.sections.budget import budget_section
+from insdesign.reporting.sections.common import Section
+from insdesign.reporting.sections.comparison import comparison_section
+from insdesign.reporting.sections.design import design_section
+from insdesign.reporting.sections.error_model import error_model_section
+from insdesign.reporting.sections.law import rotation_law_section
+from insdesign.reporting.sections.mission import mission_section
+from insdesign.reporting.sections.modulation import modulation_section
+from insdesign.reporting.sections.optimization import optimization_section
+from insdesign.reporting.sections.reproducibility import (ANALYSIS_NAMES,
+    reproducibility_section)
+from insdesign.reporting.sections.statistics import statistics_section
+from insdesign.reporting.sections.summary import law_infeasibility, summary
+from insdesign.reporting.sections.title import title_page
 
 __all__ = ["Section", "SECTIONS", "ANALYSIS_NAMES", "title_page", "summary",
            "law_infeasibility", "design_section", "rotation_law_section",

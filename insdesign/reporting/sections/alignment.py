@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import math
 
-from ... import earth
-from ...alignment import gyrocompass_heading_sigma
-from ...presentation.covariance import alignment_text
-from ...presentation.format import fmt
-from ..document import FAIL_COLOR, FigureBlock, PASS_COLOR, Paragraph, Table
-from ..document import subaxes
-from .common import Section
+from insdesign.core import earth
+from insdesign.analyses.alignment import gyrocompass_heading_sigma
+from insdesign.presentation.covariance import alignment_text
+from insdesign.core.format import fmt
+from insdesign.reporting.document import FAIL_COLOR, FigureBlock, PASS_COLOR, Paragraph, Table
+from insdesign.reporting.document import subaxes
+from insdesign.reporting.sections.common import Section
 
 #: The assumption every alignment mode makes, in words.
 ASSUMPTION = ("The alignment resets the navigation state and does not recalibrate the IMU "
@@ -32,8 +32,8 @@ ASSUMPTION = ("The alignment resets the navigation state and does not recalibrat
 def closed_forms(design, al) -> dict:
     """The gyrocompass's closed forms for the design's spec (held block, level): tilt
     ``b / g``, heading ``eps_E / (Omega cos L)`` with the levelling term and the ARW term
-    of :func:`insdesign.alignment.gyrocompass_heading_sigma` [rad]."""
-    from ...sensors import ImuSpec
+    of :func:`insdesign.analyses.alignment.gyrocompass_heading_sigma` [rad]."""
+    from insdesign.models.imu.spec import ImuSpec
     spec = ImuSpec.from_design(design)
     lat = float(design.mission.latitude)
     g = float(earth.gravity(lat, float(design.mission.altitude)))

@@ -3,11 +3,13 @@ navigation error at the mission end and over time."""
 
 from __future__ import annotations
 
-from ...presentation.budget import (BUDGET_ROW_UNITS, dominant_text, group_label,
-                                    ranked_figure)
-from ...presentation.format import fmt, fmt_pct
-from ..document import FigureBlock, Paragraph, Table, subaxes
-from .common import Section
+from insdesign.presentation.budget import (BUDGET_ROW_UNITS,
+    dominant_text,
+    group_label,
+    ranked_figure)
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.reporting.document import FigureBlock, Paragraph, Table, subaxes
+from insdesign.reporting.sections.common import Section
 
 METHOD = ("The linear error model's covariance split exactly into the contribution of "
           "each independent source: each sensor error (turn-on bias, Gauss-Markov bias, "

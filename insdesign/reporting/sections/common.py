@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..context import NOT_REQUESTED, UNAVAILABLE, Reason, reason_phrase
-from ..document import FAIL_COLOR, NOTE_COLOR, Notice
+from insdesign.reporting.context import NOT_REQUESTED, UNAVAILABLE, Reason, reason_phrase
+from insdesign.reporting.document import FAIL_COLOR, NOTE_COLOR, Notice
 
 
 @dataclass

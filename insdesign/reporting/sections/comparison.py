@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from ...presentation.budget import group_label
-from ...presentation.format import fmt, fmt_pct
-from ...presentation.limits import margin_text
-from ..context import UNAVAILABLE, WORDING
-from ..document import FAIL_COLOR, NOTE_COLOR, Paragraph, Table
-from .common import Section
+from insdesign.presentation.budget import group_label
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.limits import margin_text
+from insdesign.reporting.context import UNAVAILABLE, WORDING
+from insdesign.reporting.document import FAIL_COLOR, NOTE_COLOR, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def infeasibility(row: dict) -> str:

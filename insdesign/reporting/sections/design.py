@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from ... import sensors
-from ...conventions import frames_text
-from ...design import SCHEMA
-from ...error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
-from ...presentation.covariance import alignment_text
-from ...presentation.format import fmt
-from ...presentation.simulation import simulation_info
-from ..document import FigureBlock, Heading, Paragraph, Table, subaxes
-from .common import Section
+from insdesign.models.imu import spec as sensors
+from insdesign.core.conventions import frames_text
+from insdesign.design import SCHEMA
+from insdesign.models.error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
+from insdesign.presentation.covariance import alignment_text
+from insdesign.core.format import fmt
+from insdesign.presentation.simulation import simulation_info
+from insdesign.reporting.document import FigureBlock, Heading, Paragraph, Table, subaxes
+from insdesign.reporting.sections.common import Section
 
 
 #: dimension of each section of the design, shown as a sub-heading
@@ -25,8 +25,8 @@ def design_section(design, ctx) -> Section:
     norm = design.normalized()
     s.numbers["normalized"] = norm
     s.numbers["si"] = design.si()
-    from ...design import SCHEMA
-    from ...presentation.design import check_json
+    from insdesign.design import SCHEMA
+    from insdesign.presentation.design import check_json
     s.units.update(check_json(design, SCHEMA)["units"])     # as `insdesign check --json`
     s.blocks.append(Paragraph(
         f"Design '{design.name}' from {design.source}"
@@ -119,9 +119,9 @@ def design_section(design, ctx) -> Section:
 
 def _imu_noise(s: Section, design) -> None:
     """The IMU's noise as a datasheet shows it: the model Allan deviation of each triad
-    (:mod:`insdesign.allan`), a table of its terms and the figure."""
-    from ...allan import FLICKER_FLOOR, GM_PEAK, GM_PEAK_TAU, imu_allan
-    from ...presentation.allan import allan_rows, plot_allan
+    (:mod:`insdesign.models.imu.allan`), a table of its terms and the figure."""
+    from insdesign.models.imu.allan import FLICKER_FLOOR, GM_PEAK, GM_PEAK_TAU, imu_allan
+    from insdesign.presentation.allan import allan_rows, plot_allan
     models = imu_allan(sensors.ImuSpec.from_design(design))
     for k, m in models.items():
         floor, tf = m.floor()

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from ... import earth
-from ...presentation.format import fmt, fmt_pct
-from .. import figures
-from ..document import FigureBlock, Paragraph, Table
-from .common import Section
+from insdesign.core import earth
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.reporting import figures
+from insdesign.reporting.document import FigureBlock, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def error_model_section(design, ctx) -> Section:

@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 
-from ...presentation.format import fmt, fmt_pct
-from ...presentation.limits import load_verdict
-from ...presentation.modulation import metrics_lines, resonance_warnings
-from .. import figures
-from ..document import FAIL_COLOR, PASS_COLOR, FigureBlock, Paragraph, Table
-from .common import Section
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.limits import load_verdict
+from insdesign.presentation.modulation import metrics_lines, resonance_warnings
+from insdesign.reporting import figures
+from insdesign.reporting.document import FAIL_COLOR, PASS_COLOR, FigureBlock, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def rotation_law_section(design, ctx) -> Section:

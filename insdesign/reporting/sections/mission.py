@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...presentation.format import fmt
-from ...presentation.report import effort_sentences
-from .. import figures
-from ..document import FigureBlock, Paragraph, Table
-from .common import Section
+from insdesign.core.format import fmt
+from insdesign.presentation.report_command import effort_sentences
+from insdesign.reporting import figures
+from insdesign.reporting.document import FigureBlock, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def mission_section(design, ctx) -> Section:

@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 
-from ...modulation import J0_ZERO, sinusoidal_residual
-from ...presentation.format import fmt, fmt_entry
-from .. import figures
-from ..document import FigureBlock, Paragraph, Table
-from .common import Section
+from insdesign.analyses.modulation import J0_ZERO, sinusoidal_residual
+from insdesign.core.format import fmt, fmt_entry
+from insdesign.reporting import figures
+from insdesign.reporting.document import FigureBlock, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def modulation_section(design, ctx) -> Section:
@@ -105,7 +105,7 @@ def modulation_section(design, ctx) -> Section:
                                numeric, design_amp, zero), height=3.6,
         caption="Residual fraction of a constant horizontal bias under the sinusoidal law "
                 "phi_m sin(2 pi t/T) (eq. 12) against its amplitude: the closed form J0 "
-                "(eq. 13)" + (" and the numeric period average of insdesign.modulation"
+                "(eq. 13)" + (" and the numeric period average of insdesign.analyses.modulation"
                               if numeric is not None else "")
                 + f"; the first zero, {zero:.2f} deg, is the compensating amplitude."))
     if sweep is None:

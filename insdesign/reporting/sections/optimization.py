@@ -8,19 +8,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...modulation import J0_ZERO
-from ...optimization import OPTIMAL
-from ...presentation.display import VARIABLE_UNITS
-from ...presentation.format import fmt, fmt_pct
-from ...presentation.optimum import (STATUS_WORDS, alignment_text, certificate_text,
-                                     constraint_rows, constraint_units, design_law_text,
-                                     failures_text, objective_text, pareto_status_texts,
-                                     phase_text, search_text)
-from ...presentation.report import effort_sentences
-from .. import figures
-from ..context import Reason
-from ..document import FAIL_COLOR, NOTE_COLOR, FigureBlock, Paragraph, Table
-from .common import Section
+from insdesign.analyses.modulation import J0_ZERO
+from insdesign.optimization import OPTIMAL
+from insdesign.core.display import VARIABLE_UNITS
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.optimum import (STATUS_WORDS,
+    alignment_text,
+    certificate_text,
+    constraint_rows,
+    constraint_units,
+    design_law_text,
+    failures_text,
+    objective_text,
+    pareto_status_texts,
+    phase_text,
+    search_text)
+from insdesign.presentation.report_command import effort_sentences
+from insdesign.reporting import figures
+from insdesign.reporting.context import Reason
+from insdesign.reporting.document import FAIL_COLOR, NOTE_COLOR, FigureBlock, Paragraph, Table
+from insdesign.reporting.sections.common import Section
 
 
 def _limit_of(design, name: str, attr: str, axes) -> float:
@@ -296,7 +303,7 @@ def _freeform_blocks(s: Section, ff: dict, unit: str) -> None:
 
 
 def _trade_chart(s: Section, ctx) -> None:
-    """The trade chart of every family (:func:`insdesign.presentation.plotting.plot_trade`)
+    """The trade chart of every family (:func:`insdesign.core.figures.plot_trade`)
     when the report has a trade table (an analysis named ``trade``)."""
     if "trade" not in getattr(ctx, "_providers", {}):
         return
@@ -304,7 +311,7 @@ def _trade_chart(s: Section, ctx) -> None:
     table = trade.get("result") if isinstance(trade, dict) else trade
     if table is None or not getattr(table, "rows", None):
         return
-    from ...presentation.plotting import plot_trade
+    from insdesign.core.figures import plot_trade
 
     def draw(fig, rect):
         x0, y0, w, h = rect                  # room on the left for the family names

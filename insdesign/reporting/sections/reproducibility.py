@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ...presentation.format import fmt_seconds
-from ...presentation.report import FOUNDING_PAPER
-from ..document import Paragraph, Table
-from ..provenance import commit_text
-from .common import Section
+from insdesign.core.format import fmt_seconds
+from insdesign.presentation.report_command import FOUNDING_PAPER
+from insdesign.reporting.document import Paragraph, Table
+from insdesign.reporting.provenance import commit_text
+from insdesign.reporting.sections.common import Section
 
 
 def reproducibility_section(design, ctx, prov: dict) -> Section:

@@ -4,12 +4,17 @@ judged on."""
 
 from __future__ import annotations
 
-from ...presentation.format import fmt, fmt_pct
-from ...presentation.montecarlo import STATISTIC_LABELS, agreement_text, interval_text
-from ..document import FAIL_COLOR, FigureBlock, NOTE_COLOR, PASS_COLOR, Paragraph, Table
-from ..document import subaxes
-from ..requirements import STATISTICS
-from .common import Section
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.montecarlo import STATISTIC_LABELS, agreement_text, interval_text
+from insdesign.reporting.document import (FAIL_COLOR,
+    FigureBlock,
+    NOTE_COLOR,
+    PASS_COLOR,
+    Paragraph,
+    Table)
+from insdesign.reporting.document import subaxes
+from insdesign.reporting.requirements import STATISTICS
+from insdesign.reporting.sections.common import Section
 
 def statistics_section(design, ctx) -> Section:
     """The nonlinear ensemble: CEP50/CEP95 of the final and the maximum horizontal error

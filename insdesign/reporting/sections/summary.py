@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
-from ...presentation.covariance import alignment_text, validity_warnings
-from ...presentation.display import si_unit
-from ...presentation.format import fmt, fmt_pct
-from ...presentation.limits import load_verdict
-from ..context import reason_phrase
-from ..document import FAIL_COLOR, NOTE_COLOR, PASS_COLOR, Heading, Notice, Paragraph, Table
-from ..requirements import FAILED, NOT_EVALUATED, PASSED, STATISTICS
-from .common import Section
+from insdesign.presentation.covariance import alignment_text, validity_warnings
+from insdesign.core.display import si_unit
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.limits import load_verdict
+from insdesign.reporting.context import reason_phrase
+from insdesign.reporting.document import (FAIL_COLOR,
+    NOTE_COLOR,
+    PASS_COLOR,
+    Heading,
+    Notice,
+    Paragraph,
+    Table)
+from insdesign.reporting.requirements import FAILED, NOT_EVALUATED, PASSED, STATISTICS
+from insdesign.reporting.sections.common import Section
 
 
 def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
@@ -194,7 +200,7 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
 def law_infeasibility(ctx) -> str | None:
     """Why the turntable cannot carry out the design's own law, or None if it can.
 
-    From :func:`insdesign.turntable.turntable_load` (torque, rate, power and swing
+    From :func:`insdesign.models.turntable.turntable_load` (torque, rate, power and swing
     margins); None also when that analysis gave no result (its section says why).
     """
     tt, _ = ctx.try_get("turntable")

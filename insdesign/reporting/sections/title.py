@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import Section
+from insdesign.reporting.sections.common import Section
 
 
 def title_page(design, ctx, prov: dict) -> Section:

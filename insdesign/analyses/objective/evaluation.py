@@ -1,0 +1,601 @@
+"""The objective of a batch of laws: the compiled pass, the source terms, the statistic.
+
+Each source term (:data:`SOURCE_TERMS`) is one function of the compiled pass's sums
+(:class:`Sums`) that returns its contribution to the 2 x 2 horizontal covariance at every
+end time, ``(N, M, 2, 2)`` [m^2]; a new source is one such function and one registry
+entry. The statistic (:data:`~insdesign.analyses.objective.path.OBJECTIVES`) is then taken of
+their sum.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from insdesign import kernels
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.models.imu.spec import ImuSpec
+from insdesign.analyses.objective.initial import (SENSOR_SOURCE,
+    InitialAlignment,
+    sensor_kernel_index)
+from insdesign.analyses.objective.path import (DEFAULT_WINDOW,
+    end_times,
+    error_dynamics,
+    reference_path,
+    step_matrices)
+from insdesign.analyses.objective.bias_walk import walk_terms
+from insdesign.analyses.objective.phases import check_phases, phase_offsets, shifted
+
+__all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "Sums", "BATCH",
+           "gm_quadratic"]
+
+#: Laws evaluated together (memory ~ K x BATCH x 8 bytes per array).
+BATCH = 8
+
+
+@dataclass
+class Sums:
+    """The compiled pass's sums for a batch of N laws (:func:`insdesign.kernels.
+    objective_sums`), rows ``E, N`` of the M end times.
+
+    Attributes
+    ----------
+    dp : ndarray (2, N, 15, 2M)
+        Horizontal error per unit random constant (triad, law, ``3 u + axis``, row).
+    dg : ndarray (2, N, 3, 2M)
+        Per unit initial value of each Gauss-Markov state.
+    white, gm : ndarray (2, N, 3, M, 3)
+        White-noise and Gauss-Markov forms (EE, NN, EN) per unit density / sigma^2.
+    initial : list
+        The :class:`~insdesign.analyses.objective.initial.InitialState` of each law.
+    walk : dict
+        The rate-random-walk covariances ``"<triad>.rrw" -> (N, M, 2, 2)``
+        (:mod:`insdesign.analyses.objective.bias_walk`).
+    """
+
+    dp: NDArray
+    dg: NDArray
+    white: NDArray
+    gm: NDArray
+    initial: list
+    walk: dict = field(default_factory=dict)
+
+
+def _outer(v: NDArray) -> NDArray:
+    """(N, 2M) rows -> (N, M, 2, 2) outer products per end time."""
+    v = v.reshape(v.shape[0], -1, 2)
+    return v[..., :, None] * v[..., None, :]
+
+
+def _pairs(x: NDArray) -> NDArray:
+    """(N, M, 3) (EE, NN, EN) -> (N, M, 2, 2)."""
+    out = np.empty(x.shape[:-1] + (2, 2))
+    out[..., 0, 0], out[..., 1, 1] = x[..., 0], x[..., 1]
+    out[..., 0, 1] = out[..., 1, 0] = x[..., 2]
+    return out
+
+
+def _triad(ob, t: int):
+    return ob.spec.gyro if t == 0 else ob.spec.accel
+
+
+# ----------------------------------------------------------------- source terms
+
+def bias_term(ob, s: Sums, t: int) -> NDArray:
+    """Turn-on bias ``b_i`` (a random constant, signal 1)."""
+    tri = _triad(ob, t)
+    return sum(tri.bias[i] ** 2 * _outer(s.dp[t, :, i]) for i in range(3))
+
+
+def scale_factor_term(ob, s: Sums, t: int) -> NDArray:
+    """Scale factor ``k_i``: signal ``sig_i`` (the sensed rate or specific force)."""
+    tri = _triad(ob, t)
+    return sum(tri.scale_factor[i] ** 2 * _outer(s.dp[t, :, 3 * (1 + i) + i])
+               for i in range(3))
+
+
+def misalignment_term(ob, s: Sums, t: int) -> NDArray:
+    """Misalignment ``m_ij`` (axis ``i`` senses ``sig_j``), each a random constant."""
+    tri = _triad(ob, t)
+    return sum(tri.misalignment[i] ** 2 * _outer(s.dp[t, :, 3 * (1 + j) + i])
+               for i in range(3) for j in range(3) if j != i)
+
+
+def asymmetry_term(ob, s: Sums, t: int) -> NDArray:
+    """Gyro scale-factor asymmetry: signal ``|sig_i|`` (rounded, ``abs_smoothing``)."""
+    tri = _triad(ob, t)
+    return sum(tri.scale_factor_asymmetry[i] ** 2 * _outer(s.dp[t, :, 12 + i])
+               for i in range(3))
+
+
+def white_term(ob, s: Sums, t: int) -> NDArray:
+    """White noise (ARW, VRW) of density ``n_i``: ``(n_i^2 / dt)`` times its form."""
+    tri = _triad(ob, t)
+    w = s.white[t] if ob._white_law[t] else np.broadcast_to(
+        ob._white_const[t], s.white[t].shape)
+    return sum(tri.noise_density[i] ** 2 / ob.dt * _pairs(w[:, i]) for i in range(3))
+
+
+def gauss_markov_term(ob, s: Sums, t: int) -> NDArray:
+    """Gauss-Markov bias instability (stationary, sigma and tau), on blocks of
+    ``L <= tau / 100`` steps."""
+    tri = _triad(ob, t)
+    return sum(tri.bias_instability[i] ** 2 * _pairs(s.gm[t, :, i]) for i in range(3))
+
+
+def walk_term(ob, s: Sums, t: int) -> NDArray:
+    """Rate random walk (a bias that walks from zero at the mission start)."""
+    return s.walk["gyro.rrw" if t == 0 else "accel.rrw"]
+
+
+def alignment_term(ob, s: Sums, t: int | None = None) -> NDArray:
+    """The initial state (:mod:`insdesign.analyses.objective.initial`): ``Y P_nn Y^T`` and the
+    correlation of the alignment with the sensor errors of the included sources."""
+    N = s.dp.shape[1]
+    Y = ob._Y                                                     # (M, 2, 9)
+    M = Y.shape[0]
+    out = np.zeros((N, M, 2, 2))
+    for n, st in enumerate(s.initial):
+        if st.zero:
+            continue
+        key = ("YPY", id(ob))                 # shared by the phases of one law
+        ypy = st.cache.get(key)
+        if ypy is None:
+            ypy = st.cache[key] = np.einsum("mai,ij,mbj->mab", Y, st.P_nn, Y,
+                                            optimize=True)
+        out[n] = ypy
+        g = _gather(ob, st)
+        if g is None:
+            continue
+        cols, isdp, tt, q, yc = g
+        k = np.where(isdp[:, None], s.dp[tt, n, q], s.dg[tt, n, np.minimum(q, 2)])
+        cross = np.einsum("mac,cmb->mab", yc, k.reshape(-1, M, 2))
+        out[n] += cross + np.swapaxes(cross, 1, 2)
+    return out
+
+
+def _gather(ob, st):
+    """Where the response of each correlated sensor state of ``st`` is kept, and
+    ``Y P_nz`` of those states (cached on the state)."""
+    key = ("gather", id(ob))
+    hit = st.cache.get(key)
+    if hit is not None or key in st.cache:
+        return hit
+    rows = []
+    for c, name in enumerate(st.sensor_names):
+        where = sensor_kernel_index(name)
+        if where is None or SENSOR_SOURCE[name.partition("_")[0]] not in ob.sources \
+                or not np.any(st.P_nz[:, c]):
+            continue
+        rows.append((c, where[0] == "dp", where[1], where[2]))
+    out = None
+    if rows:
+        cols, isdp, tt, q = (np.array(x) for x in zip(*rows))
+        out = (cols, isdp.astype(bool), tt.astype(int), q.astype(int),
+               ob._Y @ st.P_nz[:, cols])                          # (M, 2, nc)
+    st.cache[key] = out
+    return out
+
+
+#: Source group -> (term function, triad: 0 gyro, 1 accel, None). The groups, in this
+#: order, are :data:`SOURCES`.
+SOURCE_TERMS: dict[str, tuple[Callable, int | None]] = {
+    "gyro.bias": (bias_term, 0),
+    "gyro.bias_instability": (gauss_markov_term, 0),
+    "gyro.arw": (white_term, 0),
+    "gyro.scale_factor": (scale_factor_term, 0),
+    "gyro.scale_factor_asymmetry": (asymmetry_term, 0),
+    "gyro.misalignment": (misalignment_term, 0),
+    "accel.bias": (bias_term, 1),
+    "accel.bias_instability": (gauss_markov_term, 1),
+    "accel.vrw": (white_term, 1),
+    "accel.scale_factor": (scale_factor_term, 1),
+    "accel.misalignment": (misalignment_term, 1),
+    "gyro.rrw": (walk_term, 0),
+    "accel.rrw": (walk_term, 1),
+    "alignment": (alignment_term, None),
+}
+
+#: All error-source groups the objective knows: ``"<triad>.<term>"`` and
+#: ``"alignment"`` (the initial state the design's alignment leaves, with its
+#: correlation with the included sensor errors).
+SOURCES = tuple(SOURCE_TERMS)
+
+#: The spec field of each sensor source group (whether it is non-zero).
+_SPEC_FIELD = {"bias": "bias", "bias_instability": "bias_instability",
+               "arw": "noise_density", "vrw": "noise_density",
+               "scale_factor": "scale_factor",
+               "scale_factor_asymmetry": "scale_factor_asymmetry",
+               "misalignment": "misalignment", "rrw": "rate_random_walk"}
+
+
+# ----------------------------------------------------------------- the objective
+
+class NavigationObjective:
+    """A statistic of the horizontal position error over the mission [m], as a function
+    of the rotation law (single- or dual-axis), evaluated for a batch of laws at once,
+    from the design's alignment (see :mod:`insdesign.analyses.objective`).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        Mission, IMU, alignment and analysis settings (the rotation law is *not* read
+        from it, except by nothing: every law is given).
+    dt : float, optional
+        Objective step [s]; default ``analysis.covariance_step``. It must resolve the
+        fastest law to be evaluated (about 30 steps per period or more).
+    sources : iterable of str, optional
+        Source groups to include (names in :data:`SOURCES`); default all.
+    kind : str, optional
+        One of :data:`~insdesign.analyses.objective.OBJECTIVES`; default ``analysis.objective``.
+    window : float, optional
+        Fraction of the mission averaged by ``"end-window"``; default
+        ``analysis.objective_window``.
+    phases : int, optional
+        Start offsets of the law over its period (:mod:`insdesign.analyses.objective.phases`);
+        default ``analysis.objective_phases`` (1: off).
+    phase_statistic : {'mean', 'worst'}, optional
+        Default ``analysis.objective_phase_statistic``.
+    abs_smoothing : float, optional
+        ``eps`` [rad/s] of the smooth ``|w| ~ sqrt(w^2 + eps^2)`` in the asymmetry term
+        of the gyros that sense a table rate (the others use ``eps / 1000``), so that the
+        objective is smooth in the law's parameters (0.01% bias at the default 2e-4
+        rad/s and the paper's law).
+    substeps : int, optional
+        Gauss-Legendre nodes per step at which the law's signals are averaged (1: the
+        step midpoint).
+    fast_alignment : bool, optional
+        With ``alignment.rotation = "law"``: the compiled gyrocompass filter (default)
+        or :func:`insdesign.analyses.alignment.align` itself.
+
+    Attributes
+    ----------
+    t : ndarray (K,)
+        Midpoint times of the grid [s].
+    kind, window : str, float
+        The statistic and its window.
+    ends : EndTimes
+        The end times and weights.
+    phases, phase_statistic : int, str
+        The robust objective's phases and how they are combined.
+    alignment : InitialAlignment
+        The design's alignment for each law.
+    """
+
+    def __init__(self, design, dt: float | None = None, sources=None,
+                 kind: str | None = None, window: float | None = None,
+                 phases: int | None = None, phase_statistic: str | None = None,
+                 abs_smoothing: float = 2e-4, substeps: int = 1,
+                 fast_alignment: bool = True):
+        self.design = design
+        dt = float(design.analysis.covariance_step if dt is None else dt)
+        if not (math.isfinite(dt) and dt > 0):
+            raise DesignError(f"the objective step must be positive, got {dt!r} s",
+                              "analysis.covariance_step")
+        srcs = tuple(SOURCES if sources is None else sources)
+        bad = [s for s in srcs if s not in SOURCES]
+        if bad:
+            raise ArgumentError(f"unknown error sources {bad}; accepted: "
+                                f"{', '.join(SOURCES)}")
+        if int(substeps) != substeps or substeps < 1:
+            raise ArgumentError(f"substeps must be a whole number >= 1, got {substeps!r}")
+        self.sources = srcs
+        self.substeps = int(substeps)
+        self.abs_smoothing = float(abs_smoothing)
+        a = design.analysis
+        self.kind = kind or getattr(a, "objective", None) or "end-window"
+        win = window if window is not None else getattr(a, "objective_window", None)
+        self.phases, self.phase_statistic = check_phases(
+            getattr(a, "objective_phases", 1) if phases is None else phases,
+            getattr(a, "objective_phase_statistic", "mean") if phase_statistic is None
+            else phase_statistic)
+        self.spec = ImuSpec.from_design(design)
+        self.path = reference_path(design, dt)
+        self.t = self.path.t
+        self.dt = dt = self.path.dt
+        K = self.t.size
+        self.ends = end_times(self.kind, K, dt, DEFAULT_WINDOW if win is None else win)
+        self.window = self.ends.window
+        self.vertical = design.analysis.vertical_channel or "baro-damped"
+        F = error_dynamics(self.path, self.vertical)
+        self._factor_kernels(F)
+        self._V = np.ascontiguousarray(np.stack([self.path.omega_ib_b, self.path.f_b]),
+                                       float)
+        if self.substeps > 1:
+            x, w = np.polynomial.legendre.leggauss(self.substeps)
+            self._sub_t = (self.t[:, None] + 0.5 * dt * x[None, :]).ravel()
+            self._sub_w = 0.5 * w
+        self.alignment = InitialAlignment(design, self.spec, self.vertical,
+                                          fast=fast_alignment)
+        self.term_names = tuple(s for s in SOURCES if s in self.sources and self._has(s))
+        self._walk = walk_terms(self, F)
+        self._gm = self._gm_blocks()
+        # white noise equal on the three axes of a triad does not depend on the law
+        # (C diag(n^2) C^T = n^2 I): its form is taken once, with no rotation
+        self._white_law = np.array([np.ptp(_triad(self, t).noise_density) > 0
+                                    for t in range(2)])
+        self._white_const = [None, None]
+        if not np.all(self._white_law):
+            from insdesign.models.rotation import NoRotation
+            s = self._sums(**self._batch([NoRotation()]), white_on=np.ones(2, bool))
+            self._white_const = [s.white[t, 0] for t in range(2)]
+
+    # ------------------------------------------------------------------ kernels
+    def _factor_kernels(self, F: NDArray) -> None:
+        """The kernels of the compiled pass, factored through the 9 error states at the
+        end times (see :mod:`insdesign.kernels`): ``W_jk = P_s[j] Z_k`` for step ``k``
+        in the segment ``s`` that ends at the end time ``e_s``; and the initial
+        response ``Y_j = S Phi(t_j, 0)``."""
+        path, ends = self.path, self.ends
+        Phi, Gam = step_matrices(F, path.dt)
+        e = np.asarray(ends.index, np.int64)            # increasing, unique, >= 1
+        lam = kernels.segment_sweep(Phi, e)             # Phi(t_e, t_k+1), (K, 9, 9)
+        LG = np.matmul(lam, Gam)
+        # Z[t, k, m, :] = Phi(t_e, t_k+1) Gamma_k B C_nb[:, m]: gyro (t = 0), accel (1)
+        self._Z = np.ascontiguousarray(np.stack(
+            [np.matmul(LG[:, :, 6:9], path.C_nb), np.matmul(LG[:, :, 3:6], path.C_nb)]
+        ).transpose(0, 1, 3, 2))
+        M, n = e.size, F.shape[1]
+        # T[s] = Phi(t_e[s+1], t_e[s]); the rows of segment s: S Phi(t_j, t_e[s])
+        P = np.zeros((M, 2 * M, n))
+        rows = np.zeros((0, n))
+        for s in range(M - 1, -1, -1):
+            if s < M - 1:
+                rows = rows @ (lam[e[s]] @ Phi[e[s]])
+            rows = np.vstack([np.eye(2, n), rows])
+            P[s, 2 * s:] = rows
+        self._P = P
+        self._seg_end = e
+        # Y_j = S Phi(t_j, 0) = P_0[j] Phi(t_e0, 0), Phi(t_e0, 0) = lam[0] Phi[0]
+        Y0 = P[0] @ (lam[0] @ Phi[0])
+        self._Y = np.ascontiguousarray(Y0.reshape(M, 2, n))
+
+    def _gm_blocks(self):
+        """Gauss-Markov blocks (2, 3) [steps], their correlation and ``dt / tau``."""
+        K = self.t.size
+        block = np.full((2, 3), K, dtype=np.int64)
+        rho = np.zeros((2, 3))
+        rate = np.zeros((2, 3))
+        for t in range(2):
+            tri = _triad(self, t)
+            for i in range(3):
+                tau = float(tri.bias_correlation_time[i])
+                if tri.bias_instability[i] > 0 and math.isfinite(tau) and tau > 0:
+                    block[t, i] = int(max(1, math.floor(0.01 * tau / self.dt)))
+                    rho[t, i] = math.exp(-block[t, i] * self.dt / tau)
+                    rate[t, i] = self.dt / tau
+        return block, rho, rate
+
+    def _has(self, source: str) -> bool:
+        if source == "alignment":
+            return self.design.alignment.mode != "perfect"
+        triad, term = source.split(".")
+        tri = self.spec.gyro if triad == "gyro" else self.spec.accel
+        return bool(np.any(np.asarray(getattr(tri, _SPEC_FIELD[term])) > 0))
+
+    # ------------------------------------------------------------------ signals
+    def signals(self, law) -> tuple[tuple[str, ...], NDArray, NDArray]:
+        """The law's axes, angles [rad] and rates [rad/s] on the grid, ``(n_axes, K)``
+        (``(n_axes, K, substeps)`` with substeps)."""
+        t = self.t if self.substeps == 1 else self._sub_t
+        ang, rate, _ = law.evaluate(t)
+        if self.substeps > 1:
+            ang = ang.reshape(len(law.axes), -1, self.substeps)
+            rate = rate.reshape(len(law.axes), -1, self.substeps)
+        return tuple(law.axes), ang, rate
+
+    def _batch(self, laws: Sequence) -> dict:
+        """Stack the signals of laws with the same axes: alpha, dalpha, beta, dbeta."""
+        out = {"alpha": None, "dalpha": None, "beta": None, "dbeta": None}
+        axes = tuple(laws[0].axes)
+        sig = [self.signals(lw) for lw in laws]
+        for ax, (a, r) in (("z", ("alpha", "dalpha")), ("x", ("beta", "dbeta"))):
+            if ax in axes:
+                i = axes.index(ax)
+                out[a] = np.stack([s[1][i] for s in sig], axis=-1)
+                out[r] = np.stack([s[2][i] for s in sig], axis=-1)
+        return out
+
+    def _sums(self, alpha, dalpha, beta, dbeta, white_on=None) -> Sums:
+        """The compiled pass for signals (K, N) (or (K, S, N) with substeps)."""
+        K, S = self.t.size, self.substeps
+        sub_w = self._sub_w if S > 1 else np.ones(1)
+        dummy = np.zeros((1, 1, 1))
+
+        def arr(x):
+            return dummy if x is None else np.ascontiguousarray(
+                np.asarray(x, float).reshape(K, S, -1))
+        has_a, has_b = alpha is not None, beta is not None
+        # |sig_i| is rounded by abs_smoothing where the table drives sensor axis i
+        driven = (has_b, has_a and has_b, has_a)
+        eps = np.array([self.abs_smoothing if d else 1e-3 * self.abs_smoothing
+                        for d in driven])
+        a, b = arr(alpha), arr(beta)
+        block, rho, rate = self._gm
+        on = self._white_law if white_on is None else white_on
+        dp, dg, white, gm = kernels.objective_sums(
+            self._Z, self._P, self._seg_end, self._V, np.cos(a), np.sin(a), arr(dalpha),
+            np.cos(b), np.sin(b), arr(dbeta), has_a, has_b, sub_w, eps, block, rho, rate,
+            np.asarray(on, np.bool_))
+        return Sums(dp, dg, white, gm, [])
+
+    # ------------------------------------------------------------------ the terms
+    def covariances(self, laws: Sequence, initial: Sequence | None = None
+                    ) -> dict[str, NDArray]:
+        """The 2 x 2 horizontal covariance [m^2] that each source group adds at each end
+        time, ``name -> (N, M, 2, 2)``, for laws started at their phase 0 (or as given:
+        pass :func:`insdesign.analyses.objective.phases.shifted` laws). ``initial``: the initial
+        state of each law (default: the design's alignment for it)."""
+        laws = list(laws)
+        M = self.ends.index.size
+        out = {k: np.zeros((len(laws), M, 2, 2)) for k in self.term_names}
+        if initial is not None:
+            init = list(initial)
+        elif "alignment" in self.term_names:
+            init = [self.alignment.for_law(lw) for lw in laws]
+        else:
+            init = [None] * len(laws)
+        groups: dict[tuple, list[int]] = {}
+        for i, lw in enumerate(laws):
+            groups.setdefault(tuple(lw.axes), []).append(i)
+        for idx in groups.values():
+            for s in range(0, len(idx), BATCH):
+                part = idx[s:s + BATCH]
+                batch = self._batch([laws[i] for i in part])
+                sums = self._sums(**batch)
+                if self._walk is not None:
+                    sums.walk = self._walk(batch["alpha"], batch["beta"])
+                sums.initial = [init[i] for i in part]
+                for k in self.term_names:
+                    fn, tri = SOURCE_TERMS[k]
+                    out[k][part] = fn(self, sums, tri)
+        return out
+
+    def _statistic(self, cov: dict[str, NDArray], N: int
+                   ) -> tuple[NDArray, dict[str, NDArray]]:
+        """The statistic's variance (N,) [m^2] and each term's part (N,) of it."""
+        if not cov:
+            return np.zeros(N), {}
+        tr = {k: np.trace(v, axis1=-2, axis2=-1) for k, v in cov.items()}   # (N, M)
+        total_tr = sum(tr.values())
+        if self.kind == "final-cep":
+            from insdesign.analyses.covariance import cep_from_covariance
+            total = sum(cov.values())[:, -1]
+            var = cep_from_covariance(total) ** 2
+            return var, {k: v[:, -1] for k, v in tr.items()}
+        if self.kind == "peak":
+            j = np.argmax(total_tr, axis=1)
+            n = np.arange(total_tr.shape[0])
+            return total_tr[n, j], {k: v[n, j] for k, v in tr.items()}
+        w = self.ends.weights
+        parts = {k: v @ w for k, v in tr.items()}
+        return total_tr @ w, parts
+
+    def _phase_eval(self, laws: Sequence) -> tuple[NDArray, dict[str, NDArray]]:
+        """Variance (N, P) and term parts (N, P) of each law at each phase (P the most
+        phases of any law; laws with fewer phases repeat their last)."""
+        laws = list(laws)
+        offs = [phase_offsets(lw, self.phases) for lw in laws]
+        P = max((o.size for o in offs), default=1)
+        flat, init, where = [], [], []
+        need = "alignment" in self.term_names
+        for n, (lw, o) in enumerate(zip(laws, offs)):
+            st = self.alignment.for_law(lw) if need else None
+            for p in range(o.size):
+                flat.append(shifted(lw, float(o[p])))
+                init.append(st)
+                where.append((n, p))
+        var_f, parts_f = self._statistic(self.covariances(flat, init), len(flat))
+        var = np.zeros((len(laws), P))
+        parts = {k: np.zeros((len(laws), P)) for k in parts_f}
+        for f, (n, p) in enumerate(where):
+            var[n, p:] = var_f[f]
+            for k in parts:
+                parts[k][n, p:] = parts_f[k][f]
+        return var, parts
+
+    def _combine(self, var: NDArray, parts: dict) -> tuple[NDArray, dict]:
+        if self.phase_statistic == "worst":
+            j = np.argmax(var, axis=1)
+            n = np.arange(var.shape[0])
+            return var[n, j], {k: v[n, j] for k, v in parts.items()}
+        return var.mean(axis=1), {k: v.mean(axis=1) for k, v in parts.items()}
+
+    def terms(self, laws: Sequence) -> dict[str, NDArray]:
+        """Each source group's part [m^2] of the objective's variance, ``name -> (N,)``:
+        its share of ``sum_j w_j sigma_h^2(t_j)`` (``"final-cep"``: of ``sigma_h^2`` at
+        the end; ``"peak"``: at the peak instant), combined over the phases. The
+        ``"alignment"`` part may be negative (the alignment's correlation with the
+        sensor errors cancels more than its own error adds)."""
+        return self._combine(*self._phase_eval(laws))[1]
+
+    # ------------------------------------------------------------------ results
+    def variances(self, laws: Sequence) -> NDArray:
+        """The objective's variance [m^2] of each law, (N,) (for ``"final-cep"`` the
+        square of the CEP)."""
+        laws = list(laws)
+        if not laws:
+            return np.zeros(0)
+        return self._combine(*self._phase_eval(laws))[0]
+
+    def sigmas(self, laws: Sequence) -> NDArray:
+        """The objective [m] of each law (the root of :meth:`variances`), (N,)."""
+        return np.sqrt(np.maximum(self.variances(laws), 0.0))
+
+    def variance(self, law) -> float:
+        """The objective's variance [m^2] under ``law``."""
+        return float(self.variances([law])[0])
+
+    def sigma(self, law) -> float:
+        """The objective [m] under ``law``."""
+        return math.sqrt(max(self.variance(law), 0.0))
+
+    def phase_values(self, law) -> NDArray:
+        """The statistic [m] of ``law`` started at each of its phase offsets (P,), the
+        offsets of :func:`insdesign.analyses.objective.phases.phase_offsets` (offset 0 first:
+        the mission of the covariance analysis)."""
+        n = phase_offsets(law, self.phases).size
+        return np.sqrt(np.maximum(self._phase_eval([law])[0][0, :n], 0.0))
+
+    def phase_offsets(self, law) -> NDArray:
+        """The start offsets [s] :meth:`phase_values` evaluates."""
+        return phase_offsets(law, self.phases)
+
+    def breakdown(self, law) -> dict[str, float]:
+        """Contribution of each source group [m]: the root of its part of the variance
+        (signed for a negative part, e.g. ``"alignment"``)."""
+        return {k: math.copysign(math.sqrt(abs(float(v[0]))), float(v[0]))
+                for k, v in self.terms([law]).items()}
+
+    def initial_state_terms(self, law) -> dict:
+        """The pieces of the initial-state term, for a caller that builds the objective
+        itself (e.g. a CasADi quadratic form of a free-form law).
+
+        Returns
+        -------
+        dict
+            ``response`` (M, 2, 9): ``Y_j = S Phi(t_j, 0)``, the horizontal (E, N) rows
+            of the transition matrix from the mission start to each end time ``times``
+            [s] (weights ``weights``); ``P_nn`` (9, 9) [SI] and ``P_nz`` (9, nz): the
+            alignment's covariance for ``law`` on the 9 navigation states
+            ``state_names`` and the sensor states ``sensor_names``; ``kernel_index``:
+            per sensor state ``(array, triad, row)`` of :class:`Sums` or None
+            (:func:`~insdesign.analyses.objective.initial.sensor_kernel_index`). The initial
+            term at end ``j`` is ``Y_j P_nn Y_j^T + sum_c (Y_j P_nz[:, c] k_cj^T +
+            transpose)`` with ``k_cj`` the horizontal response to sensor state ``c``.
+        """
+        from insdesign.models.error_model.pinson import NAV_STATES
+        st = self.alignment.for_law(law)
+        return {"response": self._Y.copy(), "times": self.ends.times.copy(),
+                "weights": self.ends.weights.copy(), "P_nn": st.P_nn.copy(),
+                "P_nz": st.P_nz.copy(), "state_names": tuple(NAV_STATES),
+                "sensor_names": st.sensor_names,
+                "kernel_index": [sensor_kernel_index(n) for n in st.sensor_names]}
+
+    def settings(self) -> dict:
+        """Codes and numbers of the objective (worded by the presentation layer)."""
+        a = self.design.alignment
+        return {"kind": self.kind, "window": self.window, "step": self.dt,
+                "end_times": self.ends.times, "weights": self.ends.weights,
+                "sources": list(self.sources), "substeps": self.substeps,
+                "alignment": a.mode,
+                "alignment_rotation": a.rotation if a.mode == "gyrocompass" else "none",
+                "phases": self.phases, "phase_statistic": self.phase_statistic}
+
+
+def gm_quadratic(a: NDArray, ratio: float, axis: int = 0) -> NDArray:
+    """``sum_jk a_j a_k exp(-ratio |j - k|)`` along ``axis``, in O(K) (the Gauss-Markov
+    form of the compiled pass, for reference computations).
+
+    ``S_k = rho (S_{k-1} + a_{k-1}) = sum_{j<k} rho^(k-j) a_j`` by a first-order
+    recursion (:func:`scipy.signal.lfilter`); the form is ``sum a^2 + 2 sum a S``.
+    """
+    from scipy.signal import lfilter
+    a = np.asarray(a, float)
+    rho = math.exp(-ratio)
+    S = lfilter([0.0, rho], [1.0, -rho], a, axis=axis)
+    return np.sum(a * a, axis=axis) + 2.0 * np.sum(a * S, axis=axis)

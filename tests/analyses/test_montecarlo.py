@@ -1,0 +1,229 @@
+"""Monte Carlo of the linear model against the covariance analysis (8), and seeding."""
+
+import numpy as np
+import pytest
+
+from insdesign.analyses.covariance import covariance_analysis
+from insdesign.design import load_design
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.analyses.montecarlo import monte_carlo
+
+
+def _compare(design, runs=1000, times=(3600.0, 10800.0), tol=0.10):
+    mc = monte_carlo(design, runs=runs, record_times=times)
+    cov = covariance_analysis(design)
+    worst = 0.0
+    for T in times:
+        i = int(np.argmin(np.abs(cov.t - T)))
+        j = int(np.argmin(np.abs(mc.t - T)))
+        assert cov.t[i] == pytest.approx(T) and mc.t[j] == pytest.approx(T)
+        rel = mc.sigma[j] / cov.sigma[i] - 1
+        worst = max(worst, float(np.max(np.abs(rel))))
+        assert np.all(np.abs(rel) < tol), dict(zip(cov.state_names, np.round(rel, 3)))
+        h = mc.horizontal_sigma[j] / cov.horizontal_sigma[i] - 1
+        assert abs(h) < tol
+    return worst
+
+
+def test_monte_carlo_matches_covariance_stationary_1000_runs():
+    """All 43 states of the default IMU, sinusoidal law, stationary, 1 h and 3 h."""
+    d = load_design(None, ["mission.profile=stationary"])
+    worst = _compare(d)
+    assert worst < 0.10
+
+
+@pytest.mark.slow
+def test_monte_carlo_matches_covariance_on_the_flight():
+    d = load_design()
+    assert _compare(d) < 0.10
+
+
+def test_seed_is_recorded_and_reproducible():
+    d = load_design(None, ["mission.profile=stationary", "mission.duration=10 min"])
+    a = monte_carlo(d, runs=20, seed=123)
+    b = monte_carlo(d, runs=20, seed=123)
+    c = monte_carlo(d, runs=20, seed=124)
+    assert a.seed == 123 and a.runs == 20
+    np.testing.assert_array_equal(a.errors, b.errors)
+    assert not np.allclose(a.errors[:, -1], c.errors[:, -1])
+    default = monte_carlo(d, runs=5)
+    assert default.seed == d.analysis.seed
+    assert a.errors.shape == (20, a.t.size, 9)
+
+
+def test_bad_inputs():
+    d = load_design(None, ["mission.profile=stationary", "mission.duration=10 min"])
+    with pytest.raises(DesignError, match="at least 1 run"):
+        monte_carlo(d, runs=0)
+    with pytest.raises(ArgumentError, match=r"record_times must lie in \[0, 600\] s"):
+        monte_carlo(d, runs=2, record_times=[1e6])
+
+
+def test_windowed_flight_monte_carlo_is_window_independent(monkeypatch):
+    import insdesign.analyses.montecarlo as mcm
+    d = load_design()
+    monkeypatch.setattr(mcm, "WINDOW_STEPS", 600)     # windows of 512 steps
+    a = monte_carlo(d, runs=8, seed=5, duration=1500.0)
+    monkeypatch.setattr(mcm, "WINDOW_STEPS", 10 ** 7)
+    b = monte_carlo(d, runs=8, seed=5, duration=1500.0)
+    np.testing.assert_allclose(a.errors, b.errors, rtol=1e-12, atol=1e-300)
+
+
+# ====================================================================== nonlinear
+
+import io  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+from contextlib import redirect_stderr, redirect_stdout  # noqa: E402
+
+from insdesign import cli  # noqa: E402
+from insdesign.runtime.executor import run_seed  # noqa: E402
+from insdesign.analyses.montecarlo import nonlinear_monte_carlo, percentile_interval  # noqa: E402
+
+#: a short flight at a low IMU rate: the nonlinear runs take about 0.02 s each
+QUICK = ["mission.duration=20 min", "imu.rate=20 Hz",
+         'mission.segments=[{kind = "straight", duration = "5 min"}, '
+         '{kind = "turn", duration = "60 s", heading_change = "90 deg"}]']
+
+
+@pytest.fixture(scope="module")
+def quick_ensemble():
+    d = load_design(None, QUICK)
+    return d, nonlinear_monte_carlo(d, runs=60, workers=2)
+
+
+def test_nonlinear_runs_do_not_depend_on_the_workers(quick_ensemble):
+    """Run i draws from run_seed(seed, i) alone: serial, two processes and the first runs
+    of a larger ensemble are the same bit for bit; another seed differs."""
+    d, big = quick_ensemble
+    one = nonlinear_monte_carlo(d, runs=5, workers=1, covariance=False)
+    two = nonlinear_monte_carlo(d, runs=5, workers=2, covariance=False)
+    np.testing.assert_array_equal(one.east, two.east)
+    np.testing.assert_array_equal(one.north, two.north)
+    np.testing.assert_array_equal(one.east, big.east[:5])
+    assert list(one.run_seeds) == [run_seed(d.analysis.seed, i) for i in range(5)]
+    assert one.settings["executor"] == {"kind": "serial", "workers": 1}
+    assert two.settings["executor"] == {"kind": "processes", "workers": 2}
+    other = nonlinear_monte_carlo(d, runs=5, seed=1, workers=1, covariance=False)
+    assert not np.allclose(other.east[:, -1], one.east[:, -1])
+
+
+def test_nonlinear_runs_at_a_given_rate_and_output_step(quick_ensemble):
+    """rate= and output_step= (a long mission's report lowers them) reach every run: run
+    0 is simulate() of its own draw at that rate, from its alignment draw."""
+    from insdesign.analyses.alignment import align
+    from insdesign.models.imu.errors import ImuErrors
+    from insdesign.models.imu.spec import ImuSpec
+    from insdesign.analyses.simulation import simulate
+    d, _ = quick_ensemble
+    r = nonlinear_monte_carlo(d, runs=2, workers=1, covariance=False, rate=10.0,
+                              output_step=60.0)
+    assert r.settings["imu_rate"] == 10.0
+    np.testing.assert_allclose(np.diff(r.t), 60.0)
+    s0 = run_seed(d.analysis.seed, 0)
+    one = simulate(d, ImuErrors.from_spec(ImuSpec.from_design(d), s0), seed=s0,
+                   initial=align(d), rate=10.0, output_step=60.0)
+    np.testing.assert_array_equal(r.east[0], one.position_error_n[:, 0])
+    np.testing.assert_array_equal(r.north[0], one.position_error_n[:, 1])
+
+
+def test_nonlinear_ensemble_agrees_with_the_covariance(quick_ensemble):
+    """The covariance's CEP, 95 % radius and sigma_h lie within the ensemble's sampling
+    error (60 runs starting from the gyrocompass alignment). The test asks for 99.9 %
+    intervals, so that it fails by chance once in a thousand seeds or so, not once in
+    seven as three 95 % intervals would (the product's default is 95 %)."""
+    d, r = quick_ensemble
+    st = r.statistics(confidence=0.999)
+    assert st["agrees"] == {"cep50": True, "cep95": True, "sigma_h": True}
+    cov = covariance_analysis(d)
+    assert st["covariance"]["cep50"] == pytest.approx(cov.final_cep, rel=1e-6)
+    assert st["covariance"]["sigma_h"] == pytest.approx(cov.final_horizontal_sigma,
+                                                        rel=1e-12)
+    f = st["final"]["cep50"]
+    assert f["value"] == pytest.approx(np.median(r.final_horizontal))
+    assert f["low"] < f["value"] < f["high"] and f["coverage"] >= 0.999
+    assert np.all(r.max_horizontal >= r.final_horizontal)
+
+
+@pytest.mark.slow
+def test_200_nonlinear_runs_of_the_default_flight_agree_with_the_covariance():
+    d = load_design()
+    r = nonlinear_monte_carlo(d, runs=200, workers=2)
+    assert r.statistics(confidence=0.999)["agrees"] == {"cep50": True, "cep95": True,
+                                                        "sigma_h": True}
+
+
+def _coverage(n, p, r, s):
+    """P(r <= K <= s - 1), K ~ Binomial(n, p), summed term by term."""
+    return sum(math.comb(n, k) * p ** k * (1 - p) ** (n - k) for k in range(r, s))
+
+
+@pytest.mark.parametrize("n, p", [(200, 0.5), (200, 0.95), (60, 0.5), (25, 0.9)])
+def test_percentile_interval_is_the_order_statistic_interval(n, p):
+    x = np.arange(1.0, n + 1.0)            # x_(k) = k: the interval ends are the indices
+    ci = percentile_interval(x, p)
+    r = int(ci["low"]) if math.isfinite(ci["low"]) else 0
+    s = int(ci["high"]) if math.isfinite(ci["high"]) else n + 1
+    assert ci["coverage"] == pytest.approx(_coverage(n, p, max(r, 1), min(s, n + 1)),
+                                           rel=1e-9)
+    assert ci["coverage"] >= 0.95
+    # neither end can move inwards with the coverage kept (the tails split evenly)
+    if r >= 1:
+        assert _coverage(n, p, 0, r) < 0.025 <= _coverage(n, p, 0, r + 1)
+    if s <= n:
+        assert _coverage(n, p, s, n + 1) <= 0.025
+
+
+def test_percentile_interval_covers_the_true_percentile():
+    """Distribution-free: for samples of a known distribution (exponential) the 95 %
+    interval of the 95th percentile covers the true one in at least 95 % of 2000
+    samples of 200 (within the binomial sampling error of that rate)."""
+    rng = np.random.default_rng(5)
+    true = -math.log(0.05)
+    hits = 0
+    for _ in range(2000):
+        ci = percentile_interval(rng.exponential(size=200), 0.95)
+        hits += ci["low"] <= true <= ci["high"]
+    assert hits / 2000 >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / 2000)
+
+
+def test_cli_montecarlo_json_and_text():
+    argv = ["montecarlo", "-q", "--runs", "4", "--workers", "1"]
+    for q in QUICK:
+        argv += ["--set", q]
+    out = io.StringIO()
+    with redirect_stdout(out), redirect_stderr(io.StringIO()):
+        assert cli.main(argv + ["--json"]) == 0
+    data = json.loads(out.getvalue())
+    r = nonlinear_monte_carlo(load_design(None, QUICK), runs=4, workers=1)
+    assert data["final_horizontal_error"] == pytest.approx(list(r.final_horizontal),
+                                                           rel=1e-12)
+    assert data["run_seeds"] == list(r.run_seeds) and data["runs"] == 4
+    assert data["statistics"]["final"]["cep50"]["value"] == pytest.approx(
+        float(np.median(r.final_horizontal)))
+    out = io.StringIO()
+    with redirect_stdout(out), redirect_stderr(io.StringIO()):
+        assert cli.main(argv) == 0
+    text = out.getvalue().splitlines()
+    assert text[0].startswith("# nonlinear Monte Carlo of 'paper-default': 4 runs")
+    err = io.StringIO()
+    with redirect_stdout(io.StringIO()), redirect_stderr(err):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(["montecarlo", "--runs", "0"])
+    assert exc.value.code == 2 and "expected a whole number >= 1, got '0'" in err.getvalue()
+
+
+def test_nonlinear_result_table_and_plot(quick_ensemble, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from insdesign.core.tables import read_table
+    _, r = quick_ensemble
+    cols, units = read_table(r.export(tmp_path / "mc.csv"))
+    np.testing.assert_allclose(cols["horizontal_p50"], np.median(r.horizontal, axis=0))
+    assert units["covariance_r95"] == "m"
+    ax = r.plot().axes[0]
+    assert ax.get_ylabel() in ("horizontal error [m]", "horizontal error [nmi]")
+    assert len(ax.get_lines()) == 4 and len(ax.collections) == 1     # lines and the band
+    plt.close("all")
+    with pytest.raises(DesignError, match="at least 1 run"):
+        nonlinear_monte_carlo(load_design(None, QUICK), runs=0)
