@@ -19,7 +19,7 @@ import time
 
 from insdesign.analyses.budget import error_budget
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 
 
 def main(argv=None):

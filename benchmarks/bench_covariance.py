@@ -25,7 +25,7 @@ import numpy as np
 from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
 from insdesign.models.trajectory import build_trajectory
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.models.rotation import law_from_design
 from insdesign.models.imu.spec import ImuSpec
 

@@ -23,7 +23,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import test_faults as T  # noqa: E402
 
-from insdesign.runtime.interrupt import descendants  # noqa: E402
+from insdesign.core.interrupt import descendants  # noqa: E402
 
 
 def _signal_case(args, sig, kids, extra, group=False, cluster=None):

@@ -44,25 +44,25 @@ from pathlib import Path
 
 CASES = {
     "sim3h": """
-        from insdesign.design import load_design
+        from insdesign.api import load_design
         from insdesign.analyses.simulation import simulate
         r = simulate(load_design())
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "stat3h": """
-        from insdesign.design import load_design
+        from insdesign.api import load_design
         from insdesign.analyses.simulation import simulate
         r = simulate(load_design(None, ["mission.profile=stationary", 'mission.duration="3 h"']))
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "stat24h": """
-        from insdesign.design import load_design
+        from insdesign.api import load_design
         from insdesign.analyses.simulation import simulate
         r = simulate(load_design(None, ["mission.profile=stationary", 'mission.duration="24 h"']))
         print("final horizontal error", r.final_horizontal_error, "m")
     """,
     "cov30d": """
-        from insdesign.design import load_design
+        from insdesign.api import load_design
         from insdesign.analyses.covariance import covariance_analysis
         import time
         d = load_design(None, ["mission.profile=stationary", 'mission.duration="720 h"']
@@ -181,7 +181,7 @@ def main(argv=None) -> int:
             for label, code in (
                     ("linear Monte Carlo, 200 runs, 3 h stationary", """
                         import time
-                        from insdesign.design import load_design
+                        from insdesign.api import load_design
                         from insdesign.runtime.executor import get_executor
                         from insdesign.analyses.montecarlo import monte_carlo
                         d = load_design(None, ["mission.profile=stationary"])
@@ -194,7 +194,7 @@ def main(argv=None) -> int:
                     ("nonlinear amplitude sweep, 6 amplitudes, 3-h flight, 100 Hz", """
                         import time
                         import numpy as np
-                        from insdesign.design import load_design
+                        from insdesign.api import load_design
                         from insdesign.runtime.executor import get_executor
                         from insdesign.analyses.simulation import amplitude_sweep
                         d = load_design(None, ['turntable.angle_range="unlimited"'])

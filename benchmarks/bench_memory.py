@@ -53,7 +53,7 @@ DURATIONS = {"3h": "3 h", "1d": "24 h", "3d": "72 h", "10d": "240 h", "30d": "72
 
 SETUP = """
     import time
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     import insdesign
     from pathlib import Path
     if "{profile}" == "ship":

@@ -15,7 +15,7 @@ import argparse
 import os
 import time
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.analyses.montecarlo import nonlinear_monte_carlo
 from insdesign.presentation.montecarlo import agreement_text, interval_text
 

@@ -44,7 +44,7 @@ def _median(f, repeats):
 FRESH = r"""
 import time
 t0 = time.perf_counter()
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.analyses.simulation import simulate
 t1 = time.perf_counter()
 r = simulate(load_design())
@@ -61,7 +61,7 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--no-sweep", action="store_true", help="skip the 19-amplitude sweep")
     args = p.parse_args(argv)
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.imu.errors import ImuErrors, body_terms, synthesize_increments
     from insdesign.models.rotation import Sinusoidal, law_from_design
     from insdesign.models.imu.spec import ImuSpec

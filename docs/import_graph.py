@@ -1,11 +1,12 @@
-"""The house as the import graph draws it: insdesign's modules and who imports whom.
+"""The house as the import graph draws it: insdesign's layers, and who imports whom.
 
-``python docs/import_graph.py`` prints the modules in layers (each imports only from
-the layers below it), any import cycle, and with ``--dot FILE`` writes a Graphviz graph.
-Every ``import`` counts, at module level or inside a function, except those under
-``if TYPE_CHECKING:`` (annotations only). ``tests/test_architecture.py`` checks the same
-graph: no cycle, and models never import the CLI or report layers (and of the
-presentation layer only its leaves, to word an exception).
+``python docs/import_graph.py`` prints the declared layers (:data:`LAYERS`, bottom first),
+each module with the insdesign modules it imports, every import that goes up a layer, and
+any import cycle; ``--dot FILE`` writes a Graphviz graph. **Every** ``import`` counts: at
+module level, inside a function, and under ``if TYPE_CHECKING:`` (an annotation is a
+dependency too: a lower layer names a higher one's type through a protocol of its own).
+``tests/core/test_architecture.py`` checks the same graph: no cycle, and no module imports
+one of a layer above its own.
 """
 
 from __future__ import annotations
@@ -26,10 +27,40 @@ def module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def _is_type_checking(node: ast.If) -> bool:
-    t = node.test
-    return (isinstance(t, ast.Name) and t.id == "TYPE_CHECKING") or \
-        (isinstance(t, ast.Attribute) and t.attr == "TYPE_CHECKING")
+#: The layers, bottom first: a module may import its own layer and those below it, never
+#: one above. Each layer is a set of package prefixes (``insdesign.core`` holds
+#: ``insdesign.core.units``). The one declaration of the order, which the architecture
+#: test enforces and this script prints.
+LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("core", ("insdesign.core", "insdesign._version")),
+    ("design", ("insdesign.design",)),
+    ("runtime", ("insdesign.runtime",)),
+    ("kernels", ("insdesign.kernels",)),
+    ("models", ("insdesign.models",)),
+    ("analyses", ("insdesign.analyses",)),
+    ("optimization", ("insdesign.optimization",)),
+    ("presentation", ("insdesign.presentation",)),
+    ("reporting", ("insdesign.reporting",)),
+    ("interfaces", ("insdesign.cli", "insdesign.api", "insdesign.__main__", "insdesign")),
+)
+
+
+def layer_of(module: str) -> int:
+    """The index in :data:`LAYERS` of a module (the longest matching prefix)."""
+    best, where = -1, None
+    for k, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if (module == p or module.startswith(p + ".")) and len(p) > best:
+                best, where = len(p), k
+    if where is None:
+        raise KeyError(f"{module} is in no layer of LAYERS")
+    return where
+
+
+def upward(g: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """Every import of a module from a layer above its own: ``(module, imported)``."""
+    return sorted((m, d) for m, deps in g.items() for d in deps
+                  if layer_of(d) > layer_of(m))
 
 
 def _imports(tree: ast.AST, name: str, is_pkg: bool, known: set[str]) -> set[str]:
@@ -46,10 +77,6 @@ def _imports(tree: ast.AST, name: str, is_pkg: bool, known: set[str]) -> set[str
 
     def visit(node):
         for child in ast.iter_child_nodes(node):
-            if isinstance(child, ast.If) and _is_type_checking(child):
-                for n in child.orelse:
-                    visit(n)
-                continue
             if isinstance(child, ast.Import):
                 for a in child.names:
                     if a.name.startswith("insdesign"):
@@ -143,13 +170,19 @@ def main(argv=None) -> int:
     p.add_argument("--dot", metavar="FILE", help="write a Graphviz graph")
     args = p.parse_args(argv)
     g = graph()
-    for k, mods in enumerate(layers(g)):
-        print(f"layer {k}:")
+    for k, (name, _) in enumerate(LAYERS):
+        mods = sorted(m for m in g if layer_of(m) == k)
+        print(f"layer {k} ({name}): {len(mods)} modules")
         for m in mods:
             deps = ", ".join(sorted(x.replace("insdesign.", "") for x in g[m])) or "-"
-            print(f"  {m.replace('insdesign.', '') or 'insdesign'}  <-  {deps}")
+            print(f"  {m.replace('insdesign.', '') if m != 'insdesign' else 'insdesign'}"
+                  f"  <-  {deps}")
+    up = upward(g)
+    print("imports up a layer: " + ("none" if not up else
+                                    "; ".join(f"{m} -> {d}" for m, d in up)))
     cyc = cycles(g)
-    print("cycles: " + ("none" if not cyc else "; ".join(" <-> ".join(c) for c in cyc)))
+    print("cycles (TYPE_CHECKING and function-level imports included): " +
+          ("none" if not cyc else "; ".join(" <-> ".join(c) for c in cyc)))
     if args.dot:
         lines = ["digraph insdesign {", "  rankdir=BT; node [shape=box, fontsize=10];"]
         for m, deps in sorted(g.items()):
@@ -157,7 +190,7 @@ def main(argv=None) -> int:
                 lines.append(f'  "{m}" -> "{w}";')
         lines.append("}")
         Path(args.dot).write_text("\n".join(lines) + "\n")
-    return 1 if cyc else 0
+    return 1 if cyc or up else 0
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ the transition matrices (:func:`segment_sweep`) and the gyrocompass of a candida
 Interrupts
 ----------
 The loops are called through :func:`interruptible`: a signal received under the command
-line's policy (:mod:`insdesign.runtime.interrupt`) stops the next call before it starts, and the
+line's policy (:mod:`insdesign.core.interrupt`) stops the next call before it starts, and the
 ``SystemError`` that numba's dispatcher raises when a ``KeyboardInterrupt`` arrives while
 it prepares a call is the interrupt again, never an analysis failure.
 
@@ -727,9 +727,9 @@ def gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
 
 def interruptible(kernel):
     """``kernel`` (a compiled loop) behind a Python call that honours interrupts (see
-    the module docstring): :func:`insdesign.runtime.interrupt.check` before the call, and after
+    the module docstring): :func:`insdesign.core.interrupt.check` before the call, and after
     a ``SystemError`` of the dispatcher. The compiled dispatcher is ``.compiled``."""
-    from insdesign.runtime import interrupt
+    from insdesign.core import interrupt
 
     @functools.wraps(kernel.py_func)
     def call(*args):

@@ -47,7 +47,7 @@ from scipy.special import j0  # noqa: E402
 from insdesign.models.error_model import ErrorStateLayout, discretize, fitted_slope, propagate
 from insdesign.core.errors import ArgumentError  # noqa: E402
 from insdesign.analyses.modulation import J0_ZERO  # noqa: E402
-from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
 from insdesign.models.rotation import NoRotation, Sinusoidal  # noqa: E402
 from insdesign.models.trajectory import stationary_trajectory  # noqa: E402
 
@@ -199,7 +199,7 @@ def linear(amps: np.ndarray, duration: float) -> dict:
 
 def nonlinear(amps: np.ndarray, duration: float, rate: float) -> dict:
     """Growth ratios from the nonlinear simulation (1)-(4), constant horizontal gyro bias."""
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.imu.errors import ImuErrors
     from insdesign.models.rotation import NoRotation, Sinusoidal
     from insdesign.analyses.simulation import simulate

@@ -46,7 +46,7 @@ from insdesign.analyses.modulation import (J0_ZERO,
     compensating_amplitudes,
     mean_rate_ratio,
     sinusoidal_residual)
-from insdesign.runtime.files import atomic_path, dumps  # noqa: E402
+from insdesign.core.files import atomic_path, dumps  # noqa: E402
 from insdesign.reporting.provenance import git_commit  # noqa: E402
 from insdesign.models.rotation import LaggedReversing, Reversing, Sinusoidal  # noqa: E402
 

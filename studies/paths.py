@@ -27,7 +27,7 @@ def save_figure(fig, name: str, **savefig_kw) -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from insdesign.runtime.files import atomic_path
+    from insdesign.core.files import atomic_path
 
     path = output(name)
     savefig_kw.setdefault("dpi", 120)

@@ -59,7 +59,7 @@ from insdesign.core import earth  # noqa: E402
 from insdesign.analyses.covariance import covariance_analysis  # noqa: E402
 from insdesign.design import load_design  # noqa: E402
 from insdesign.analyses.modulation import modulation_metrics, schuler_cycle_warnings  # noqa: E402
-from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
 from insdesign.models.rotation import NoRotation, scheme_law  # noqa: E402
 from insdesign.analyses.simulation import simulate  # noqa: E402
 

@@ -45,7 +45,7 @@ from insdesign.models import rotation as R  # noqa: E402
 from insdesign.design import load_design  # noqa: E402
 from insdesign.models.error_model import constant_error_response  # noqa: E402
 from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics  # noqa: E402
-from insdesign.runtime.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
 from insdesign.models.trajectory import build_trajectory  # noqa: E402
 from insdesign.models.turntable import Turntable, turntable_load  # noqa: E402
 

@@ -41,7 +41,7 @@ from insdesign.optimization import (RotationProblem,
     freeform_law,
     optimize_rotation,
     pareto_curve)
-from insdesign.runtime.files import to_jsonable, write_text_atomic  # noqa: E402
+from insdesign.core.files import to_jsonable, write_text_atomic  # noqa: E402
 from insdesign.presentation.optimum import relaxing_buys  # noqa: E402
 
 DEG = math.pi / 180

@@ -119,7 +119,7 @@ def schema_rst() -> str:
 def grades_rst() -> str:
     """The values of each IMU grade."""
     from insdesign.design import SCHEMA
-    from insdesign.models.imu.spec import GRADE_NAMES, grade_values
+    from insdesign.design.imu_keys import GRADE_NAMES, grade_values
     grades = {g: grade_values(g) for g in GRADE_NAMES}
     keys = sorted({k for v in grades.values() for k in v}, key=list(SCHEMA).index)
     out = [".. list-table::", "   :header-rows: 1", "", "   * - key"]
@@ -135,7 +135,7 @@ def grades_rst() -> str:
 def plausibility_rst() -> str:
     """The plausibility bounds of each sensor key per grade, and of the turntable keys."""
     from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
-    from insdesign.models.imu.spec import GRADE_NAMES
+    from insdesign.design.imu_keys import GRADE_NAMES
     out = [".. list-table::", "   :header-rows: 1", "", "   * - key", "     - unit"]
     out += [f"     - ``{g}``" for g in GRADE_NAMES] + ["     - any grade (refused beyond)"]
     for key in SENSOR_BANDS:

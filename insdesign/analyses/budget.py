@@ -79,7 +79,7 @@ from insdesign.analyses.covariance import WINDOW_STEPS, alignment_settings
 from insdesign.analyses.alignment import WHITE_TERMS, alignment_sources, split_prior
 from insdesign.models.error_model.engine import block_attitude, discretize_windows
 from insdesign.core.errors import ArgumentError
-from insdesign.runtime.files import Progress
+from insdesign.core.files import Progress
 from insdesign.core.tables import Tabular
 
 __all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget",

@@ -62,7 +62,7 @@ from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.responses import fitted_slope
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.kernels import jit
-from insdesign.runtime.files import Progress
+from insdesign.core.files import Progress
 from insdesign.core.tables import TimeSeries
 from insdesign.models.imu.spec import ImuSpec
 from insdesign.models.trajectory import build_trajectory

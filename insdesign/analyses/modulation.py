@@ -373,7 +373,7 @@ class ModulationResult(Tabular):
             title=f"modulation analysis: {self.law}", axes=axes, ncols=2)
 
     def to_dict(self) -> dict:
-        """SI values (JSON-ready through :func:`insdesign.runtime.files.dumps`) and ``units``.
+        """SI values (JSON-ready through :func:`insdesign.core.files.dumps`) and ``units``.
 
         Scalars ``mean_rate``, ``peak_rate`` and ``swing`` summarise the axes (the
         largest over axes; ``swing`` is the largest span); per-axis values are in

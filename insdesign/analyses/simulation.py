@@ -425,7 +425,7 @@ def simulate(design, errors: Any = "spec", seed: int | None = None, quiet: bool 
     -------
     SimulationResult
     """
-    from insdesign.runtime.files import Progress
+    from insdesign.core.files import Progress
     timings = {"truth": 0.0, "imu": 0.0, "mechanisation": 0.0}
     t0 = time.perf_counter()
     rate_hz = float(design.imu.rate if rate is None else rate)

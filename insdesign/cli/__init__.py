@@ -14,7 +14,7 @@ failed or an analysis could not finish; 2 an invalid design or command line, or 
 traceback); 3 an analysis that does not handle this design
 (:class:`~insdesign.core.errors.AnalysisUnavailableError`, e.g. the optimiser on a two-axis
 scheme); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: the work stops within 2 s,
-every worker process is ended and no partial file is left (:mod:`insdesign.runtime.interrupt`).
+every worker process is ended and no partial file is left (:mod:`insdesign.core.interrupt`).
 
 A rotation law the turntable cannot carry (:func:`insdesign.api.law_problem`):
 ``check``, ``modulation``, ``covariance`` and ``simulate`` are kinematic or what-if
@@ -182,7 +182,7 @@ def _check_timeseries(path: str) -> list:
     folders that writing it will create."""
     from pathlib import Path
 
-    from insdesign.runtime.files import check_writable
+    from insdesign.core.files import check_writable
     p = Path(path)
     hint = "give --timeseries a .csv or .parquet path in a folder you can write to"
     if p.is_dir():
@@ -256,13 +256,13 @@ def _estimate(design, args):
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (:data:`EXIT_CODES`).
 
-    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.runtime.interrupt`
+    SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.core.interrupt`
     (exit 130 / 143, every worker process ended, no partial file). Run as the program
     (``argv`` None), an interrupted command ends the process at once
-    (:func:`insdesign.runtime.interrupt.leave`), without the interpreter's finalisation."""
+    (:func:`insdesign.core.interrupt.leave`), without the interpreter's finalisation."""
     import warnings
 
-    from insdesign.runtime import interrupt
+    from insdesign.core import interrupt
     from insdesign.core.errors import InsDesignWarning
     shown = warnings.showwarning
 
@@ -293,7 +293,7 @@ def _interrupted() -> int:
     """Say so, end every descendant process still alive, and give the exit code."""
     import signal as _signal
 
-    from insdesign.runtime import interrupt
+    from insdesign.core import interrupt
     sig = interrupt.received()
     interrupt.kill_descendants()
     name = _signal.Signals(sig).name if sig is not None else "SIGINT"
@@ -308,7 +308,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     from insdesign.api import law_problem, law_warning_text, load_design
-    from insdesign.runtime.files import dumps
+    from insdesign.core.files import dumps
     from insdesign.presentation.envelope import envelope, warning
     notes = []
     try:

@@ -170,7 +170,7 @@ def _counting(objective, args, label: str):
     objective's ``sigmas`` counted on this instance for the block (the search itself is
     unchanged). ``--family all`` shows the executor's own bar of its rows instead
     (``trade table rows``)."""
-    from insdesign.runtime.files import Progress
+    from insdesign.core.files import Progress
     est = getattr(args, "estimate", None)
     total = getattr(est, "evaluations", 0)
     if not total:

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from insdesign.core.errors import ArgumentError
-from insdesign.runtime.files import atomic_path
+from insdesign.core.files import atomic_path
 
 __all__ = ["Tabular", "TimeSeries", "read_table"]
 

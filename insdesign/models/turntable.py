@@ -61,7 +61,7 @@ constraint adds them to the law's own peak).
 
 The results hold numbers (:class:`Margin`, :class:`TurntableLoad`); the words about them
 (a margin, the verdict on a load, the infeasibility error) are made by
-:mod:`insdesign.presentation.limits`, the one table of the limits and their units.
+:mod:`insdesign.models.limits`, the one table of the limits and their units.
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError, DesignError, InfeasibleDesignError
-from insdesign.presentation.limits import infeasible_law_message, load_verdict
+from insdesign.models.limits import infeasible_law_message, load_verdict
 
 #: Turntable axis name -> index in the per-axis arrays (inner z first, outer x second).
 AXIS_INDEX = {"z": 0, "x": 1}
@@ -593,21 +593,10 @@ class TurntableLoad:
 
     def raise_if_infeasible(self) -> None:
         """Raise :class:`InfeasibleDesignError` naming every exceeded limit (worded by
-        :func:`insdesign.presentation.limits.load_verdict`)."""
+        :func:`insdesign.models.limits.load_verdict`)."""
         if not self.feasible:
             raise InfeasibleDesignError(load_verdict(self.margins))
 
-    def summary(self) -> dict:
-        """JSON-ready peaks and margins (SI), with units; ``message`` is the verdict in
-        words (:func:`insdesign.presentation.limits.load_verdict`)."""
-        return {"feasible": self.feasible, "message": load_verdict(self.margins),
-                "margins": [{"name": m.name, "axis": m.axis, "peak": m.peak,
-                             "limit": m.limit, "unit": MARGIN_UNITS[m.name],
-                             "margin": m.margin, "time": m.time}
-                            for m in self.margins],
-                "still_peak_torque": dict(self.still_peak_torque),
-                "units": {"peak": "margins[].unit", "limit": "margins[].unit",
-                          "margin": "1", "time": "s", "still_peak_torque": "N*m"}}
 
 
 def _axis_histories(law, t: NDArray):

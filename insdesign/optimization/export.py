@@ -56,7 +56,7 @@ def write_design(design, opt, path: str | Path):
     """
     from insdesign.design import load_design
     from insdesign.models.check import check_design
-    from insdesign.runtime.files import write_text_atomic
+    from insdesign.core.files import write_text_atomic
     if opt.get("law") is None:
         raise DesignError(f"the optimum has no law to write (status {opt.status}: "
                           f"{opt.message})", "--write-design")

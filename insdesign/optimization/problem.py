@@ -35,7 +35,7 @@ from insdesign.core.errors import (AnalysisUnavailableError,
     ArgumentError,
     InfeasibleDesignError)
 from insdesign.analyses.objective import NavigationObjective
-from insdesign.presentation.limits import LIMITS
+from insdesign.models.limits import LIMITS
 from insdesign.models.turntable import (Turntable,
     design_motion,
     turntable_load,

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.optimize import OptimizeResult
 
 from insdesign.core.errors import ArgumentError, InfeasibleDesignError
-from insdesign.presentation.limits import infeasibility_message
+from insdesign.optimization.infeasibility import infeasibility_message
 from insdesign.core.tables import Tabular
 
 #: Peaks of :attr:`RotationOptimum.peaks` and their SI units.
@@ -201,7 +201,7 @@ class RotationOptimum(OptimizeResult, Tabular):
 
     def _columns(self) -> tuple[dict, dict]:
         from insdesign.core.display import VARIABLE_UNITS, si_unit
-        from insdesign.presentation.limits import LIMITS
+        from insdesign.models.limits import LIMITS
         cols: dict = {"family": np.array([self.family])}
         units: dict = {}
         cols["label"] = np.array([self.get("label", self.family)])
@@ -270,7 +270,7 @@ class RotationOptimum(OptimizeResult, Tabular):
 @dataclass(frozen=True)
 class Infeasibility:
     """Why no law of a family meets the turntable limits: numbers, worded by
-    :func:`insdesign.presentation.limits.infeasibility_message`.
+    :func:`insdesign.optimization.infeasibility.infeasibility_message`.
 
     Attributes
     ----------
@@ -283,7 +283,7 @@ class Infeasibility:
     family : str
         The law family.
     limit : str
-        The limit (a name of :data:`insdesign.presentation.limits.LIMITS`, or
+        The limit (a name of :data:`insdesign.models.limits.LIMITS`, or
         ``"coulomb_friction"``).
     required, available : float
         What the test law needs and what the turntable has [SI].

@@ -139,7 +139,7 @@ def optimize_design(design, family: str | None = None, check_grid: bool = False,
     InfeasibleDesignError
         When no law of the family, nor the design's own, meets the limits.
     """
-    from insdesign.presentation.limits import LIMITS
+    from insdesign.models.limits import LIMITS
     from insdesign.optimization.problem import relaxed_solve
     prob = problem or design_problem(design, family, motion)
     r = prob.solve(certify=check_grid)

@@ -97,13 +97,13 @@ class TradeTable:
     def plot(self, ax=None):
         """The trade chart: each family's optimum against the objective, ranked, with the
         limits that bind, and the families with no optimum shown as such
-        (:func:`insdesign.core.figures.plot_trade`).
+        (:func:`insdesign.optimization.trade_plot.plot_trade`).
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        from insdesign.core.figures import plot_trade
+        from insdesign.optimization.trade_plot import plot_trade
         return plot_trade(self, ax=ax)
 
     def best(self) -> TradeRow | None:

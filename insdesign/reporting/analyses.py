@@ -25,7 +25,7 @@ from insdesign.analyses.alignment import align
 from insdesign.analyses.budget import error_budget
 from insdesign.analyses.covariance import covariance_analysis
 from insdesign.core.errors import InsDesignError
-from insdesign.runtime.interrupt import check as check_interrupt, worker_init
+from insdesign.core.interrupt import check as check_interrupt, worker_init
 from insdesign.analyses.modal import gyro_bias_frequency_response, modal_analysis
 from insdesign.runtime.executor import SerialExecutor
 from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics
@@ -580,7 +580,7 @@ def start_background(ctx: ReportContext) -> None:
 
     The local workers are forked at the submits with SIGINT blocked in the forking
     thread, so that a Ctrl-C in that instant cannot reach one before
-    :func:`insdesign.runtime.interrupt.worker_init` has made it ignore SIGINT (SIGTERM alike); in
+    :func:`insdesign.core.interrupt.worker_init` has made it ignore SIGINT (SIGTERM alike); in
     the main process the signal is delivered once unblocked.
     """
     if os.environ.get("INSDESIGN_REPORT_SERIAL"):
@@ -669,7 +669,7 @@ def stop_background(ctx: ReportContext) -> None:
 def _terminate_workers(pool: ProcessPoolExecutor) -> None:
     """Terminate the pool's worker processes now (SIGTERM, SIGKILL for one still alive
     after 0.5 s); the pool then breaks and its manager thread ends. A worker's own pool
-    (the nonlinear Monte Carlo's) dies with it (:func:`insdesign.runtime.interrupt.worker_init`).
+    (the nonlinear Monte Carlo's) dies with it (:func:`insdesign.core.interrupt.worker_init`).
     Python 3.14 has ``ProcessPoolExecutor.terminate_workers`` for this; before it, the
     processes are the pool's ``_processes``."""
     procs = list((pool._processes or {}).values())
@@ -778,7 +778,7 @@ def comparison(ctx: ReportContext) -> list[dict]:
 def _guarded(fn):
     """``fn`` such that an error left by an interrupt (a ``KeyboardInterrupt`` caught on
     the way, numba's ``SystemError`` of an interrupted kernel) is the interrupt again,
-    never an analysis failure (:func:`insdesign.runtime.interrupt.check`)."""
+    never an analysis failure (:func:`insdesign.core.interrupt.check`)."""
     def provider(ctx):
         try:
             return fn(ctx)

@@ -11,7 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from insdesign import __version__
+from insdesign._version import __version__
 
 #: packages whose versions the reproducibility page lists
 PACKAGES = ("numpy", "scipy", "control", "slycot", "casadi", "numba", "matplotlib")

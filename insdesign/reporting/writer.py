@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from insdesign.core.errors import DesignError
-from insdesign.runtime.interrupt import check as check_interrupt
-from insdesign.runtime.files import Progress, atomic_path, check_writable, dumps
+from insdesign.core.interrupt import check as check_interrupt
+from insdesign.core.files import Progress, atomic_path, check_writable, dumps
 from insdesign.core.format import fmt
 from insdesign.reporting import analyses, sections as S
 from insdesign.reporting.context import ReportContext, reason_phrase
@@ -75,7 +75,7 @@ def check_output(pdf_path: Path) -> list[Path]:
     folder on the way to them must be a folder (not a file) in which a file can be
     created (this is tried, and the trial file removed). Missing folders are created
     only when the report is written (and removed again if it cannot be); they are
-    returned (:func:`insdesign.runtime.files.check_writable`).
+    returned (:func:`insdesign.core.files.check_writable`).
 
     Raises
     ------

@@ -53,8 +53,8 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from insdesign.core.errors import ArgumentError, ClusterError
-from insdesign.runtime.interrupt import worker_init
-from insdesign.runtime.files import Progress
+from insdesign.core.interrupt import worker_init
+from insdesign.core.files import Progress
 
 __all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "get_executor",
            "executor_for", "run_seed", "split"]
@@ -176,7 +176,7 @@ _SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 class _sigint_blocked:
     """Block SIGINT and SIGTERM in this thread while workers are started (they inherit
-    the mask, and unblock both in :func:`insdesign.runtime.interrupt.worker_init` once SIGINT is
+    the mask, and unblock both in :func:`insdesign.core.interrupt.worker_init` once SIGINT is
     ignored and SIGTERM is at its default): no signal reaches a worker in between."""
 
     def __enter__(self):

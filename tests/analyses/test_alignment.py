@@ -13,7 +13,7 @@ from insdesign.analyses.alignment import (AlignmentResult,
     gyrocompass_heading_sigma,
     sensor_states)
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.imu.spec import ImuSpec
@@ -274,7 +274,7 @@ def test_result_table_and_plot(tmp_path):
 
 def _readme():
     from pathlib import Path
-    return " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    return " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
 
 
 def _figure(text, pattern):

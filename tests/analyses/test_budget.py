@@ -14,7 +14,7 @@ from insdesign import cli
 from insdesign.core import earth
 from insdesign.analyses.budget import SOURCES, BudgetResult, error_budget
 from insdesign.analyses.covariance import cep_from_covariance, covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.models.error_model.engine import discretize, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.core.errors import ArgumentError
@@ -495,7 +495,7 @@ def test_the_readme_budget_figures_are_the_products():
     """The README's budget paragraph: the output block is the CLI's text of the default
     design (its totals and its "what dominates" line)."""
     from pathlib import Path
-    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    text = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
     out = io.StringIO()
     with redirect_stdout(out), redirect_stderr(io.StringIO()):
         assert cli.main(["budget", "-q"]) == 0
@@ -508,7 +508,7 @@ def test_the_readme_held_and_perfect_budget_figures_are_the_products():
     """The README's held and perfect-alignment budget figures (two 3-h budgets)."""
     import re
     from pathlib import Path
-    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    text = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
     held = error_budget(load_design(None, ["alignment.rotation=none"]))
     src, share = held.dominant()
     m = re.search(r"Held during the alignment, the (.+?) dominates instead \(([\d.]+) %, "

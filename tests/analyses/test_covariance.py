@@ -11,7 +11,7 @@ from insdesign.cli.commands import covariance as cli_command
 from insdesign.analyses.covariance import (cep_from_covariance,
     covariance_analysis,
     propagate_covariance)
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.presentation.covariance import display_sigma
 from insdesign.models.rotation import Sinusoidal

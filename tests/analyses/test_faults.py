@@ -17,9 +17,9 @@ from pathlib import Path
 
 import pytest
 
-from insdesign.runtime.interrupt import descendants
+from insdesign.core.interrupt import descendants
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _env(**extra) -> dict:
@@ -587,7 +587,7 @@ def test_the_blocked_manoeuvre_scan_gives_the_same_motion_bit_for_bit(monkeypatc
     import numpy as np
 
     from insdesign.models import turntable
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.trajectory import build_trajectory
     path = None if profile == "flight" else ROOT / "insdesign" / "data" / "ship.toml"
     traj = build_trajectory(load_design(path))

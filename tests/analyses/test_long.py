@@ -11,7 +11,8 @@ import pytest
 
 from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
-from insdesign.design import MAX_DURATION, load_design
+from insdesign.api import load_design
+from insdesign.design import MAX_DURATION
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.models.imu.errors import ImuErrors, gauss_markov
 from insdesign.models.rotation import RotationLaw, Sinusoidal, law_from_design

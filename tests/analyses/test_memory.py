@@ -8,7 +8,7 @@ numbers as the whole-array ones, bit for bit.
 import numpy as np
 import pytest
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.analyses.simulation import simulate
 
 FIELDS = ("t", "position_error_n", "velocity_error_n", "attitude_error_n",

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from insdesign.core import earth
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import euler_from_dcm
 from insdesign.analyses.modulation import BAND_WIDTH, modulation_metrics

@@ -21,7 +21,7 @@ from insdesign.analyses.modulation import (J0_ZERO,
     analyze,
     compensating_amplitudes,
     mean_rate_ratio)
-from insdesign.runtime.files import dumps
+from insdesign.core.files import dumps
 from insdesign.presentation.modulation import modulation_table
 from insdesign.models.rotation import (SCHEMES,
     Continuous,
@@ -432,7 +432,8 @@ def test_cli_json_default_design():
 
 
 def test_cli_text_and_rejection():
-    from insdesign.design import DesignError, load_design
+    from insdesign.api import load_design
+    from insdesign.core.errors import DesignError
     sets = ["rotation.law=lagged-reversing", "rotation.rate=6 deg/s",
             "turntable.angle_range=unlimited"]
     code, out, _ = _run(["modulation"] + [a for s in sets for a in ("--set", s)])
@@ -456,7 +457,7 @@ def test_paper_numbers_study_fast(tmp_path):
     import subprocess
     import sys
     from pathlib import Path
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     env = dict(os.environ, INSDESIGN_REPORTS=str(tmp_path))
     proc = subprocess.run([sys.executable, str(root / "studies" / "paper_numbers.py"),
                            "--fast"], env=env, capture_output=True, text=True, timeout=300)
@@ -550,7 +551,7 @@ def test_modulation_claims_hold_against_the_covariance(scheme):
     tolerance (psins-16, mg_zx: 273 m of 510 m, where the 1120-s cycle's ripple is
     largest); the 16-position's z scale factor: 785.7 m against 785.2 m predicted."""
     from insdesign.core import earth
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.analyses.budget import error_budget
     from insdesign.models.error_model.layout import ErrorStateLayout
     from insdesign.models.rotation import law_from_design

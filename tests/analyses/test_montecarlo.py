@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.analyses.montecarlo import monte_carlo
 

@@ -10,7 +10,7 @@ import pytest
 from insdesign.core import earth
 from insdesign.analyses.alignment import align
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.analyses.objective import (OBJECTIVES,
     NavigationObjective,

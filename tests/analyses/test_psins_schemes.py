@@ -11,7 +11,7 @@ import pytest
 from scipy.signal import filtfilt
 from scipy.spatial.transform import Rotation
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.models.rotation import (SCHEME_SOURCES,
     SCHEME_TIMINGS,
     law_from_design,

@@ -8,7 +8,8 @@ import pytest
 
 from insdesign.core import earth
 from insdesign.models import error_model as em
-from insdesign.design import builtin_designs, load_design
+from insdesign.api import load_design
+from insdesign.design import builtin_designs
 from insdesign.core.errors import DesignError
 from insdesign.core.frames import dcm_from_euler
 from insdesign.models.imu.errors import ImuErrors
@@ -43,7 +44,7 @@ def test_the_built_in_ship_example():
     assert tr.motion.sea_state == 5
     # the design round-trips through its normalised TOML
     import tomllib
-    from insdesign.design import _build
+    from insdesign.design.document import _build
     again = _build(tomllib.loads(d.to_toml()), "again", [])
     assert again.digest() == d.digest()
 

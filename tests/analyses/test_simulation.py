@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from insdesign.models import error_model as em
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.rotation import law_from_design

@@ -11,7 +11,7 @@ import pytest
 
 from insdesign import cli
 from insdesign.cli import commands
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import AnalysisUnavailableError
 from insdesign.analyses.modal import modal_analysis
 

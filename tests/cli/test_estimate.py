@@ -11,7 +11,7 @@ import time
 
 from insdesign.cli import estimate as E
 from insdesign.cli import main
-from insdesign.design import load_design
+from insdesign.api import load_design
 
 SMALL = ["--set", "mission.profile=stationary", "--set", "mission.duration=20 min"]
 

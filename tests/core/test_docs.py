@@ -13,10 +13,11 @@ import matplotlib
 import pytest
 
 from insdesign import cli
-from insdesign.design import SCHEMA, load_design
+from insdesign.api import load_design
+from insdesign.design import SCHEMA
 
 matplotlib.use("Agg")
-DOCS = Path(__file__).resolve().parent.parent / "docs"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 sys.path.insert(0, str(DOCS / "_ext"))
 import insdesign_docs  # noqa: E402
 

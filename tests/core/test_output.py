@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from insdesign.runtime.files import Progress, atomic_path, dumps, write_text_atomic
+from insdesign.core.files import Progress, atomic_path, dumps, write_text_atomic
 
 
 def test_strict_json():

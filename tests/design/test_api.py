@@ -14,7 +14,8 @@ import pytest
 import insdesign
 import insdesign.api as api
 from insdesign import _API as API
-from insdesign.design import Design, load_design
+from insdesign.api import load_design
+from insdesign.design import Design
 from insdesign.core.errors import (ArgumentError,
     DesignError,
     InfeasibleDesignError,
@@ -172,7 +173,7 @@ def test_every_result_has_a_working_repr_and_an_html_table():
 def test_the_notebook_page_runs_as_written():
     """docs/notebook.rst is a notebook written as a page: every cell is a doctest."""
     from pathlib import Path
-    page = Path(__file__).resolve().parent.parent / "docs" / "notebook.rst"
+    page = Path(__file__).resolve().parents[2] / "docs" / "notebook.rst"
     res = doctest.testfile(str(page), module_relative=False,
                            optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0 and res.attempted >= 20
@@ -183,7 +184,7 @@ def test_the_readmes_first_screen_states_the_default_designs_numbers():
     default design's (read from the design, not typed twice), and the picture exists."""
     import re
     from pathlib import Path
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     text = (root / "README.md").read_text(encoding="utf-8")
     first = text.split("## What the default report shows, and why", 1)[1] \
         .split("\n## ", 1)[0]

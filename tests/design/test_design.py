@@ -7,9 +7,12 @@ import sys
 import numpy as np
 import pytest
 
-from insdesign.design import DesignError, load_design, SCHEMA
+from insdesign.api import load_design
+from insdesign.core.errors import DesignError
+from insdesign.design import SCHEMA
 from insdesign.core.errors import ArgumentError
-from insdesign.models.imu.spec import GRADE_NAMES, ImuSpec, grade_source
+from insdesign.models.imu.spec import ImuSpec
+from insdesign.design.imu_keys import GRADE_NAMES, grade_source
 
 GOOD = """
 [mission]

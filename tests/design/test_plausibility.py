@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.design import SCHEMA, load_design
+from insdesign.api import load_design
+from insdesign.design import SCHEMA
 from insdesign.core.errors import DesignError
 from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
-from insdesign.models.imu.spec import GRADE_NAMES, grade_values
+from insdesign.design.imu_keys import GRADE_NAMES, grade_values
 from insdesign.core.units import parse_quantity
 
 BOUNDED = [*SENSOR_BANDS, *TURNTABLE_BANDS]

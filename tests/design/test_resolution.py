@@ -9,7 +9,7 @@ from contextlib import redirect_stderr, redirect_stdout
 import pytest
 
 from insdesign.cli import main
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.models.rotation import MIN_SAMPLES, MIN_STEPS
 

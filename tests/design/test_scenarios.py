@@ -13,7 +13,7 @@ import pytest
 from insdesign import cli
 from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.rotation import NoRotation

@@ -25,7 +25,7 @@ from insdesign.models.imu.allan import (FLICKER_FLOOR,
     gauss_markov_from_floor,
     imu_allan,
     overlapping_adev)
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.imu.spec import ImuSpec

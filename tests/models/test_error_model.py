@@ -163,7 +163,7 @@ def test_discretize_without_grid_attitude_and_block_attitude():
     """attitude=False leaves the step matrices unchanged; block_attitude reproduces the
     grid attitude at any subset of the times (flight and stationary)."""
     from insdesign.models.trajectory import build_trajectory
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.rotation import law_from_design
     d = load_design()
     law = law_from_design(d)
@@ -184,7 +184,7 @@ def test_flight_step_matrices_match_their_definition(vertical):
     """The compiled step quadrature along a flight (9 states, and 7 states embedded in 9)
     against its definition evaluated directly with scipy's expm, for a few steps."""
     from insdesign.models.trajectory import build_trajectory
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.rotation import law_from_design
     from insdesign.models.imu.spec import ImuSpec
     d = load_design()
@@ -285,7 +285,7 @@ def _fig12_study():
     import sys
     from pathlib import Path
     if "fig12_growth_ratio" not in sys.modules:
-        path = Path(__file__).resolve().parent.parent / "studies" / "fig12_growth_ratio.py"
+        path = Path(__file__).resolve().parents[2] / "studies" / "fig12_growth_ratio.py"
         spec = importlib.util.spec_from_file_location("fig12_growth_ratio", path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[spec.name] = mod          # dataclasses look the module up there
@@ -441,7 +441,7 @@ def test_engine_along_the_flight_against_python_control():
     """Along the default flight F_n(t) varies: the engine freezes it at mid-step, a
     second-order scheme. Measured: 2.2e-7 relative at 1 s in straight flight; through the
     30 s turn at 20 min 3.5e-4 at a 1 s step, 3.6e-5 at 0.5 s, 8.9e-6 at 0.25 s."""
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.rotation import law_from_design
     from insdesign.models.trajectory import build_trajectory
     d = load_design()
@@ -506,7 +506,7 @@ def test_gauss_markov_step_integrals(tau):
 
 def test_table_rate_matches_the_rotation_module_dual_axis():
     """omega_bs_s used for the sensed rate agrees with RotationLaw.omega_bs_s (16-position)."""
-    from insdesign.design import load_design
+    from insdesign.api import load_design
     from insdesign.models.rotation import law_from_design
     d = load_design(None, ['rotation.law=indexing', 'rotation.scheme=16-position',
                            'turntable.angle_range=unlimited'])

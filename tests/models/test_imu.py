@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
 from insdesign.core.frames import rot
 from insdesign.models.imu.errors import ImuErrors, gauss_markov, synthesize_increments

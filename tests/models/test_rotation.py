@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.core.frames import rot, skew
 from insdesign.models.rotation import C_bs_from_angles
@@ -28,7 +28,7 @@ from insdesign.models.rotation import (SCHEMES,
     law_from_design,
     register_law,
     scheme_positions)
-from insdesign.models.rotation.base import AXIS, PERIOD
+from insdesign.design.law_keys import AXIS, PERIOD
 from insdesign.design.schema import POSITIVE, quantity
 
 D = math.pi / 180.0

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 
 from insdesign.core import earth
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import dcm_from_euler, euler_from_dcm
 from insdesign.models.trajectory import (RAMP_MAX,

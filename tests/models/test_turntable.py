@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.design import load_design
+from insdesign.presentation.limits import load_summary
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError, InfeasibleDesignError
 from insdesign.presentation.limits import LIMITS, load_verdict, margin_text
 from insdesign.models.rotation import (Indexing,
@@ -82,7 +83,7 @@ def test_infeasible_law_is_diagnosed_with_numbers_and_time():
     load = turntable_load(law, tt)
     assert not load.feasible
     msg = load_verdict(load.margins)
-    assert load.summary()["message"] == msg
+    assert load_summary(load)["message"] == msg
     cf = sinusoid_peaks(2.40483, 2.0, 0.05, 0.002, 0.01)
     assert msg.startswith("This law is not feasible on this turntable: peak torque "
                           f"{cf['torque']:.3g} N*m > limit 0.4 N*m at t = ")
@@ -114,11 +115,11 @@ def test_margin_fractions():
     assert m.margin == pytest.approx(1 - m.peak / (20 * DEG))
     assert load.feasible
     # the swing, 275.6 of 300 deg, is the smallest margin (8%)
-    assert load.summary()["message"] == (
+    assert load_summary(load)["message"] == (
         "This law is feasible on this turntable; the smallest margin is 8% (swing "
         "276 deg <= limit 300 deg (axis z)).")
     assert margin_text(m) == "peak rate 7.21 deg/s <= limit 20 deg/s at t = 0.0 s (axis z)"
-    s = load.summary()
+    s = load_summary(load)
     assert s["feasible"] and {d["name"] for d in s["margins"]} == {
         "torque", "rate", "power", "angle_range"}
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from insdesign.cli import main
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import AnalysisUnavailableError, ArgumentError
 from insdesign.analyses.objective import NavigationObjective
 from insdesign.optimization import RotationProblem, make_family

@@ -10,7 +10,7 @@ import pytest
 
 from insdesign import optimization as opt
 from insdesign.cli.commands import optimize as cli_command
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import (AnalysisUnavailableError,
     ArgumentError,
     DesignError,

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from insdesign import cli
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.presentation.envelope import BODIES, ENVELOPE_KEYS, SCHEMA_VERSION, json_schema
 from insdesign.core.tables import read_table
 from insdesign.core.units import parse_unit

@@ -19,7 +19,7 @@ import pypdf
 import pypdfium2
 import pytest
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.reporting import write_report
 from insdesign.reporting import requirements as R
 from insdesign.reporting.context import ReportContext, Unavailable

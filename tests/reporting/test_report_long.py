@@ -4,7 +4,7 @@ independent analyses on a dask cluster (issue 12)."""
 import numpy as np
 import pytest
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.presentation.report_command import effort_sentences
 from insdesign.reporting import analyses, effort as eff_mod
 from insdesign.reporting.context import ReportContext

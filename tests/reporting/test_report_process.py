@@ -20,7 +20,7 @@ from pathlib import Path
 import pypdf
 import pytest
 
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.reporting import write_report
 from insdesign.reporting.context import ReportContext, Unavailable
 

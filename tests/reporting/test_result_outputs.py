@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import insdesign
-from insdesign.design import load_design
+from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
 from insdesign.analyses.modulation import analyze
 from insdesign.optimization import pareto_curve

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-STUDIES = Path(__file__).resolve().parent.parent / "studies"
+STUDIES = Path(__file__).resolve().parents[2] / "studies"
 SCRIPTS = sorted(p for p in STUDIES.glob("*.py") if p.name != "paths.py")
 _RUNS: dict[str, tuple] = {}
 UMASK = 0o022                         # the studies run under this umask: files are 0644

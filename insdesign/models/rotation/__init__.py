@@ -47,12 +47,8 @@ The piecewise laws are evaluated by compiled kernels made with
 :func:`insdesign.kernels.jit`, one implementation per law.
 """
 
-from insdesign.models.rotation.base import (DEFAULT_LAW,
-    LAWS,
-    RotationLaw,
-    design_fields,
-    optimizable_laws,
-    register_law)
+from insdesign.models.rotation.base import LAWS, RotationLaw, design_fields, optimizable_laws, register_law
+from insdesign.design.law_keys import DEFAULT_LAW
 from insdesign.models.rotation.geometry import C_bs_from_angles, angle_jacobian_s, table_rate_s
 # the laws, registered in this order (the order of the rotation.law choices)
 from insdesign.models.rotation.continuous import Continuous, NoRotation
@@ -60,13 +56,8 @@ from insdesign.models.rotation.reversing import (LaggedReversing,
     Reversing,
     TrapezoidalReversing)
 from insdesign.models.rotation.sinusoidal import Sinusoidal
-from insdesign.models.rotation.indexing import (SCHEME_SOURCES,
-    SCHEME_TIMINGS,
-    SCHEMES,
-    Indexing,
-    scheme_axes,
-    scheme_law,
-    scheme_positions)
+from insdesign.models.rotation.indexing import Indexing, scheme_axes, scheme_law, scheme_positions
+from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
 from insdesign.models.rotation.tabulated import Tabulated
 from insdesign.models.rotation.isolation import HeadingHistory, HeadingIsolated
 from insdesign.models.rotation.from_design import (MIN_SAMPLES,

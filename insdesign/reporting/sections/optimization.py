@@ -303,7 +303,7 @@ def _freeform_blocks(s: Section, ff: dict, unit: str) -> None:
 
 
 def _trade_chart(s: Section, ctx) -> None:
-    """The trade chart of every family (:func:`insdesign.core.figures.plot_trade`)
+    """The trade chart of every family (:func:`insdesign.optimization.trade_plot.plot_trade`)
     when the report has a trade table (an analysis named ``trade``)."""
     if "trade" not in getattr(ctx, "_providers", {}):
         return
@@ -311,7 +311,7 @@ def _trade_chart(s: Section, ctx) -> None:
     table = trade.get("result") if isinstance(trade, dict) else trade
     if table is None or not getattr(table, "rows", None):
         return
-    from insdesign.core.figures import plot_trade
+    from insdesign.optimization.trade_plot import plot_trade
 
     def draw(fig, rect):
         x0, y0, w, h = rect                  # room on the left for the family names

@@ -60,7 +60,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it into place only on success.
 
     A failure inside the block (``KeyboardInterrupt`` too) removes the temporary file,
-    and so does the forced exit of :mod:`insdesign.runtime.interrupt`, so ``path`` is either
+    and so does the forced exit of :mod:`insdesign.core.interrupt`, so ``path`` is either
     written whole or left as it was. The file gets the mode that the umask gives a new
     file (0644 under the usual umask 022), as ``open`` would, not ``mkstemp``'s 0600.
     """
@@ -76,8 +76,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     else:
         raise FileExistsError(errno.EEXIST, "no unused temporary name", str(tmp))
     os.close(fd)
-    from insdesign.runtime.interrupt import track, untrack
-    track(tmp)      # removed by a forced exit on a signal (insdesign.runtime.interrupt)
+    from insdesign.core.interrupt import track, untrack
+    track(tmp)      # removed by a forced exit on a signal (insdesign.core.interrupt)
     try:
         yield Path(tmp)
         os.replace(tmp, path)

@@ -6,7 +6,7 @@ The command line (:func:`insdesign.cli.main`) installs it with :func:`handling`:
 1. The first SIGINT (Ctrl-C) or SIGTERM is recorded (:func:`received`) and raised as
    ``KeyboardInterrupt`` in the main thread. Every executor (:mod:`insdesign.runtime.executor`)
    and the report's worker stop their worker processes on it, the atomic writers
-   (:func:`insdesign.runtime.files.atomic_path`) remove their temporary files, and the command
+   (:func:`insdesign.core.files.atomic_path`) remove their temporary files, and the command
    exits 130 (SIGINT) or 143 (SIGTERM), 128 + the signal number.
 2. An error that an interrupted compiled kernel leaves behind (numba's
    ``SystemError: ... returned a result with an exception set``) or an analysis that
