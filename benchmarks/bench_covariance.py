@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
-from insdesign.models.trajectory import build_trajectory
 from insdesign.api import load_design
-from insdesign.models.rotation import law_from_design
+from insdesign.models import error_model as em
 from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.rotation import law_from_design
+from insdesign.models.trajectory import build_trajectory
 
 # the figure-1 sweep is the study's own function (studies/ is a folder of scripts)
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "studies"))

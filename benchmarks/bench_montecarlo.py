@@ -15,8 +15,8 @@ import argparse
 import os
 import time
 
-from insdesign.api import load_design
 from insdesign.analyses.montecarlo import nonlinear_monte_carlo
+from insdesign.api import load_design
 from insdesign.presentation.montecarlo import agreement_text, interval_text
 
 

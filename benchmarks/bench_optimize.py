@@ -37,6 +37,7 @@ import time
 
 import numpy as np
 
+
 def freeform() -> None:
     """The free-form law (issue 20, target 30 s), in this process: its own best sinusoid,
     the NLP and its checks, wall and CPU."""
@@ -124,6 +125,7 @@ def per_law(n: int) -> None:
 def profile() -> None:
     import cProfile
     import pstats
+
     from insdesign.cli import main
     pr = cProfile.Profile()
     pr.enable()

@@ -19,7 +19,8 @@ import time
 import numpy as np
 
 from insdesign.analyses.modulation import analyze
-from insdesign.models.rotation import (Continuous,
+from insdesign.models.rotation import (
+    Continuous,
     Indexing,
     LaggedReversing,
     NoRotation,
@@ -27,7 +28,8 @@ from insdesign.models.rotation import (Continuous,
     Sinusoidal,
     Tabulated,
     TrapezoidalReversing,
-    scheme_positions)
+    scheme_positions,
+)
 
 D = math.pi / 180.0
 

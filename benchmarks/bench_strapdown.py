@@ -61,13 +61,13 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--no-sweep", action="store_true", help="skip the 19-amplitude sweep")
     args = p.parse_args(argv)
-    from insdesign.api import load_design
-    from insdesign.models.imu.errors import ImuErrors, body_terms, synthesize_increments
-    from insdesign.models.rotation import Sinusoidal, law_from_design
-    from insdesign.models.imu.spec import ImuSpec
     from insdesign.analyses.simulation import clear_truth_cache, imu_truth, simulate
-    from insdesign.models.strapdown import mechanize
+    from insdesign.api import load_design
     from insdesign.core.frames import C_ne_from_position
+    from insdesign.models.imu.errors import ImuErrors, body_terms, synthesize_increments
+    from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.rotation import Sinusoidal, law_from_design
+    from insdesign.models.strapdown import mechanize
 
     d = load_design()
     cmd = "python benchmarks/bench_strapdown.py"

@@ -59,11 +59,13 @@ from insdesign.core.conventions import frames_rst as _frames_rst
 __doc__ = __doc__.replace("{frames}", _frames_rst())
 
 from insdesign._version import __version__
-from insdesign.core.errors import (DesignError,
+from insdesign.core.errors import (
+    DesignError,
     InfeasibleDesignError,
     InfeasibleLawWarning,
     InsDesignError,
-    UnitError)
+    UnitError,
+)
 
 #: The top-level API, in the order of the docs (functions of :mod:`insdesign.api`).
 _API = ("load_design", "simulate", "covariance", "budget", "monte_carlo", "optimize",

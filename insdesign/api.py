@@ -34,7 +34,8 @@ the same (a warning on stderr and in the JSON ``warnings``; ``--strict`` exits 2
 :func:`check_law`. :func:`optimize` looks for a law that fits, so the design's own law does
 not matter to it; :func:`report` states the infeasible law on its title page and summary.
 The building blocks (:func:`insdesign.analyses.covariance.covariance_analysis`,
-:func:`insdesign.analyses.simulation.simulate`, :func:`insdesign.analyses.modulation.analyze`) never consult
+:func:`insdesign.analyses.simulation.simulate`,
+:func:`insdesign.analyses.modulation.analyze`) never consult
 the turntable: they compute what they are given, as the CLI does.
 
 Importing :mod:`insdesign` stays fast: these functions, and the modules behind them, are
@@ -47,9 +48,9 @@ import os
 import warnings
 from typing import Any, Sequence
 
+from insdesign.core.errors import ArgumentError, InfeasibleDesignError, InfeasibleLawWarning
 from insdesign.design import Design
 from insdesign.design import load_design as _load_fields
-from insdesign.core.errors import ArgumentError, InfeasibleDesignError, InfeasibleLawWarning
 
 __all__ = ["load_design", "simulate", "covariance", "budget", "monte_carlo", "optimize",
            "report", "as_design", "check_law", "law_problem", "law_warning_text"]

@@ -36,18 +36,17 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import paths  # noqa: E402
-
 import matplotlib  # noqa: E402
+import paths  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from scipy.special import j0  # noqa: E402
 
-from insdesign.models.error_model import ErrorStateLayout, discretize, fitted_slope, propagate
-from insdesign.core.errors import ArgumentError  # noqa: E402
 from insdesign.analyses.modulation import J0_ZERO  # noqa: E402
+from insdesign.core.errors import ArgumentError  # noqa: E402
 from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.models.error_model import ErrorStateLayout, discretize, fitted_slope, propagate
 from insdesign.models.rotation import NoRotation, Sinusoidal  # noqa: E402
 from insdesign.models.trajectory import stationary_trajectory  # noqa: E402
 
@@ -199,10 +198,10 @@ def linear(amps: np.ndarray, duration: float) -> dict:
 
 def nonlinear(amps: np.ndarray, duration: float, rate: float) -> dict:
     """Growth ratios from the nonlinear simulation (1)-(4), constant horizontal gyro bias."""
+    from insdesign.analyses.simulation import simulate
     from insdesign.api import load_design
     from insdesign.models.imu.errors import ImuErrors
     from insdesign.models.rotation import NoRotation, Sinusoidal
-    from insdesign.analyses.simulation import simulate
     d = load_design(None, ["mission.profile=stationary", "mission.segments=[]",
                            f'mission.duration="{duration:.0f} s"', 'mission.latitude="55 deg"',
                            'mission.altitude="0 m"', 'mission.heading="0 deg"',

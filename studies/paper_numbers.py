@@ -33,22 +33,23 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import paths  # noqa: E402
-
 import matplotlib  # noqa: E402
+import paths  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from insdesign import __version__  # noqa: E402
-from insdesign.analyses.modulation import (J0_ZERO,
+from insdesign.analyses.modulation import (
+    J0_ZERO,
     analyze,
     compensating_amplitudes,
     mean_rate_ratio,
-    sinusoidal_residual)
+    sinusoidal_residual,
+)
 from insdesign.core.files import atomic_path, dumps  # noqa: E402
-from insdesign.reporting.provenance import git_commit  # noqa: E402
 from insdesign.models.rotation import LaggedReversing, Reversing, Sinusoidal  # noqa: E402
+from insdesign.reporting.provenance import git_commit  # noqa: E402
 
 DEG = math.pi / 180.0
 RATE = 6.0 * DEG        # the paper's uniform-law rate [rad/s]

@@ -48,20 +48,19 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import paths  # noqa: E402
-
 import matplotlib  # noqa: E402
+import paths  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from insdesign.core import earth  # noqa: E402
 from insdesign.analyses.covariance import covariance_analysis  # noqa: E402
-from insdesign.design import load_design  # noqa: E402
 from insdesign.analyses.modulation import modulation_metrics, schuler_cycle_warnings  # noqa: E402
-from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
-from insdesign.models.rotation import NoRotation, scheme_law  # noqa: E402
 from insdesign.analyses.simulation import simulate  # noqa: E402
+from insdesign.core import earth  # noqa: E402
+from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.design import load_design  # noqa: E402
+from insdesign.models.rotation import NoRotation, scheme_law  # noqa: E402
 
 DEG = math.pi / 180.0
 LAT = 34.0 * DEG

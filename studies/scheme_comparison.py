@@ -34,18 +34,17 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import paths  # noqa: E402
-
 import matplotlib  # noqa: E402
+import paths  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from insdesign.models import rotation as R  # noqa: E402
-from insdesign.design import load_design  # noqa: E402
-from insdesign.models.error_model import constant_error_response  # noqa: E402
 from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics  # noqa: E402
 from insdesign.core.files import dumps, write_text_atomic  # noqa: E402
+from insdesign.design import load_design  # noqa: E402
+from insdesign.models import rotation as R  # noqa: E402
+from insdesign.models.error_model import constant_error_response  # noqa: E402
 from insdesign.models.trajectory import build_trajectory  # noqa: E402
 from insdesign.models.turntable import Turntable, turntable_load  # noqa: E402
 

@@ -33,15 +33,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from paths import output, save_figure  # noqa: E402
 
 from insdesign import __version__  # noqa: E402
-from insdesign.design import load_design  # noqa: E402
-from insdesign.core.errors import InfeasibleDesignError  # noqa: E402
-from insdesign.analyses.objective import NavigationObjective  # noqa: E402
 from insdesign.analyses.modulation import J0_ZERO  # noqa: E402
-from insdesign.optimization import (RotationProblem,
-    freeform_law,
-    optimize_rotation,
-    pareto_curve)
+from insdesign.analyses.objective import NavigationObjective  # noqa: E402
+from insdesign.core.errors import InfeasibleDesignError  # noqa: E402
 from insdesign.core.files import to_jsonable, write_text_atomic  # noqa: E402
+from insdesign.design import load_design  # noqa: E402
+from insdesign.optimization import RotationProblem, freeform_law, optimize_rotation, pareto_curve
 from insdesign.presentation.optimum import relaxing_buys  # noqa: E402
 
 DEG = math.pi / 180

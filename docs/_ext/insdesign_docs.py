@@ -134,8 +134,8 @@ def grades_rst() -> str:
 
 def plausibility_rst() -> str:
     """The plausibility bounds of each sensor key per grade, and of the turntable keys."""
-    from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
     from insdesign.design.imu_keys import GRADE_NAMES
+    from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
     out = [".. list-table::", "   :header-rows: 1", "", "   * - key", "     - unit"]
     out += [f"     - ``{g}``" for g in GRADE_NAMES] + ["     - any grade (refused beyond)"]
     for key in SENSOR_BANDS:

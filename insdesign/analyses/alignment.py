@@ -73,8 +73,13 @@ from numpy.typing import ArrayLike, NDArray
 from insdesign.core import earth
 from insdesign.core.errors import ArgumentError
 from insdesign.core.tables import Tabular
-from insdesign.design.alignment_keys import (ALIGNMENT_FIELDS, MODES, ROTATIONS, check_design,
-                                             resolve_auto)
+from insdesign.design.alignment_keys import (
+    ALIGNMENT_FIELDS,
+    MODES,
+    ROTATIONS,
+    check_design,
+    resolve_auto,
+)
 
 __all__ = ["ALIGNMENT_FIELDS", "MODES", "ROTATIONS", "PRIOR_TERMS", "WHITE_TERMS",
            "AlignmentResult", "AlignmentSources", "align", "alignment_sources",
@@ -372,8 +377,8 @@ def alignment_sources(design, *, layout=None, law=None, spec=None,
     AlignmentSources
     """
     from insdesign.models.error_model.layout import ErrorStateLayout
-    from insdesign.models.rotation import law_from_design
     from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.rotation import law_from_design
     spec = ImuSpec.from_design(design) if spec is None else spec
     law = law_from_design(design) if law is None else law
     if layout is None:
@@ -442,8 +447,8 @@ def align(design, *, layout=None, law=None, spec=None, step: float | None = None
     """
     from insdesign.models.error_model.layout import ErrorStateLayout
     from insdesign.models.error_model.pinson import NAV_STATES, NAV_UNITS
-    from insdesign.models.rotation import law_from_design
     from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.rotation import law_from_design
     spec = ImuSpec.from_design(design) if spec is None else spec
     law = law_from_design(design) if law is None else law
     if layout is None:

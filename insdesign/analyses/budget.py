@@ -70,17 +70,20 @@ from types import SimpleNamespace
 import numpy as np
 from numpy.typing import NDArray
 
-from insdesign.analyses.covariance import (angle_sensor_attitude,
+from insdesign.analyses.alignment import WHITE_TERMS, alignment_sources, split_prior
+from insdesign.analyses.covariance import (
+    WINDOW_STEPS,
+    alignment_settings,
+    angle_sensor_attitude,
     cep_from_covariance,
     linear_validity,
     mission_setup,
-    propagate_covariance)
-from insdesign.analyses.covariance import WINDOW_STEPS, alignment_settings
-from insdesign.analyses.alignment import WHITE_TERMS, alignment_sources, split_prior
-from insdesign.models.error_model.engine import block_attitude, discretize_windows
+    propagate_covariance,
+)
 from insdesign.core.errors import ArgumentError
 from insdesign.core.files import Progress
 from insdesign.core.tables import Tabular
+from insdesign.models.error_model.engine import block_attitude, discretize_windows
 
 __all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget",
            "source_colors"]
@@ -376,8 +379,9 @@ class BudgetResult(Tabular):
         sources, each source in one colour (:func:`source_colors`) in both panels, each
         bar labelled with its share and its own sigma [nmi] (``by`` is not used;
         ``labels`` maps the source and axis codes, and ``"source:<code>"`` for the legend,
-        to words: :func:`insdesign.presentation.budget.ranked_figure` gives them). ``kind="time"``: the stacked horizontal position variance [nmi^2] and
-        heading variance [arcmin^2] by group against time; the parts add up to the total.
+        to words: :func:`insdesign.presentation.budget.ranked_figure` gives them).
+        ``kind="time"``: the stacked horizontal position variance [nmi^2] and heading
+        variance [arcmin^2] by group against time; the parts add up to the total.
 
         Parameters
         ----------

@@ -52,21 +52,23 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import erf
 
-from insdesign.models.error_model.engine import (NAV_BLOCK,
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.core.files import Progress
+from insdesign.core.tables import TimeSeries
+from insdesign.core.units import to_unit
+from insdesign.kernels import jit
+from insdesign.models.error_model.engine import (
+    NAV_BLOCK,
     block_attitude,
     discretize_windows,
     embed_nav,
-    noise_densities)
-from insdesign.models.error_model.pinson import nav_indices
+    noise_densities,
+)
 from insdesign.models.error_model.layout import ErrorStateLayout
+from insdesign.models.error_model.pinson import nav_indices
 from insdesign.models.error_model.responses import fitted_slope
-from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.kernels import jit
-from insdesign.core.files import Progress
-from insdesign.core.tables import TimeSeries
 from insdesign.models.imu.spec import ImuSpec
 from insdesign.models.trajectory import build_trajectory
-from insdesign.core.units import to_unit
 
 __all__ = ["CovarianceResult", "covariance_analysis", "cep_from_covariance",
            "propagate_covariance", "mission_setup", "SMALL_ANGLE_LIMIT", "linear_validity",
@@ -512,8 +514,9 @@ def mission_setup(design, trajectory=None, *, law=None, terms=None,
         elif tuple(alignment.sensor_names) != tuple(layout.names[nn:]) or \
                 tuple(alignment.state_names) != tuple(layout.names[:nn]):
             raise ArgumentError("alignment was computed for other error states than this "
-                                "analysis; compute it with insdesign.analyses.alignment.align(design, "
-                                "layout=...) on the same layout")
+                                "analysis; compute it with "
+                                "insdesign.analyses.alignment.align(design, layout=...) on "
+                                "the same layout")
         P0 = np.array(alignment.P_nav, float)
         Pnz0 = np.array(alignment.P_nz, float) if np.any(alignment.P_nz) else None
         sz0 = np.asarray(alignment.sensor_sigma, float)   # rate random walks: K sqrt(T)

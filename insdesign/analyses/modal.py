@@ -23,10 +23,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-import control as ct
 
 from insdesign.core import earth
 from insdesign.models.error_model.pinson import nav_state_names

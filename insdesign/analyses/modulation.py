@@ -64,10 +64,21 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import j0, jn_zeros
 
+# metrics beyond the mean (insdesign.analyses.modulation_metrics), re-exported here
+from insdesign.analyses.modulation_metrics import (
+    BAND_WIDTH,
+    HARMONIC_THRESHOLD,
+    SCHULER_ENVELOPE,
+    ModulationMetrics,
+    Resonance,
+    SchulerCycle,
+    modulation_metrics,
+    schuler_cycle_resonances,
+    schuler_cycle_warnings,
+)
 from insdesign.core.errors import ArgumentError
 from insdesign.core.tables import Tabular
 from insdesign.models.rotation import RotationLaw
-
 
 # ------------------------------------------------------------------ closed forms
 
@@ -596,21 +607,6 @@ def analyze(law: RotationLaw, C_nb: ArrayLike | Callable | None = None,
         swing=swing, swing_span=span, needs_slip_rings=needs_slip,
         angle_range=rng, cable_ok=ok, quadrature=how, abserr=abserr)
 
-
-# ------------------------------------------------------------------ metrics beyond the mean
-# (in insdesign.analyses.modulation_metrics, re-exported here)
-
-from insdesign.analyses.modulation_metrics import (BAND_WIDTH,
-    DEFAULT_DURATION,
-    HARMONIC_THRESHOLD,
-    HARMONICS,
-    SCHULER_ENVELOPE,
-    ModulationMetrics,
-    Resonance,
-    SchulerCycle,
-    modulation_metrics,
-    schuler_cycle_resonances,
-    schuler_cycle_warnings)
 
 
 __all__ = ["analyze", "ModulationResult", "sinusoidal_residual", "compensating_amplitudes",

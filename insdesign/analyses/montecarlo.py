@@ -58,11 +58,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.analyses.covariance import WINDOW_STEPS, mission_setup, radius_of_probability
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.core.tables import Tabular
+from insdesign.kernels import jit
 from insdesign.models.error_model.engine import discretize_windows, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
-from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.kernels import jit
-from insdesign.core.tables import Tabular
 from insdesign.models.imu.spec import ImuSpec
 from insdesign.models.trajectory import build_trajectory
 
@@ -388,10 +388,10 @@ def _nonlinear_run(item) -> tuple[NDArray, NDArray, NDArray]:
     """One run (module level, so that the process pool and dask can call it): ``item`` is
     ``(token, design, law, alignment, seed, index, rate, output_step)``. Returns
     ``(t, east, north)``."""
-    from insdesign.runtime.executor import run_seed
+    from insdesign.analyses.simulation import simulate
     from insdesign.models.imu.errors import ImuErrors
     from insdesign.models.imu.spec import ImuSpec
-    from insdesign.analyses.simulation import simulate
+    from insdesign.runtime.executor import run_seed
     token, design, law, alignment, seed, index, rate, output_step = item
     if token not in _ENSEMBLE_LAW:
         _ENSEMBLE_LAW.clear()
@@ -445,9 +445,9 @@ def nonlinear_monte_carlo(design, runs: int | None = None, seed: int | None = No
     NonlinearMonteCarloResult
     """
     from insdesign.analyses.alignment import align
-    from insdesign.runtime.executor import executor_for, run_seed
-    from insdesign.models.rotation import law_from_design
     from insdesign.analyses.simulation import mission_trajectory
+    from insdesign.models.rotation import law_from_design
+    from insdesign.runtime.executor import executor_for, run_seed
     runs = int(design.analysis.monte_carlo_runs if runs is None else runs)
     if runs < 1:
         raise DesignError(f"needs at least 1 run, got {runs}", "analysis.monte_carlo_runs")
@@ -487,8 +487,8 @@ def nonlinear_monte_carlo(design, runs: int | None = None, seed: int | None = No
                                               dtype=np.int64), P2, settings)
 def _run_batch(item: dict) -> NDArray:
     """The recorded errors (runs, len(rec), nn) of one batch of runs (an executor item)."""
-    from insdesign.runtime.executor import run_seed
     from insdesign.models.rotation import law_from_design
+    from insdesign.runtime.executor import run_seed
     design = item["design"]
     spec = ImuSpec.from_design(design)
     law = law_from_design(design) if item["law"] is None else item["law"]

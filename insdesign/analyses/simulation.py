@@ -8,7 +8,8 @@ alignment leaves (:func:`initial_errors`; none for a perfect alignment), and com
 result with the truth at ``analysis.output_step``.
 
 The mission streams through these stages in chunks of :data:`CHUNK_STEPS` IMU steps
-(:class:`insdesign.models.imu.errors.IncrementStream`, :class:`insdesign.models.imu.errors.ErrorStream`,
+(:class:`insdesign.models.imu.errors.IncrementStream`,
+:class:`insdesign.models.imu.errors.ErrorStream`,
 :class:`insdesign.models.strapdown.Mechanizer`), and only the output instants are kept: memory
 is O(outputs), whatever the mission's length or IMU rate, and the results do not depend
 on the chunk size. The comparison with the truth runs in blocks of
@@ -40,15 +41,17 @@ from numpy.typing import NDArray
 
 from insdesign.core import earth
 from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.core.frames import (C_ne_from_position,
+from insdesign.core.frames import (
+    C_ne_from_position,
     dcm_to_quat,
     euler_from_dcm,
     quat_from_rotvec,
     quat_mult,
     quat_to_dcm,
-    quat_to_rotvec)
-from insdesign.models.imu.errors import ImuErrors, IncrementStream
+    quat_to_rotvec,
+)
 from insdesign.core.tables import Tabular, TimeSeries
+from insdesign.models.imu.errors import ImuErrors, IncrementStream
 from insdesign.models.rotation import C_bs_from_angles, RotationLaw, law_from_design
 from insdesign.models.strapdown import Mechanizer
 from insdesign.models.trajectory import build_trajectory
@@ -605,8 +608,8 @@ def _law_sweep(design, laws, axis, errors, seed, quiet, executor, label):
     """Runs of ``laws`` and of no rotation about ``axis`` through the executor: the
     reference run, the final position errors (K, 3), the final horizontal errors (K,),
     the signed ratios to the reference, and the error realisation."""
-    from insdesign.runtime.executor import executor_for
     from insdesign.models.rotation import NoRotation
+    from insdesign.runtime.executor import executor_for
     err = _errors_from(design, errors, seed)
     ex = executor_for(design) if executor is None else executor
     items = [(design, err, NoRotation(axis), True)] + [(design, err, lw, False)

@@ -39,7 +39,8 @@ that is a directory, under a file or a broken link, or in a folder where no file
 created is an error (exit 2) naming the problem. A folder on the way that does not exist
 is created when the file is written, and the command says so first (``insdesign: note:
 the folder 'out' does not exist; it is created when the report is written``; not with
-``-q``); a report that cannot be written removes the folders it made. Progress goes to stderr on a terminal, never with ``-q``.
+``-q``); a report that cannot be written removes the folders it made. Progress goes to
+stderr on a terminal, never with ``-q``.
 
 The commands are adapters (:mod:`insdesign.cli.commands`): design -> analysis ->
 presentation (:mod:`insdesign.presentation`). An import error of insdesign's own modules
@@ -55,16 +56,18 @@ import textwrap
 from typing import Sequence
 
 from insdesign import __version__
-from insdesign.core.errors import (AnalysisUnavailableError,
-    ClusterError,
-    DesignError,
-    InfeasibleDesignError,
-    InsDesignError,
-    OptionalDependencyError)
 from insdesign.cli import commands
 from insdesign.cli.budget import budget as _budget
 from insdesign.cli.commands import CommandResult
 from insdesign.cli.montecarlo import montecarlo as _montecarlo
+from insdesign.core.errors import (
+    AnalysisUnavailableError,
+    ClusterError,
+    DesignError,
+    InfeasibleDesignError,
+    InsDesignError,
+    OptionalDependencyError,
+)
 
 __all__ = ["main", "COMMANDS", "EXIT_CODES", "CommandResult"]
 

@@ -3,9 +3,9 @@
 
 from __future__ import annotations
 
+from insdesign.cli.commands import CommandResult, _quiet
 from insdesign.presentation import budget as pbud
 from insdesign.presentation.covariance import validity_notes
-from insdesign.cli.commands import CommandResult, _quiet
 
 __all__ = ["budget"]
 

@@ -9,7 +9,6 @@ formatting of their own.
 from __future__ import annotations
 
 import contextlib
-
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -61,8 +60,8 @@ def check(design, args) -> CommandResult:
     """``insdesign check``: the normalised design, once its route is known to be flyable."""
     from insdesign.models.trajectory import build_trajectory
     build_trajectory(design)  # the route must be flyable (bank, climb, poles)
-    from insdesign.models.imu.allan import imu_allan
     from insdesign.design import SCHEMA
+    from insdesign.models.imu.allan import imu_allan
     from insdesign.models.imu.spec import ImuSpec
     noise = imu_allan(ImuSpec.from_design(design))      # the sensor noise, Allan terms
     return CommandResult(pdesign.check_json(design, SCHEMA, noise),
@@ -72,12 +71,11 @@ def check(design, args) -> CommandResult:
 def modulation(design, args) -> CommandResult:
     """``insdesign modulation``: the modulation analysis of the design's law, with the
     body level at the mission's initial heading."""
-    from insdesign.core.frames import dcm_from_euler
-    from insdesign.analyses.modulation import analyze
-    from insdesign.models.rotation import law_from_design
     import math
 
-    from insdesign.analyses.modulation import modulation_metrics
+    from insdesign.analyses.modulation import analyze, modulation_metrics
+    from insdesign.core.frames import dcm_from_euler
+    from insdesign.models.rotation import law_from_design
     from insdesign.models.trajectory import build_trajectory
     heading = design.mission.heading or 0.0
     law = law_from_design(design)
@@ -196,8 +194,8 @@ def _counting(objective, args, label: str):
 def _freeform(design, ob, out_path) -> CommandResult:
     """``insdesign optimize --family freeform``: the error-optimal free-form law
     (:func:`insdesign.optimization.freeform.freeform_optimum`), beside the best sinusoid."""
-    from insdesign.optimization.freeform import freeform_optimum
     from insdesign.models.rotation import law_from_design
+    from insdesign.optimization.freeform import freeform_optimum
     res = freeform_optimum(design, ob)
     try:
         current = ob.sigma(law_from_design(design))

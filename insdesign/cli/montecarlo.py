@@ -1,13 +1,14 @@
 """``insdesign montecarlo [DESIGN] --runs N [--workers N] [--scheduler ADDRESS]``: the
-nonlinear Monte Carlo (adapter: design -> :func:`insdesign.analyses.montecarlo.nonlinear_monte_carlo`
+nonlinear Monte Carlo (adapter: design ->
+:func:`insdesign.analyses.montecarlo.nonlinear_monte_carlo`
 -> :mod:`insdesign.presentation.montecarlo`)."""
 
 from __future__ import annotations
 
 import argparse
 
-from insdesign.presentation import montecarlo as pmc
 from insdesign.cli.commands import CommandResult, _quiet
+from insdesign.presentation import montecarlo as pmc
 
 __all__ = ["montecarlo", "add_arguments"]
 

@@ -24,8 +24,8 @@ EDGE_ROWS = 5
 
 def _display(v: np.ndarray, unit: str) -> tuple[np.ndarray, str]:
     """``v`` [SI ``unit``] in the unit a person reads, and that unit."""
-    from insdesign.core.units import to_unit
     from insdesign.core.figures import display_unit, time_unit
+    from insdesign.core.units import to_unit
     if v.dtype.kind not in "fiu" or not unit or unit == "1":
         return v, unit
     shown = time_unit(v) if unit == "s" else display_unit(v, unit)

@@ -9,10 +9,20 @@ parameters, its swing on the cable) are :func:`insdesign.models.check.check_desi
 :func:`insdesign.load_design` and the command line run after this layer's.
 """
 
-from insdesign.design.document import (EXECUTION_KEYS, MAX_DURATION, SCHEMA,
-                                       SECTIONS, Design, apply_overrides, builtin_designs,
-                                       default_design, load_design, override_key,
-                                       override_list, toml_value)
+from insdesign.design.document import (
+                                       EXECUTION_KEYS,
+                                       MAX_DURATION,
+                                       SCHEMA,
+                                       SECTIONS,
+                                       Design,
+                                       apply_overrides,
+                                       builtin_designs,
+                                       default_design,
+                                       load_design,
+                                       override_key,
+                                       override_list,
+                                       toml_value,
+)
 from insdesign.design.law_keys import LAW_KEYS
 
 __all__ = ["Design", "load_design", "default_design", "builtin_designs", "SCHEMA",

@@ -51,9 +51,16 @@ from insdesign.design.alignment_keys import resolve_auto as resolve_alignment_au
 from insdesign.design.imu_keys import IMU_FIELDS, check_datasheet, check_signs, grade_values
 from insdesign.design.law_keys import LAW_KEYS, check_law_keys, design_fields
 from insdesign.design.plausibility import ALLOW_KEY, check_plausible
-from insdesign.design.schema import (NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field,
-                                     quantity)
-from insdesign.design.scope import reads, readers, selector_of, what_it_reads
+from insdesign.design.schema import (
+    NONNEGATIVE,
+    POSITIVE,
+    Field,
+    flatten,
+    hint,
+    parse_field,
+    quantity,
+)
+from insdesign.design.scope import readers, reads, selector_of, what_it_reads
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -18,7 +18,15 @@ import numpy as np
 
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.format import format_quantity
-from insdesign.design.schema import NONNEGATIVE, POSITIVE, Field, flatten, hint, parse_field, quantity
+from insdesign.design.schema import (
+    NONNEGATIVE,
+    POSITIVE,
+    Field,
+    flatten,
+    hint,
+    parse_field,
+    quantity,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -51,8 +51,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from insdesign.core.errors import ArgumentError
-from insdesign.models.error_model.pinson import VERTICAL_CHANNELS, baro_gains
 from insdesign.kernels import baro_loop, jit, nav_terms, q_rotate, qmul, qrotvec, radii
+from insdesign.models.error_model.pinson import VERTICAL_CHANNELS, baro_gains
 
 #: Vertical channel modes of the kernel: the options of
 #: :data:`insdesign.models.error_model.pinson.VERTICAL_CHANNELS`, numbered in their order.

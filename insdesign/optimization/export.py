@@ -54,9 +54,9 @@ def write_design(design, opt, path: str | Path):
         When ``opt`` has no law (a failed solve), or ``path`` cannot be written (key
         ``--write-design``; nothing is written then).
     """
+    from insdesign.core.files import write_text_atomic
     from insdesign.design import load_design
     from insdesign.models.check import check_design
-    from insdesign.core.files import write_text_atomic
     if opt.get("law") is None:
         raise DesignError(f"the optimum has no law to write (status {opt.status}: "
                           f"{opt.message})", "--write-design")

@@ -38,25 +38,26 @@ torque loses the yaw acceleration (:mod:`insdesign.models.rotation.isolation`).
 from __future__ import annotations
 
 import math
-
 import sys
 
 import numpy as np
 
-from insdesign.core.errors import AnalysisUnavailableError, DesignError
 from insdesign.analyses.modulation import J0_ZERO  # the paper's amplitude, eq. (13); re-exported
-from insdesign.models.rotation import (SCHEME_TIMINGS,
+from insdesign.core.errors import AnalysisUnavailableError, DesignError
+from insdesign.models.rotation import (
+    SCHEME_TIMINGS,
     SCHEMES,
     Continuous,
     Indexing,
     Sinusoidal,
     TrapezoidalReversing,
     scheme_axes,
-    scheme_positions)
+    scheme_positions,
+)
 from insdesign.models.rotation.isolation import HeadingHistory, HeadingIsolated
 from insdesign.models.turntable import Turntable, VehicleMotion, vehicle_torque_bounds
 from insdesign.optimization import registry as _registry
-from insdesign.optimization.registry import family_axes, family_name  # noqa: F401 (re-exported)
+from insdesign.optimization.registry import FREEFORM, family_axes, family_name  # noqa: F401 (re-exported)
 from insdesign.optimization.result import Infeasibility
 
 
@@ -83,7 +84,6 @@ def _amplitude_max(angle_range: float) -> float:
     return float(min(2 * math.pi, angle_range / 2))
 
 
-from insdesign.optimization.registry import FREEFORM  # noqa: F401 (re-exported)
 #: Accepted other names of families.
 ALIASES = _registry.ALIASES
 #: Axes of each indexing family.

@@ -55,19 +55,22 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import OptimizeResult
 
-from insdesign.core.errors import ArgumentError
 from insdesign.analyses.objective import NavigationObjective
+from insdesign.core.errors import ArgumentError
 from insdesign.models.rotation import Sinusoidal, Tabulated
-from insdesign.models.turntable import (Turntable,
+from insdesign.models.turntable import (
+    Turntable,
     design_motion,
     turntable_load,
-    vehicle_torque_bounds)
+    vehicle_torque_bounds,
+)
 from insdesign.optimization import result as st
 from insdesign.optimization.freeform_ocp import FreeformObjective, InitialState, spline_basis
 from insdesign.optimization.result import Infeasibility
 
 #: IPOPT settings (limited-memory Hessian: the objective's exact Hessian is dense in the
-#: knots and costs N reverse sweeps). The objective is flat near the optimum (the variance moves by a few 1e-3 over the
+#: knots and costs N reverse sweeps). The objective is flat near the optimum (the variance
+#: moves by a few 1e-3 over the
 #: whole search), so IPOPT accepts a point once the variance (scaled to 1 at the start)
 #: changes by less than 1e-5 over 3 iterations (5e-6 of sigma: about 2 cm on the
 #: default design).
@@ -410,8 +413,8 @@ def freeform_law(design, intervals: int = KNOTS, objective: NavigationObjective 
                 kn, scale, load, law, sig = a_start, 1.0, start_load, start_law, s0
         if m == 1:
             base = kn
-        rec = {"period": T, "knots": int(kn.size), "objective": sig, "solver_status": stats.get("return_status",
-                                                                          "unknown"),
+        rec = {"period": T, "knots": int(kn.size), "objective": sig,
+               "solver_status": stats.get("return_status", "unknown"),
                "iterations": its, "scale": scale, "feasible": bool(load.feasible)}
         candidates.append(rec)
         if best is None or sig < best[0]:

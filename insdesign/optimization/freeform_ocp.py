@@ -40,14 +40,16 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from insdesign.core.errors import ArgumentError
-from insdesign.analyses.objective import (DEFAULT_WINDOW,
+from insdesign.analyses.objective import (
+    DEFAULT_WINDOW,
     OBJECTIVES,
     SOURCES,
     end_times,
     error_dynamics,
     horizontal_kernel,
-    reference_path)
+    reference_path,
+)
+from insdesign.core.errors import ArgumentError
 from insdesign.models.imu.spec import ImuSpec
 
 __all__ = ["FreeformObjective", "InitialState", "spline_basis"]

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from insdesign.core.errors import ArgumentError, InfeasibleDesignError
 from insdesign.analyses.objective import NavigationObjective
+from insdesign.core.errors import ArgumentError, InfeasibleDesignError
 from insdesign.core.tables import Tabular
 from insdesign.optimization import result as st
 from insdesign.optimization.problem import RotationProblem

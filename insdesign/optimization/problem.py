@@ -31,33 +31,34 @@ import time
 import casadi as ca
 import numpy as np
 
-from insdesign.core.errors import (AnalysisUnavailableError,
-    ArgumentError,
-    InfeasibleDesignError)
 from insdesign.analyses.objective import NavigationObjective
+from insdesign.core.errors import AnalysisUnavailableError, ArgumentError, InfeasibleDesignError
 from insdesign.models.limits import LIMITS
-from insdesign.models.turntable import (Turntable,
+from insdesign.models.turntable import (
+    Turntable,
     design_motion,
     turntable_load,
-    vehicle_torque_bounds)
+    vehicle_torque_bounds,
+)
 from insdesign.optimization import result as st
+from insdesign.optimization.callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
 from insdesign.optimization.design_law import design_x, table_axes
-from insdesign.optimization.families import (J0_ZERO,
+from insdesign.optimization.families import (
+    J0_ZERO,
     Family,
     design_family,
     family_name,
     family_options,
     make_family,
-    num_max)
-from insdesign.optimization.callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
+    num_max,
+)
 from insdesign.optimization.result import Infeasibility, RotationOptimum
-from insdesign.optimization.scan import (TRUST_CELLS,
-    ZOOM_BASINS,
-    ZOOM_LEVELS,
+from insdesign.optimization.scan import (
     _basins,
-    _spacing,
+    _spacing,  # noqa: F401 (the constants re-exported)
     _trust_box,
-    _zoom)  # noqa: F401 (the constants re-exported)
+    _zoom,
+)
 
 # The objective is sampled on the grid of the error model: smooth in a law's parameters
 # between the instants where a phase boundary crosses a sample, and rippled by the
@@ -173,8 +174,9 @@ class RotationProblem:
         vals = {}
         for k, v in changes.items():
             if k not in Turntable.__dataclass_fields__ or k == "block_inertia":
+                names = [f for f in Turntable.__dataclass_fields__ if f != "block_inertia"]
                 raise ArgumentError(f"unknown turntable parameter {k!r}; accepted: "
-                                    f"{', '.join(f for f in Turntable.__dataclass_fields__ if f != 'block_inertia')}")
+                                    f"{', '.join(names)}")
             arr = np.array(getattr(self.tt, k), float)
             if np.ndim(v) == 0:
                 for ax in self.axes:

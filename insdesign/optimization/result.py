@@ -17,8 +17,8 @@ import numpy as np
 from scipy.optimize import OptimizeResult
 
 from insdesign.core.errors import ArgumentError, InfeasibleDesignError
-from insdesign.optimization.infeasibility import infeasibility_message
 from insdesign.core.tables import Tabular
+from insdesign.optimization.infeasibility import infeasibility_message
 
 #: Peaks of :attr:`RotationOptimum.peaks` and their SI units.
 _PEAK_SI = {"torque": "N*m", "rate": "rad/s", "power": "W", "swing": "rad",

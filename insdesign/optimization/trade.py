@@ -17,8 +17,8 @@ from typing import Callable
 
 import numpy as np
 
-from insdesign.core.errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
 from insdesign.analyses.objective import NavigationObjective
+from insdesign.core.errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
 from insdesign.models.turntable import design_motion
 from insdesign.optimization.design_law import table_axes
 from insdesign.optimization.families import FAMILIES, design_family

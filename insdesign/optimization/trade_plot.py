@@ -65,8 +65,8 @@ def plot_trade(table: Any, ax: Any = None, objective_label: str | None = None):
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
     rows = list(table.rows)
     ok = sorted([r for r in rows if r.result is not None and np.isfinite(r.objective)],
                 key=lambda r: (not r.result.success, r.objective))

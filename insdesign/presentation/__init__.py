@@ -75,23 +75,29 @@ optimiser's from :func:`.optimum.constraint_rows`, :func:`.optimum.relaxing_buys
 :func:`.covariance.covariance_settings` and :func:`.simulation.simulation_info`.
 """
 
-from insdesign.core.format import (denoise,
-    fmt,
-    fmt_entry,
-    fmt_pct,
-    fmt_seconds,
-    format_quantity,
-    number)
-from insdesign.presentation.limits import (LIMITS,
-    Limit,
-    infeasibility_message,
-    infeasible_law_message,
-    load_verdict,
-    margin_text)
-from insdesign.presentation.optimum import (constraint_rows,
-    pareto_status_texts,
-    relaxing_buys,
-    relaxing_text)
+from insdesign.core.format import (
+                                   denoise,
+                                   fmt,
+                                   fmt_entry,
+                                   fmt_pct,
+                                   fmt_seconds,
+                                   format_quantity,
+                                   number,
+)
+from insdesign.presentation.limits import (
+                                   LIMITS,
+                                   Limit,
+                                   infeasibility_message,
+                                   infeasible_law_message,
+                                   load_verdict,
+                                   margin_text,
+)
+from insdesign.presentation.optimum import (
+                                   constraint_rows,
+                                   pareto_status_texts,
+                                   relaxing_buys,
+                                   relaxing_text,
+)
 
 __all__ = ["fmt", "number", "fmt_entry", "fmt_pct", "fmt_seconds", "format_quantity",
            "denoise", "LIMITS", "Limit", "margin_text", "load_verdict",

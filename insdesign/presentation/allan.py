@@ -11,8 +11,8 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from insdesign.core.units import to_unit
 from insdesign.core.format import fmt
+from insdesign.core.units import to_unit
 
 #: Display unit of the Allan deviation of each triad.
 ADEV_UNITS = {"gyro": "deg/h", "accel": "ug"}

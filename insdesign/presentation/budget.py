@@ -9,10 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from insdesign.presentation.covariance import (alignment_text,
-    covariance_settings,
-    settings_units)
 from insdesign.core.format import fmt, fmt_pct, number
+from insdesign.presentation.covariance import alignment_text, covariance_settings, settings_units
 
 #: Source code -> what a person reads.
 SOURCE_LABELS = {"bias": "turn-on bias", "gauss-markov": "Gauss-Markov bias",

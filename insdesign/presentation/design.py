@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from insdesign.presentation.allan import sensor_noise_json, sensor_noise_lines
 from insdesign.core.display import si_unit
+from insdesign.presentation.allan import sensor_noise_json, sensor_noise_lines
 
 
 def si_units(schema: Mapping[str, Any], keys) -> dict:

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from insdesign.models.limits import (LIMITS, Limit, infeasible_law_message, load_verdict,
-                                     margin_text)
+from insdesign.models.limits import LIMITS, Limit, infeasible_law_message, load_verdict, margin_text
 from insdesign.models.turntable import MARGIN_UNITS
 from insdesign.optimization.infeasibility import infeasibility_message, test_law_text
 

@@ -316,7 +316,8 @@ def optimum_text(opt: Any, relaxed: list | None = None) -> list[str]:
         lines.append(f"  {k:<14} {number(v, '12.5g', unit)}"
                      + ("" if unit == "1" else f" {unit}"))
     lines.append(f"  {'objective':<14} {number(opt.objective, '12.5g')} "
-                 f"{opt.objective_unit}  ({objective_text(opt.objective_kind, opt.objective_window)})")
+                 f"{opt.objective_unit}  "
+                 f"({objective_text(opt.objective_kind, opt.objective_window)})")
     for k in ("torque", "rate", "power", "swing", "mean_rate"):
         label = f"peak {k:<9}" if k in ("torque", "rate", "power") else f"{k:<14}"
         lines.append(f"  {label} {number(opt.peaks[k], '12.5g', PEAK_UNITS[k])} "

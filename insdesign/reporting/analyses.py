@@ -24,28 +24,32 @@ import numpy as np
 from insdesign.analyses.alignment import align
 from insdesign.analyses.budget import error_budget
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.core.errors import InsDesignError
-from insdesign.core.interrupt import check as check_interrupt, worker_init
 from insdesign.analyses.modal import gyro_bias_frequency_response, modal_analysis
-from insdesign.runtime.executor import SerialExecutor
 from insdesign.analyses.modulation import J0_ZERO, analyze, modulation_metrics
 from insdesign.analyses.montecarlo import monte_carlo, nonlinear_monte_carlo
 from insdesign.analyses.objective import NavigationObjective
-from insdesign.optimization import pareto_curve
-from insdesign.models.rotation import Sinusoidal, law_from_design
 from insdesign.analyses.simulation import simulate
+from insdesign.core.errors import InsDesignError
+from insdesign.core.interrupt import check as check_interrupt
+from insdesign.core.interrupt import worker_init
+from insdesign.models.rotation import Sinusoidal, law_from_design
 from insdesign.models.trajectory import build_trajectory
-from insdesign.models.turntable import (Turntable,
+from insdesign.models.turntable import (
+    Turntable,
     design_motion,
     turntable_load,
-    vehicle_torque_bounds)
-from insdesign.reporting.context import (NOT_REQUESTED,
+    vehicle_torque_bounds,
+)
+from insdesign.optimization import pareto_curve
+from insdesign.reporting.context import (
+    NOT_REQUESTED,
     UNAVAILABLE,
     ReportContext,
     Timed,
-    Unavailable)
+    Unavailable,
+)
 from insdesign.reporting.effort import ReportEffort, report_effort
-
+from insdesign.runtime.executor import SerialExecutor
 
 # ------------------------------------------------------------------ rotation and table
 

@@ -25,10 +25,12 @@ import traceback
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from insdesign.core.errors import (AnalysisUnavailableError,
+from insdesign.core.errors import (
+    AnalysisUnavailableError,
     DesignError,
     InfeasibleDesignError,
-    InsDesignError)
+    InsDesignError,
+)
 
 #: kinds of :class:`Reason`
 UNAVAILABLE, NOT_REQUESTED, NOT_COMPUTED, INFEASIBLE = (

@@ -29,12 +29,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from insdesign.optimization.study import OBJECTIVE_STEPS, STEPS_PER_PERIOD, search_effort
+
 __all__ = ["SIMULATION_STEPS", "OBJECTIVE_STEPS", "OUTPUT_SAMPLES", "STEPS_PER_PERIOD",
            "MONTE_CARLO_STEPS", "MONTE_CARLO_MIN_RATE", "ReportEffort", "report_effort"]
 
 #: Most IMU steps of the report's nonlinear simulation (24 h at 100 Hz).
 SIMULATION_STEPS = 8_640_000
-from insdesign.optimization.study import OBJECTIVE_STEPS, STEPS_PER_PERIOD, search_effort
+
 #: Most samples of a time history in the report.
 OUTPUT_SAMPLES = 20_000
 #: Most IMU steps of the report's nonlinear Monte Carlo, over all its runs.

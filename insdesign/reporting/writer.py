@@ -12,19 +12,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from insdesign.core.errors import DesignError
-from insdesign.core.interrupt import check as check_interrupt
 from insdesign.core.files import Progress, atomic_path, check_writable, dumps
 from insdesign.core.format import fmt
-from insdesign.reporting import analyses, sections as S
+from insdesign.core.interrupt import check as check_interrupt
+from insdesign.reporting import analyses
+from insdesign.reporting import sections as S
 from insdesign.reporting.context import ReportContext, reason_phrase
-from insdesign.reporting.document import (FAIL_COLOR,
+from insdesign.reporting.document import (
+    FAIL_COLOR,
     NOTE_COLOR,
     PAGE_H,
     PAGE_W,
     PASS_COLOR,
     Document,
     rc_context,
-    wrap_text)
+    wrap_text,
+)
 from insdesign.reporting.provenance import UNKNOWN, provenance
 from insdesign.reporting.requirements import FAILED, NOT_EVALUATED, PASSED, Verdict, evaluate
 

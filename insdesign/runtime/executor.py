@@ -27,8 +27,10 @@ same version, start ``dask worker tcp://10.0.0.5:8786 --nthreads 1 --nworkers N`
 ``insdesign report design.toml --scheduler tcp://10.0.0.5:8786`` (or
 ``analysis.scheduler`` in the design file) sends the work there. ``--workers N`` (or
 ``analysis.workers``) sets the size of the local pool instead. :func:`executor_for` reads
-these keys; the analyses that take ``executor=`` (:func:`insdesign.analyses.montecarlo.monte_carlo`,
-:func:`insdesign.analyses.simulation.amplitude_sweep`, :func:`insdesign.analyses.simulation.period_sweep`,
+these keys; the analyses that take ``executor=``
+(:func:`insdesign.analyses.montecarlo.monte_carlo`,
+:func:`insdesign.analyses.simulation.amplitude_sweep`,
+:func:`insdesign.analyses.simulation.period_sweep`,
 :func:`insdesign.optimization.pareto_curve`) default to it.
 
 Examples
@@ -53,8 +55,8 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from insdesign.core.errors import ArgumentError, ClusterError
-from insdesign.core.interrupt import worker_init
 from insdesign.core.files import Progress
+from insdesign.core.interrupt import worker_init
 
 __all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "get_executor",
            "executor_for", "run_seed", "split"]

@@ -7,13 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.core import earth
-from insdesign.analyses.alignment import (AlignmentResult,
+from insdesign.analyses.alignment import (
+    AlignmentResult,
     align,
     gyrocompass_heading_sigma,
-    sensor_states)
+    sensor_states,
+)
 from insdesign.analyses.covariance import covariance_analysis
 from insdesign.api import load_design
+from insdesign.core import earth
 from insdesign.core.errors import DesignError
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.imu.spec import ImuSpec

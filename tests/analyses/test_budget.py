@@ -11,18 +11,18 @@ import numpy as np
 import pytest
 
 from insdesign import cli
-from insdesign.core import earth
 from insdesign.analyses.budget import SOURCES, BudgetResult, error_budget
 from insdesign.analyses.covariance import cep_from_covariance, covariance_analysis
 from insdesign.api import load_design
+from insdesign.core import earth
+from insdesign.core.errors import ArgumentError
+from insdesign.core.format import fmt, fmt_pct
 from insdesign.models.error_model.engine import discretize, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
-from insdesign.core.errors import ArgumentError
-from insdesign.presentation.budget import dominant_text, group_label, term_label
-from insdesign.core.format import fmt, fmt_pct
-from insdesign.models.rotation import law_from_design
 from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.rotation import law_from_design
 from insdesign.models.trajectory import build_trajectory
+from insdesign.presentation.budget import dominant_text, group_label, term_label
 
 #: every error of the IMU off (a test switches on what it needs)
 ZERO = {"imu.gyro.bias": "0 deg/h", "imu.accel.bias": "0 ug",
@@ -309,9 +309,9 @@ def _frozen_gain_alignment(d, layout, law, spec_truth, sources):
     digits to the difference of two nearly equal covariances.) Returns the mission's
     initial (P_nav, P_nz, var_z) of the truth: the navigation error ``e_nav`` and the true
     sensor errors ``x_z``, and the filter's own covariance."""
+    from insdesign.analyses.alignment import resolve_rotation
     from insdesign.models.rotation import NoRotation
     from insdesign.models.trajectory import stationary_trajectory
-    from insdesign.analyses.alignment import resolve_rotation
     a, m = d.alignment, d.mission
     step = d.analysis.covariance_step
     N = int(round(a.duration / step))

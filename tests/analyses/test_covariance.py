@@ -6,16 +6,18 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from insdesign.models import error_model as em
-from insdesign.cli.commands import covariance as cli_command
-from insdesign.analyses.covariance import (cep_from_covariance,
+from insdesign.analyses.covariance import (
+    cep_from_covariance,
     covariance_analysis,
-    propagate_covariance)
+    propagate_covariance,
+)
 from insdesign.api import load_design
+from insdesign.cli.commands import covariance as cli_command
 from insdesign.core.errors import DesignError
-from insdesign.presentation.covariance import display_sigma
-from insdesign.models.rotation import Sinusoidal
+from insdesign.models import error_model as em
 from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.rotation import Sinusoidal
+from insdesign.presentation.covariance import display_sigma
 
 #: the paper's case: stationary, perfect alignment (the machinery is checked without the
 #: alignment's correlations; tests/test_alignment.py checks those)
@@ -211,8 +213,8 @@ def test_gauss_markov_gyro_short_time_closed_form():
 def test_stationary_shortcuts_match_the_general_path(arw):
     """Periodic compaction and the rotation-invariant white-noise Q_d (stationary) give the
     covariance of the general per-step path."""
-    from insdesign.models.trajectory import build_trajectory
     from insdesign.models.rotation import law_from_design
+    from insdesign.models.trajectory import build_trajectory
     d = load_design(None, STATIONARY + ["mission.duration=20 min",
                                         "imu.gyro.arw=[" + ", ".join(
                                             f'"{a} deg/sqrt(h)"' for a in arw) + "]"])

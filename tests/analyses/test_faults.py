@@ -259,8 +259,8 @@ def _free_port() -> int:
     ("", "address is empty"),
     ("tcp://127.0.0.1:70000", "outside 1-65535")])
 def test_a_malformed_scheduler_address_is_refused_at_once(address, words):
-    from insdesign.runtime.cluster import scheduler_address
     from insdesign.core.errors import ClusterError
+    from insdesign.runtime.cluster import scheduler_address
     with pytest.raises(ClusterError, match="tcp://HOST:PORT") as exc:
         scheduler_address(address)
     assert words in str(exc.value)
@@ -586,8 +586,8 @@ def test_the_blocked_manoeuvre_scan_gives_the_same_motion_bit_for_bit(monkeypatc
     took 1.5 GB at once); blocks of 7 samples give the very same motion."""
     import numpy as np
 
-    from insdesign.models import turntable
     from insdesign.api import load_design
+    from insdesign.models import turntable
     from insdesign.models.trajectory import build_trajectory
     path = None if profile == "flight" else ROOT / "insdesign" / "data" / "ship.toml"
     traj = build_trajectory(load_design(path))

@@ -9,14 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
 from insdesign.api import load_design
-from insdesign.design import MAX_DURATION
 from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.design import MAX_DURATION
+from insdesign.models import error_model as em
 from insdesign.models.imu.errors import ImuErrors, gauss_markov
-from insdesign.models.rotation import RotationLaw, Sinusoidal, law_from_design
 from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.rotation import RotationLaw, Sinusoidal, law_from_design
 from insdesign.models.trajectory import stationary_trajectory
 
 STATIONARY = ['mission.profile="stationary"']
@@ -167,8 +167,8 @@ def test_error_stream_in_chunks_equals_apply():
 def test_gauss_markov_stream_gives_the_helper_samples():
     """The two-pass Gauss-Markov stream gives gauss_markov's samples (driving normals
     first, then the stationary start), row range by row range."""
-    from insdesign.models.imu.errors import _GaussMarkovStream
     import insdesign.models.imu.errors as imu
+    from insdesign.models.imu.errors import _GaussMarkovStream
     ref = gauss_markov(1000, 0.5, [1.0, 2.0, 0.5], [5.0, 50.0, 1.0],
                        np.random.default_rng([3, 20]))
     old = imu.DRAW_ROWS

@@ -8,8 +8,8 @@ numbers as the whole-array ones, bit for bit.
 import numpy as np
 import pytest
 
-from insdesign.api import load_design
 from insdesign.analyses.simulation import simulate
+from insdesign.api import load_design
 
 FIELDS = ("t", "position_error_n", "velocity_error_n", "attitude_error_n",
           "body_attitude_error_n", "heading_error", "pitch_error", "roll_error", "lat",

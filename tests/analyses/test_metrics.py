@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.core import earth
+from insdesign.analyses.modulation import BAND_WIDTH, modulation_metrics
 from insdesign.api import load_design
+from insdesign.core import earth
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import euler_from_dcm
-from insdesign.analyses.modulation import BAND_WIDTH, modulation_metrics
 from insdesign.models.rotation import Indexing, NoRotation, law_from_design, scheme_positions
 from insdesign.models.trajectory import build_trajectory
 from insdesign.models.turntable import Turntable, design_motion, turntable_load

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.core import earth
 from insdesign.analyses import modal
-from insdesign.models.error_model import error_model
+from insdesign.core import earth
 from insdesign.core.errors import ArgumentError
+from insdesign.models.error_model import error_model
 
 
 @pytest.mark.parametrize("lat_deg", [20.0, 55.0, -75.0], ids=["20N", "55N", "75S"])

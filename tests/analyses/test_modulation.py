@@ -13,17 +13,19 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 from scipy.special import j0
 
-from insdesign.cli import main
-from insdesign.core.frames import dcm_from_euler, rot
-from insdesign.core.errors import ArgumentError
-from insdesign.analyses.modulation import (J0_ZERO,
+from insdesign.analyses.modulation import (
+    J0_ZERO,
     ModulationResult,
     analyze,
     compensating_amplitudes,
-    mean_rate_ratio)
+    mean_rate_ratio,
+)
+from insdesign.cli import main
+from insdesign.core.errors import ArgumentError
 from insdesign.core.files import dumps
-from insdesign.presentation.modulation import modulation_table
-from insdesign.models.rotation import (SCHEMES,
+from insdesign.core.frames import dcm_from_euler, rot
+from insdesign.models.rotation import (
+    SCHEMES,
     Continuous,
     Indexing,
     LaggedReversing,
@@ -32,7 +34,9 @@ from insdesign.models.rotation import (SCHEMES,
     Sinusoidal,
     Tabulated,
     TrapezoidalReversing,
-    scheme_positions)
+    scheme_positions,
+)
+from insdesign.presentation.modulation import modulation_table
 
 D = math.pi / 180.0
 
@@ -487,6 +491,7 @@ def _staircase_prediction(law, lat, terms, sigma, t_out):
     model at rest (matrix exponential)."""
     from scipy.integrate import cumulative_trapezoid
     from scipy.linalg import expm
+
     from insdesign.core import earth
     from insdesign.models.error_model.pinson import nav_matrix, nav_state_names
     P = law.period
@@ -550,12 +555,12 @@ def test_modulation_claims_hold_against_the_covariance(scheme):
     within the turns, 0.21 m measured). Measured: at most 0.54 of the
     tolerance (psins-16, mg_zx: 273 m of 510 m, where the 1120-s cycle's ripple is
     largest); the 16-position's z scale factor: 785.7 m against 785.2 m predicted."""
-    from insdesign.core import earth
-    from insdesign.api import load_design
     from insdesign.analyses.budget import error_budget
+    from insdesign.api import load_design
+    from insdesign.core import earth
     from insdesign.models.error_model.layout import ErrorStateLayout
-    from insdesign.models.rotation import law_from_design
     from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.rotation import law_from_design
     lat = 34 * D
     d = load_design(None, [
         "mission.profile=stationary", "mission.latitude=34 deg", "mission.duration=6 h",

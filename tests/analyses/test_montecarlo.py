@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from insdesign.analyses.covariance import covariance_analysis
+from insdesign.analyses.montecarlo import monte_carlo
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.analyses.montecarlo import monte_carlo
 
 
 def _compare(design, runs=1000, times=(3600.0, 10800.0), tol=0.10):
@@ -77,8 +77,8 @@ import math  # noqa: E402
 from contextlib import redirect_stderr, redirect_stdout  # noqa: E402
 
 from insdesign import cli  # noqa: E402
-from insdesign.runtime.executor import run_seed  # noqa: E402
 from insdesign.analyses.montecarlo import nonlinear_monte_carlo, percentile_interval  # noqa: E402
+from insdesign.runtime.executor import run_seed  # noqa: E402
 
 #: a short flight at a low IMU rate: the nonlinear runs take about 0.02 s each
 QUICK = ["mission.duration=20 min", "imu.rate=20 Hz",
@@ -112,9 +112,9 @@ def test_nonlinear_runs_at_a_given_rate_and_output_step(quick_ensemble):
     """rate= and output_step= (a long mission's report lowers them) reach every run: run
     0 is simulate() of its own draw at that rate, from its alignment draw."""
     from insdesign.analyses.alignment import align
+    from insdesign.analyses.simulation import simulate
     from insdesign.models.imu.errors import ImuErrors
     from insdesign.models.imu.spec import ImuSpec
-    from insdesign.analyses.simulation import simulate
     d, _ = quick_ensemble
     r = nonlinear_monte_carlo(d, runs=2, workers=1, covariance=False, rate=10.0,
                               output_step=60.0)

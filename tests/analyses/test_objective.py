@@ -6,26 +6,29 @@ import math
 
 import numpy as np
 import pytest
+from _objective_reference import NumpyReference
 
-from insdesign.core import earth
 from insdesign.analyses.alignment import align
 from insdesign.analyses.covariance import covariance_analysis
-from insdesign.api import load_design
-from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.analyses.objective import (OBJECTIVES,
+from insdesign.analyses.objective import (
+    OBJECTIVES,
     NavigationObjective,
     end_times,
     gm_quadratic,
-    shifted)
+    shifted,
+)
 from insdesign.analyses.objective.initial import InitialAlignment
-from insdesign.models.rotation import (Indexing,
+from insdesign.api import load_design
+from insdesign.core import earth
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.rotation import (
+    Indexing,
     NoRotation,
     Sinusoidal,
     law_from_design,
-    scheme_positions)
-from insdesign.models.imu.spec import ImuSpec
-
-from _objective_reference import NumpyReference
+    scheme_positions,
+)
 
 DEG = math.pi / 180
 STATIONARY = ['mission.profile=stationary', 'mission.segments=[]']

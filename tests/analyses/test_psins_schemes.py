@@ -12,10 +12,7 @@ from scipy.signal import filtfilt
 from scipy.spatial.transform import Rotation
 
 from insdesign.api import load_design
-from insdesign.models.rotation import (SCHEME_SOURCES,
-    SCHEME_TIMINGS,
-    law_from_design,
-    scheme_law)
+from insdesign.models.rotation import SCHEME_SOURCES, SCHEME_TIMINGS, law_from_design, scheme_law
 
 #: PSINS demos/test_RSINS_2_axis.m, the rows of paras as printed there (k, Ux, Uy, Uz,
 #: angle [deg]) before "paras(9:16,:)=paras([10,9,12,11,14,13,16,15],:)" and the y-z swap.

@@ -6,18 +6,18 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.core import earth
-from insdesign.models import error_model as em
+from insdesign.analyses.simulation import mission_trajectory, simulate
 from insdesign.api import load_design
-from insdesign.design import builtin_designs
+from insdesign.core import earth
 from insdesign.core.errors import DesignError
 from insdesign.core.frames import dcm_from_euler
+from insdesign.core.units import DEG_PER_H, UG
+from insdesign.design import builtin_designs
+from insdesign.models import error_model as em
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.rotation import law_from_design
-from insdesign.analyses.simulation import mission_trajectory, simulate
 from insdesign.models.sea import SEA_STATES, SeaMotion
 from insdesign.models.trajectory import ShipTrajectory, build_trajectory
-from insdesign.core.units import DEG_PER_H, UG
 
 LEGS = ('mission.segments=[{kind="straight", duration="20 min"}, '
         '{kind="turn", duration="4 min", heading_change="45 deg"}, '
@@ -44,6 +44,7 @@ def test_the_built_in_ship_example():
     assert tr.motion.sea_state == 5
     # the design round-trips through its normalised TOML
     import tomllib
+
     from insdesign.design.document import _build
     again = _build(tomllib.loads(d.to_toml()), "again", [])
     assert again.digest() == d.digest()

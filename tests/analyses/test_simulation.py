@@ -7,13 +7,13 @@ import sys
 import numpy as np
 import pytest
 
-from insdesign.models import error_model as em
+from insdesign.analyses.simulation import OUTPUT_NAMES, imu_truth, simulate
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
+from insdesign.core.units import DEG_PER_H, UG
+from insdesign.models import error_model as em
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.rotation import law_from_design
-from insdesign.analyses.simulation import OUTPUT_NAMES, imu_truth, simulate
-from insdesign.core.units import DEG_PER_H, UG
 
 B = 0.01 * DEG_PER_H
 
@@ -155,8 +155,8 @@ def test_results_do_not_depend_on_the_chunk_size(case, monkeypatch):
     for bit the same run with chunks of 997 steps and 5-row draws as in one chunk: the
     random draws (white noise, Gauss-Markov), the lever-arm term across chunk ends and
     the vertical channel's references included."""
-    import insdesign.models.imu.errors as imu
     import insdesign.analyses.simulation as sm
+    import insdesign.models.imu.errors as imu
     seg = ('mission.segments=[{kind="straight", duration="2 min"}, '
            '{kind="turn", duration="60 s", heading_change="90 deg"}]')
     over = {"spec-lever-dual": ['imu.lever_arm=["0.1 m", "-0.2 m", "0.05 m"]',
@@ -184,6 +184,7 @@ def test_amplitude_sweep_follows_bessel_j0():
     """The paper's Figs. 1-2: with a constant horizontal gyro bias the error with rotation,
     relative to the error without, is J0(phi_m) (eq. 13), zero at 137.79 deg."""
     from scipy.special import j0
+
     from insdesign.analyses.simulation import amplitude_sweep
     d = load_design().with_overrides(['mission.profile="stationary"', 'mission.heading="0 deg"',
                                       'imu.rate="20 Hz"'])

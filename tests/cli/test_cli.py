@@ -10,10 +10,10 @@ from contextlib import redirect_stderr, redirect_stdout
 import pytest
 
 from insdesign import cli
-from insdesign.cli import commands
-from insdesign.api import load_design
-from insdesign.core.errors import AnalysisUnavailableError
 from insdesign.analyses.modal import modal_analysis
+from insdesign.api import load_design
+from insdesign.cli import commands
+from insdesign.core.errors import AnalysisUnavailableError
 
 DEG = math.pi / 180
 SHORT = ["--set", "mission.profile=stationary", "--set", "mission.segments=[]",

@@ -9,9 +9,9 @@ import json
 import sys
 import time
 
+from insdesign.api import load_design
 from insdesign.cli import estimate as E
 from insdesign.cli import main
-from insdesign.api import load_design
 
 SMALL = ["--set", "mission.profile=stationary", "--set", "mission.duration=20 min"]
 

@@ -100,6 +100,7 @@ def test_the_studies_page_has_every_study():
 def test_the_readme_python_section_runs(tmp_path, monkeypatch):
     """The README's Python block, as written, on the default design."""
     import re
+
     import matplotlib.pyplot as plt
     text = (DOCS.parent / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)

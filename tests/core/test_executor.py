@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from insdesign.core.errors import ArgumentError, InsDesignError
-from insdesign.runtime.executor import (DaskExecutor,
+from insdesign.runtime.executor import (
+    DaskExecutor,
     LocalExecutor,
     SerialExecutor,
     get_executor,
-    run_seed)
+    run_seed,
+)
 
 
 def _draw(args):
@@ -158,9 +160,9 @@ def test_ctrl_c_in_the_parent_leaves_no_worker_traceback(tmp_path):
 
 # ---------------------------------------------------------------- the analyses on it
 
+from insdesign.analyses.montecarlo import monte_carlo  # noqa: E402
 from insdesign.design import load_design  # noqa: E402
 from insdesign.runtime.executor import executor_for, split  # noqa: E402
-from insdesign.analyses.montecarlo import monte_carlo  # noqa: E402
 
 SHORT = ["mission.profile=stationary", "mission.duration=20 min"]
 

@@ -2,8 +2,8 @@
 modules were imported, ``import insdesign`` stays light, and a design is taken in every
 form the docstrings promise."""
 
-import math
 import doctest
+import math
 import subprocess
 import sys
 import warnings
@@ -15,11 +15,13 @@ import insdesign
 import insdesign.api as api
 from insdesign import _API as API
 from insdesign.api import load_design
-from insdesign.design import Design
-from insdesign.core.errors import (ArgumentError,
+from insdesign.core.errors import (
+    ArgumentError,
     DesignError,
     InfeasibleDesignError,
-    InfeasibleLawWarning)
+    InfeasibleLawWarning,
+)
+from insdesign.design import Design
 
 SHORT = ["mission.profile=stationary", "mission.segments=[]", "mission.duration=20 min",
          "imu.rate=20 Hz"]

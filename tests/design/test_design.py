@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 from insdesign.api import load_design
-from insdesign.core.errors import DesignError
+from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.design import SCHEMA
-from insdesign.core.errors import ArgumentError
-from insdesign.models.imu.spec import ImuSpec
 from insdesign.design.imu_keys import GRADE_NAMES, grade_source
+from insdesign.models.imu.spec import ImuSpec
 
 GOOD = """
 [mission]
@@ -224,8 +223,8 @@ def test_cli_check_prints_default_and_rejects_bad(tmp_path):
      "turntable.max_torque", "peak torque infinite"),
 ], ids=["weak-motor", "too-fast", "ideal-reversal"])
 def test_law_the_turntable_cannot_carry(overrides, key, peak):
-    from insdesign.models.turntable import check_feasible
     from insdesign.core.errors import InfeasibleDesignError
+    from insdesign.models.turntable import check_feasible
     d = load_design(None, overrides)          # well formed ...
     with pytest.raises(InfeasibleDesignError, match=f"{key}.*{peak}"):
         check_feasible(d)                     # ... but not realisable

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from insdesign.api import load_design
-from insdesign.design import SCHEMA
 from insdesign.core.errors import DesignError
-from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
-from insdesign.design.imu_keys import GRADE_NAMES, grade_values
 from insdesign.core.units import parse_quantity
+from insdesign.design import SCHEMA
+from insdesign.design.imu_keys import GRADE_NAMES, grade_values
+from insdesign.design.plausibility import SENSOR_BANDS, TURNTABLE_BANDS, plausible_range
 
 BOUNDED = [*SENSOR_BANDS, *TURNTABLE_BANDS]
 #: the dual-axis indexing scheme's table, on which every turntable key may be set

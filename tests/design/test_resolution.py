@@ -8,8 +8,8 @@ from contextlib import redirect_stderr, redirect_stdout
 
 import pytest
 
-from insdesign.cli import main
 from insdesign.api import load_design
+from insdesign.cli import main
 from insdesign.core.errors import DesignError
 from insdesign.models.rotation import MIN_SAMPLES, MIN_STEPS
 

@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 from insdesign import cli
-from insdesign.models import error_model as em
 from insdesign.analyses.covariance import covariance_analysis
+from insdesign.analyses.simulation import initial_errors, simulate
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.models import error_model as em
 from insdesign.models.imu.errors import ImuErrors
-from insdesign.models.rotation import NoRotation
 from insdesign.models.imu.spec import ImuSpec
-from insdesign.analyses.simulation import initial_errors, simulate
+from insdesign.models.rotation import NoRotation
 from insdesign.models.trajectory import build_trajectory
 
 DEG_PER_H = math.pi / 180 / 3600

@@ -9,12 +9,22 @@ against its closed-form error growth; the linear Monte Carlo against the covaria
 
 import math
 
-import allantools          # the test extra: an independent Allan-deviation implementation
+import allantools  # the test extra: an independent Allan-deviation implementation
 import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from insdesign.models.imu.allan import (FLICKER_FLOOR,
+from insdesign.api import load_design
+from insdesign.core.errors import DesignError
+from insdesign.core.units import (
+    ARW_DEG_PER_SQRT_H,
+    DEG_PER_H,
+    RRW_DEG_PER_H_SQRT_H,
+    RRW_UG_PER_SQRT_H,
+    UG,
+)
+from insdesign.models.imu.allan import (
+    FLICKER_FLOOR,
     GM_PEAK,
     GM_PEAK_TAU,
     TriadAllan,
@@ -24,17 +34,10 @@ from insdesign.models.imu.allan import (FLICKER_FLOOR,
     floor_of_gauss_markov,
     gauss_markov_from_floor,
     imu_allan,
-    overlapping_adev)
-from insdesign.api import load_design
-from insdesign.core.errors import DesignError
+    overlapping_adev,
+)
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.imu.spec import ImuSpec
-from insdesign.core.units import (ARW_DEG_PER_SQRT_H,
-    DEG_PER_H,
-    RRW_DEG_PER_H_SQRT_H,
-    RRW_UG_PER_SQRT_H,
-    UG)
-
 
 # ------------------------------------------------------------------ closed forms
 
@@ -283,6 +286,7 @@ def test_allan_plot_and_report_figure():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from insdesign.presentation.allan import plot_allan
     from insdesign.reporting.document import FigureBlock
     from insdesign.reporting.sections.design import design_section

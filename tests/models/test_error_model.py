@@ -10,10 +10,10 @@ import scipy.linalg
 from scipy.special import j0
 
 from insdesign.core import earth
-from insdesign.models import error_model as em
-from insdesign.models.error_model import engine
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import skew
+from insdesign.models import error_model as em
+from insdesign.models.error_model import engine
 from insdesign.models.rotation import NoRotation, Sinusoidal
 from insdesign.models.trajectory import stationary_trajectory
 
@@ -162,9 +162,9 @@ def test_expm_of_general_matrices_and_bad_shapes():
 def test_discretize_without_grid_attitude_and_block_attitude():
     """attitude=False leaves the step matrices unchanged; block_attitude reproduces the
     grid attitude at any subset of the times (flight and stationary)."""
-    from insdesign.models.trajectory import build_trajectory
     from insdesign.api import load_design
     from insdesign.models.rotation import law_from_design
+    from insdesign.models.trajectory import build_trajectory
     d = load_design()
     law = law_from_design(d)
     for traj in (build_trajectory(d), None):
@@ -183,10 +183,10 @@ def test_discretize_without_grid_attitude_and_block_attitude():
 def test_flight_step_matrices_match_their_definition(vertical):
     """The compiled step quadrature along a flight (9 states, and 7 states embedded in 9)
     against its definition evaluated directly with scipy's expm, for a few steps."""
-    from insdesign.models.trajectory import build_trajectory
     from insdesign.api import load_design
-    from insdesign.models.rotation import law_from_design
     from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.rotation import law_from_design
+    from insdesign.models.trajectory import build_trajectory
     d = load_design()
     spec, law, traj = ImuSpec.from_design(d), law_from_design(d), build_trajectory(d)
     layout = em.ErrorStateLayout.from_spec(spec, ("bias", "gauss-markov", "scale-factor"),

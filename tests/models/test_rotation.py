@@ -8,14 +8,18 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from insdesign.api import load_design
 from insdesign.core.errors import DesignError
 from insdesign.core.frames import rot, skew
-from insdesign.models.rotation import C_bs_from_angles
-from insdesign.models.rotation import (SCHEMES,
+from insdesign.design.law_keys import AXIS, PERIOD
+from insdesign.design.schema import POSITIVE, quantity
+from insdesign.models.rotation import (
+    SCHEMES,
+    C_bs_from_angles,
     Continuous,
     Indexing,
     LaggedReversing,
@@ -27,9 +31,8 @@ from insdesign.models.rotation import (SCHEMES,
     TrapezoidalReversing,
     law_from_design,
     register_law,
-    scheme_positions)
-from insdesign.design.law_keys import AXIS, PERIOD
-from insdesign.design.schema import POSITIVE, quantity
+    scheme_positions,
+)
 
 D = math.pi / 180.0
 
@@ -635,8 +638,9 @@ def test_a_new_law_is_one_registered_class(wobble, tmp_path):
     """Registering one class makes the law loadable: its keys are in the schema (with
     their unit, bounds and typo hints), it is a rotation.law choice, and it is built."""
     from scipy.special import j0
-    from insdesign.design import LAW_KEYS, SCHEMA
+
     from insdesign.analyses.modulation import analyze
+    from insdesign.design import LAW_KEYS, SCHEMA
     assert "wobble" in SCHEMA["rotation.law"].choices and LAW_KEYS["wobble"] == (
         "wobble_angle",)
     d = load_design(None, ["rotation.law=wobble", "rotation.wobble_angle=100 deg",

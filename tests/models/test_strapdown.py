@@ -5,16 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.core import earth
-from insdesign.models import error_model as em
+from insdesign.analyses.simulation import simulate
 from insdesign.api import load_design
+from insdesign.core import earth
 from insdesign.core.errors import ArgumentError
+from insdesign.core.units import DEG_PER_H, UG
+from insdesign.models import error_model as em
+from insdesign.models.error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
 from insdesign.models.imu.errors import ImuErrors
 from insdesign.models.rotation import law_from_design
-from insdesign.analyses.simulation import simulate
-from insdesign.models.error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
 from insdesign.models.strapdown import mechanize
-from insdesign.core.units import DEG_PER_H, UG
 
 B = 0.01 * DEG_PER_H  # 0.01 deg/h [rad/s]
 
@@ -153,8 +153,8 @@ def test_compiled_navigation_terms_are_eq_1():
     """The compiled scalar terms of the mechanisation and the synthesis (kernels.nav_terms,
     kernels.q_rotate, kernels.qmul) against eq. (1) written with earth's and frames' array
     API: G = g_n - (2 omega_ie_n + omega_en_n) x V_n, C(q) v and the Hamilton product."""
-    from insdesign.core import frames
     from insdesign import kernels
+    from insdesign.core import frames
     rng = np.random.default_rng(4)
     for lat, alt in ((0.3, 0.0), (-1.1, 9000.0), (1.5, 300.0)):
         V = rng.normal(size=3) * 150.0

@@ -6,15 +6,17 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from insdesign.core import earth
 from insdesign.api import load_design
+from insdesign.core import earth
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import dcm_from_euler, euler_from_dcm
-from insdesign.models.trajectory import (RAMP_MAX,
+from insdesign.models.trajectory import (
+    RAMP_MAX,
     Segment,
     Trajectory,
     build_trajectory,
-    stationary_trajectory)
+    stationary_trajectory,
+)
 
 DEG = math.pi / 180
 

@@ -5,16 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from insdesign.presentation.limits import load_summary
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError, InfeasibleDesignError
-from insdesign.presentation.limits import LIMITS, load_verdict, margin_text
-from insdesign.models.rotation import (Indexing,
+from insdesign.models.rotation import (
+    Indexing,
     NoRotation,
     Sinusoidal,
     TrapezoidalReversing,
-    scheme_positions)
+    scheme_positions,
+)
 from insdesign.models.turntable import Turntable, sinusoid_peaks, turntable_load
+from insdesign.presentation.limits import LIMITS, load_summary, load_verdict, margin_text
 
 DEG = math.pi / 180
 

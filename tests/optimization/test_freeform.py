@@ -10,16 +10,16 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from insdesign.cli import main
-from insdesign.api import load_design
-from insdesign.core.errors import AnalysisUnavailableError, ArgumentError
 from insdesign.analyses.objective import NavigationObjective
+from insdesign.api import load_design
+from insdesign.cli import main
+from insdesign.core.errors import AnalysisUnavailableError, ArgumentError
+from insdesign.models.rotation import Sinusoidal, Tabulated, law_from_design
+from insdesign.models.turntable import Turntable, check_feasible, turntable_load
 from insdesign.optimization import RotationProblem, make_family
 from insdesign.optimization.export import optimum_overrides, write_design
 from insdesign.optimization.freeform import freeform_law, freeform_optimum
 from insdesign.optimization.freeform_ocp import FreeformObjective, spline_basis
-from insdesign.models.rotation import Sinusoidal, Tabulated, law_from_design
-from insdesign.models.turntable import Turntable, check_feasible, turntable_load
 
 #: a 1-h flight with a turn and a climb; the alignment set explicitly (the objective
 #: starts from a perfect one)
@@ -275,10 +275,12 @@ def test_the_initial_state_term_is_the_joint_gaussian_variance(short):
     P_nz g`` with ``g`` the law's response to a unit sensor error, against ``g`` built
     here from :func:`insdesign.analyses.objective.horizontal_kernel` directly (the vertical gyro's
     bias under a z table: ``C_bs[:, 2] = e3`` at every angle)."""
-    from insdesign.analyses.objective import (end_times,
+    from insdesign.analyses.objective import (
+        end_times,
         error_dynamics,
         horizontal_kernel,
-        reference_path)
+        reference_path,
+    )
     from insdesign.optimization.freeform_ocp import InitialState
     fo = FreeformObjective(short, dt=4.0)
     path = reference_path(short, 4.0)

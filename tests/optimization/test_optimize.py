@@ -9,14 +9,19 @@ import numpy as np
 import pytest
 
 from insdesign import optimization as opt
-from insdesign.cli.commands import optimize as cli_command
+from insdesign.analyses.objective import NavigationObjective
 from insdesign.api import load_design
-from insdesign.core.errors import (AnalysisUnavailableError,
+from insdesign.cli.commands import optimize as cli_command
+from insdesign.core.errors import (
+    AnalysisUnavailableError,
     ArgumentError,
     DesignError,
-    InfeasibleDesignError)
-from insdesign.analyses.objective import NavigationObjective
-from insdesign.optimization import (FAMILIES,
+    InfeasibleDesignError,
+)
+from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
+from insdesign.models.turntable import Turntable, design_motion, sinusoid_peaks, turntable_load
+from insdesign.optimization import (
+    FAMILIES,
     J0_ZERO,
     RotationProblem,
     design_family,
@@ -24,15 +29,16 @@ from insdesign.optimization import (FAMILIES,
     optimize_rotation,
     pareto_curve,
     relaxed_solve,
-    trade_table)
+    trade_table,
+)
 from insdesign.optimization.families import num_max
 from insdesign.presentation.limits import load_verdict
-from insdesign.presentation.optimum import (constraint_rows,
+from insdesign.presentation.optimum import (
+    constraint_rows,
     pareto_status_texts,
     relaxed_text,
-    relaxing_buys)
-from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
-from insdesign.models.turntable import Turntable, design_motion, sinusoid_peaks, turntable_load
+    relaxing_buys,
+)
 
 DEG = math.pi / 180
 HORIZONTAL_BIASES = ['mission.profile=stationary', 'mission.segments=[]',
@@ -530,8 +536,7 @@ def test_a_single_axis_table_lists_dual_axis_families_as_not_buildable():
     """The default design's law turns one axis, so its turntable has one (implied): the
     dual-axis families are listed, excluded and never ranked; every row says in words
     how it stands. ``turntable.axes = 2`` makes them candidates."""
-    from insdesign.presentation.optimum import row_reason
-    from insdesign.presentation.optimum import trade_json, trade_text
+    from insdesign.presentation.optimum import row_reason, trade_json, trade_text
     d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
     fams = ("sinusoidal", "sinusoidal-dual", "indexing-dual")
     tab = trade_table(d, fams, isolation=False, objective=NavigationObjective(
@@ -601,6 +606,7 @@ def test_cli_finds_a_feasible_law_where_the_design_law_does_not_fit(override, ca
     the sampled load of the returned law on the changed table
     (:func:`insdesign.models.turntable.turntable_load`, apart from the closed forms)."""
     import json
+
     from insdesign.cli import main
     from insdesign.models.rotation import Sinusoidal
     assert main(["optimize", "-q", "--json", "--set", override]) == 0

@@ -14,9 +14,9 @@ import pytest
 
 from insdesign import cli
 from insdesign.api import load_design
-from insdesign.presentation.envelope import BODIES, ENVELOPE_KEYS, SCHEMA_VERSION, json_schema
 from insdesign.core.tables import read_table
 from insdesign.core.units import parse_unit
+from insdesign.presentation.envelope import BODIES, ENVELOPE_KEYS, SCHEMA_VERSION, json_schema
 
 SHORT = ["mission.profile=stationary", "mission.segments=[]", "mission.duration=20 min",
          "imu.rate=20 Hz", "analysis.monte_carlo_runs=4"]

@@ -6,13 +6,15 @@ import math
 
 import pytest
 
-from insdesign.core.format import (denoise,
+from insdesign.core.format import (
+    denoise,
     fmt,
     fmt_entry,
     fmt_pct,
     fmt_seconds,
     format_quantity,
-    number)
+    number,
+)
 from insdesign.core.units import parse_quantity
 
 DEG = math.pi / 180
@@ -76,11 +78,13 @@ def test_format_quantity_reads_back_through_the_units_parser(value, unit, text):
 
 def _zero_law_cases():
     """Laws about the vertical that come back to their start (zero mean rate)."""
-    from insdesign.models.rotation import (Indexing,
+    from insdesign.models.rotation import (
+        Indexing,
         Reversing,
         Sinusoidal,
         TrapezoidalReversing,
-        scheme_positions)
+        scheme_positions,
+    )
     return [Sinusoidal(137.79 * DEG, 120.0), Reversing(6 * DEG, 2 * math.pi),
             TrapezoidalReversing(6 * DEG, 2 * math.pi, 1 * DEG),
             Indexing(scheme_positions("4-position"))]
@@ -94,8 +98,8 @@ def test_modulation_precision_bounds_the_rounding_of_exact_zeros(law):
     period; the cross terms of mean(C_ns) between the vertical and the horizontal) are
     computed as rounding noise: the result's own bound covers them, and it is far below
     every quantity that is not zero."""
-    from insdesign.core.frames import dcm_from_euler
     from insdesign.analyses.modulation import analyze
+    from insdesign.core.frames import dcm_from_euler
     r = analyze(law, C_nb=dcm_from_euler(30 * DEG, 0.0, 0.0))
     e = r.abserr
     # exact zeros: mean(C_ns)[U, x], [U, y], [E, z], [N, z]; the vertical z-scale-factor
@@ -117,10 +121,10 @@ def test_modulation_table_shows_noise_as_zero_and_values_as_values():
     """Issue 14: the default law's rectified drifts of 2.1e-18 and 3.0e-18 deg/h per ppm
     are rounding noise (exact zeros), and the ideal reversing law's residual 3.6e-17 too;
     the text shows them as 0 and keeps the real 3.3e-05 residual."""
-    from insdesign.core.frames import dcm_from_euler
     from insdesign.analyses.modulation import analyze
-    from insdesign.presentation.modulation import modulation_table
+    from insdesign.core.frames import dcm_from_euler
     from insdesign.models.rotation import Reversing, Sinusoidal
+    from insdesign.presentation.modulation import modulation_table
     r = analyze(Sinusoidal(137.79 * DEG, 120.0), C_nb=dcm_from_euler(30 * DEG, 0.0, 0.0))
     assert 0 < r.scale_factor_vertical < 1e-16 and 0 < r.misalignment_horizontal < 1e-16
     text = modulation_table(r)

@@ -18,15 +18,13 @@ import numpy as np
 import pypdf
 import pypdfium2
 import pytest
+from _report_support import SHORT, STRICT_WARNINGS, TITLES, pdf_text, quick_analyses, run_cli  # noqa: F401
 
 from insdesign.api import load_design
-from insdesign.reporting import write_report
-from insdesign.reporting import requirements as R
-from insdesign.reporting.context import ReportContext, Unavailable
 from insdesign.core.format import fmt, fmt_entry, fmt_pct
-
-from _report_support import (SHORT, STRICT_WARNINGS, TITLES, pdf_text, quick_analyses,  # noqa: F401
-                             run_cli)
+from insdesign.reporting import requirements as R
+from insdesign.reporting import write_report
+from insdesign.reporting.context import ReportContext, Unavailable
 
 pytestmark = STRICT_WARNINGS
 
@@ -132,9 +130,8 @@ def _check_against_the_analyses(data, design):
     from insdesign.analyses.modal import modal_analysis
     from insdesign.analyses.modulation import analyze
     from insdesign.analyses.montecarlo import monte_carlo
-    from insdesign.optimization import RotationProblem
-    from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
     from insdesign.analyses.simulation import simulate
+    from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
     from insdesign.models.turntable import Turntable, design_motion, turntable_load
     from insdesign.presentation.optimum import constraint_rows
     secs = {k: s["numbers"] for k, s in data["sections"].items()}
@@ -259,6 +256,7 @@ def test_the_j0_zero_of_the_report_cancels_a_bias_in_the_modulation_analysis(sho
     """The report's J0 zero (eq. 13), checked by the product's numeric period average of
     C_ns (insdesign.analyses.modulation), not by scipy against a literal."""
     from scipy.special import j0
+
     from insdesign.analyses.modulation import analyze
     from insdesign.models.rotation import Sinusoidal
     res, pages, data, design = short_report
@@ -304,9 +302,9 @@ def test_figures_are_vector_and_numbered(short_report):
 
 
 def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
-    from insdesign.presentation.limits import margin_text
     from insdesign.models.rotation import Reversing
     from insdesign.models.turntable import Turntable, turntable_load
+    from insdesign.presentation.limits import margin_text
     res, pages, data, design = short_report
     laws = data["sections"]["comparison"]["numbers"]["laws"]
     names = [r["name"] for r in laws]
@@ -343,11 +341,11 @@ def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
 def test_a_law_over_the_torque_limit_alone_is_named_by_its_margin(monkeypatch):
     """Without a cable problem, the reason is the exceeded limits themselves, worded from
     the turntable's margins (the analysis holds the margins, not words)."""
+    from insdesign.models.rotation import Sinusoidal
+    from insdesign.models.turntable import Turntable, turntable_load
     from insdesign.presentation.limits import margin_text
     from insdesign.reporting import analyses
     from insdesign.reporting.sections.comparison import infeasibility
-    from insdesign.models.rotation import Sinusoidal
-    from insdesign.models.turntable import Turntable, turntable_load
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])
     ctx = ReportContext(design)
     analyses.register_all(ctx)
@@ -534,10 +532,11 @@ def test_the_heavy_block_law_figure_shows_the_torque_limit_binding():
     figure's curves) peaks at the limit, and the law figure's torque panel reaches the
     limit line drawn on it."""
     from matplotlib.figure import Figure
+
+    from insdesign.models.turntable import Turntable, turntable_load
     from insdesign.reporting import analyses
     from insdesign.reporting.document import FigureBlock
     from insdesign.reporting.sections.optimization import optimization_section
-    from insdesign.models.turntable import Turntable, turntable_load
     # from a perfect alignment: from its held gyrocompass the objective's optimum does not
     # turn fast enough to bind the torque (rotating undoes the alignment's cancellation)
     d = load_design("heavy-block", ["alignment.mode=perfect"])
@@ -619,6 +618,7 @@ def test_unwritable_output_from_a_real_process_has_no_traceback(tmp_path):
 def test_os_error_while_writing_is_a_clear_message_and_leaves_nothing(tmp_path, monkeypatch,
                                                                      capsys, quick_analyses):
     import errno
+
     from insdesign.cli import main
     from insdesign.reporting import document
     monkeypatch.chdir(tmp_path)
@@ -689,9 +689,7 @@ def test_design_error_raised_by_any_analysis_aborts_and_writes_nothing(tmp_path,
 # ------------------------------------------------------------------ wording of missing results
 
 def test_reasons_are_worded_for_what_happened():
-    from insdesign.core.errors import (AnalysisUnavailableError,
-        DesignError,
-        InfeasibleDesignError)
+    from insdesign.core.errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
     from insdesign.reporting.context import INFEASIBLE, NOT_COMPUTED, UNAVAILABLE
     from insdesign.reporting.sections import Section
     ctx = ReportContext(load_design(None, SHORT))
@@ -903,7 +901,7 @@ def test_mission_table_headers_and_readable_real_timings(short_report):
 
 
 def test_text_flow_fills_lines_and_keeps_formulas_whole(short_report):
-    from insdesign.reporting.document import TEXT_W, _SLACK, _width_pt, _wrap
+    from insdesign.reporting.document import _SLACK, TEXT_W, _width_pt, _wrap
     res, pages, data, _ = short_report
     summary = pages[data["report"]["outline"][0]["page"] - 1]
     lines = summary.splitlines()

@@ -7,13 +7,15 @@ import warnings
 
 import pytest
 
-from insdesign.reporting.document import (MARGIN_B,
+from insdesign.reporting.document import (
+    MARGIN_B,
     MARGIN_T,
     PAGE_H,
     Document,
     FigureBlock,
     Paragraph,
-    Table)
+    Table,
+)
 
 _WORDS = "the rotation of the sensor block averages the constant bias out of the heading "
 

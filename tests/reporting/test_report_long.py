@@ -6,7 +6,8 @@ import pytest
 
 from insdesign.api import load_design
 from insdesign.presentation.report_command import effort_sentences
-from insdesign.reporting import analyses, effort as eff_mod
+from insdesign.reporting import analyses
+from insdesign.reporting import effort as eff_mod
 from insdesign.reporting.context import ReportContext
 from insdesign.reporting.effort import report_effort
 from insdesign.reporting.sections.mission import mission_section

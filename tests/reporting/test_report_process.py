@@ -19,13 +19,19 @@ from pathlib import Path
 
 import pypdf
 import pytest
+from _report_support import (  # noqa: F401
+    LEFT_OUT,
+    SHORT,
+    STRICT_WARNINGS,
+    alive,
+    executor_threads,
+    needs_fork,
+    quick_analyses,
+)
 
 from insdesign.api import load_design
 from insdesign.reporting import write_report
 from insdesign.reporting.context import ReportContext, Unavailable
-
-from _report_support import (LEFT_OUT, SHORT, STRICT_WARNINGS, alive,  # noqa: F401
-                             executor_threads, needs_fork, quick_analyses)
 
 pytestmark = STRICT_WARNINGS
 
@@ -304,7 +310,9 @@ def test_no_matplotlib_figure_is_left_open_by_a_failed_report(tmp_path, monkeypa
     """Issue 14: three failure-path tests left more than 20 pyplot figures open. The
     pages are plain Figures now, never in pyplot's registry, whatever fails."""
     import warnings
+
     import matplotlib.pyplot as plt
+
     from insdesign.reporting import document
     plt.close("all")
 

@@ -10,17 +10,17 @@ import numpy as np
 import pytest
 
 import insdesign
-from insdesign.api import load_design
-from insdesign.core.errors import ArgumentError
-from insdesign.analyses.modulation import analyze
-from insdesign.optimization import pareto_curve
-from insdesign.core.figures import Panel, Series, display_unit, plot_panels, time_unit
-from insdesign.core.tables import read_table
 from insdesign.analyses.alignment import align
 from insdesign.analyses.budget import error_budget
+from insdesign.analyses.modulation import analyze
 from insdesign.analyses.montecarlo import nonlinear_monte_carlo
-from insdesign.models.rotation import law_from_design
 from insdesign.analyses.simulation import OUTPUT_NAMES, amplitude_sweep
+from insdesign.api import load_design
+from insdesign.core.errors import ArgumentError
+from insdesign.core.figures import Panel, Series, display_unit, plot_panels, time_unit
+from insdesign.core.tables import read_table
+from insdesign.models.rotation import law_from_design
+from insdesign.optimization import pareto_curve
 
 matplotlib.use("Agg")
 DEG = math.pi / 180

@@ -118,8 +118,8 @@ def test_paper_numbers_reproduces_the_papers_three_numbers(tmp_root):
                                                             rel=1e-4)
     assert data["mean_rate_reduction"] == pytest.approx(0.2345, abs=5e-4)
     # the J0 curve of the study: numeric averages against the closed form (13)
-    from scipy.special import j0
     import numpy as np
+    from scipy.special import j0
     c = data["curves"]
     np.testing.assert_allclose(c["sinusoidal_residual_numeric"], j0(c["amplitude"]),
                                atol=1e-9)
@@ -130,8 +130,8 @@ def test_fig12_curves_reach_zero_at_the_j0_zero(tmp_root):
     data = _study_json("fig12_growth_ratio", tmp_root)
     assert _residual(data["j0_first_zero"]) < 1e-9
     lin = data["linear"]
-    from scipy.special import j0
     import numpy as np
+    from scipy.special import j0
     amp = np.asarray(lin["amplitude"])
     assert amp[0] == 0 and math.degrees(amp[-1]) == pytest.approx(180.0)
     # the linear model's growth ratio is |J0| to within 0.02 over 0..180 deg

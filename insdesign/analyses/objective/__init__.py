@@ -108,27 +108,33 @@ it, the end times), :mod:`~insdesign.analyses.objective.initial` (the alignment 
 :mod:`~insdesign.analyses.objective.evaluation` (the source terms and the statistic).
 """
 
-from insdesign.analyses.objective.evaluation import (BATCH,
-    SOURCE_TERMS,
-    SOURCES,
-    NavigationObjective,
-    Sums,
-    gm_quadratic)
-from insdesign.analyses.objective.path import (DEFAULT_WINDOW,
-    END_TIME_SPACING,
-    MAX_END_TIMES,
-    OBJECTIVES,
-    EndTimes,
-    ReferencePath,
-    end_times,
-    error_dynamics,
-    horizontal_kernel,
-    reference_path,
-    step_matrices)
-from insdesign.analyses.objective.phases import (PHASE_STATISTICS,
-    PhaseShifted,
-    phase_offsets,
-    shifted)
+from insdesign.analyses.objective.evaluation import (
+                                                     BATCH,
+                                                     SOURCE_TERMS,
+                                                     SOURCES,
+                                                     NavigationObjective,
+                                                     Sums,
+                                                     gm_quadratic,
+)
+from insdesign.analyses.objective.path import (
+                                                     DEFAULT_WINDOW,
+                                                     END_TIME_SPACING,
+                                                     MAX_END_TIMES,
+                                                     OBJECTIVES,
+                                                     EndTimes,
+                                                     ReferencePath,
+                                                     end_times,
+                                                     error_dynamics,
+                                                     horizontal_kernel,
+                                                     reference_path,
+                                                     step_matrices,
+)
+from insdesign.analyses.objective.phases import (
+                                                     PHASE_STATISTICS,
+                                                     PhaseShifted,
+                                                     phase_offsets,
+                                                     shifted,
+)
 
 __all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "OBJECTIVES",
            "PHASE_STATISTICS", "Sums", "BATCH", "EndTimes", "ReferencePath", "end_times",

@@ -24,8 +24,8 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from insdesign.models.rotation.geometry import C_bs_from_angles
 from insdesign.analyses.objective.path import horizontal_kernel
+from insdesign.models.rotation.geometry import C_bs_from_angles
 
 __all__ = ["walk_covariance", "walk_terms"]
 

@@ -17,18 +17,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from insdesign import kernels
-from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.models.imu.spec import ImuSpec
-from insdesign.analyses.objective.initial import (SENSOR_SOURCE,
+from insdesign.analyses.objective.bias_walk import walk_terms
+from insdesign.analyses.objective.initial import (
+    SENSOR_SOURCE,
     InitialAlignment,
-    sensor_kernel_index)
-from insdesign.analyses.objective.path import (DEFAULT_WINDOW,
+    sensor_kernel_index,
+)
+from insdesign.analyses.objective.path import (
+    DEFAULT_WINDOW,
     end_times,
     error_dynamics,
     reference_path,
-    step_matrices)
-from insdesign.analyses.objective.bias_walk import walk_terms
+    step_matrices,
+)
 from insdesign.analyses.objective.phases import check_phases, phase_offsets, shifted
+from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.models.imu.spec import ImuSpec
 
 __all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "Sums", "BATCH",
            "gm_quadratic"]

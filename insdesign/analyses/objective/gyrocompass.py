@@ -47,15 +47,17 @@ from types import SimpleNamespace
 import numpy as np
 
 from insdesign import kernels
-from insdesign.models.error_model.engine import (QUADRATURE_NODES,
+from insdesign.models.error_model.engine import (
+    QUADRATURE_NODES,
+    _gm_step_integrals,
     _in_block,
     _of_block,
     _step_integrals,
-    _gm_step_integrals,
     block_state,
     expm_steps,
     gauss_nodes,
-    noise_densities)
+    noise_densities,
+)
 from insdesign.models.error_model.pinson import nav_indices, nav_matrix
 
 __all__ = ["FastGyrocompass"]

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from insdesign.models.error_model.pinson import nav_matrix
 from insdesign.core.errors import DesignError
+from insdesign.models.error_model.pinson import nav_matrix
 
 __all__ = ["ReferencePath", "reference_path", "EndTimes", "end_times", "error_dynamics",
            "horizontal_kernel", "step_matrices", "OBJECTIVES", "DEFAULT_WINDOW",

@@ -19,7 +19,8 @@ and through a 30 s turn 3.5e-4 at 1 s, 3.6e-5 at 0.5 s and 8.9e-6 at 0.25 s
 
 :func:`propagate` is the one deterministic recursion ``x[k+1] = A x[k] + drive``;
 :func:`propagate_states` runs it on a :class:`Discretization`;
-:mod:`insdesign.analyses.covariance` propagates the covariance (8) and :mod:`insdesign.analyses.montecarlo`
+:mod:`insdesign.analyses.covariance` propagates the covariance (8) and
+:mod:`insdesign.analyses.montecarlo`
 sampled errors on the same step matrices.
 """
 
@@ -34,10 +35,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError
 from insdesign.kernels import jit
-from insdesign.models.rotation import angle_jacobian_s, table_rate_s
-from insdesign.models.trajectory import stationary_trajectory
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.pinson import check_latitude, nav_indices, nav_matrix
+from insdesign.models.rotation import angle_jacobian_s, table_rate_s
+from insdesign.models.trajectory import stationary_trajectory
 
 __all__ = ["QUADRATURE_NODES", "NAV_BLOCK", "Discretization", "discretize", "propagate_states",
            "discretize_windows", "noise_densities", "block_attitude", "block_state",

@@ -26,10 +26,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.models.error_model.pinson import (NAV_STATES,
+from insdesign.models.error_model.pinson import (
+    NAV_STATES,
     NAV_UNITS,
     check_vertical,
-    nav_state_names)
+    nav_state_names,
+)
 
 __all__ = ["TERMS", "DRIVEN_SLICES", "ErrorStateLayout"]
 

@@ -66,7 +66,7 @@ class ConstantErrorResponse:
 
     def to_response(self, inputs: NDArray | None = None) -> ct.TimeResponseData:
         """The same as a python-control ``TimeResponseData`` with named signals."""
-        import control as ct   # on first use: covariance and fitted_slope do not need it
+        import control as ct  # on first use: covariance and fitted_slope do not need it
         return ct.TimeResponseData(
             self.t, self.states.T, self.states.T, inputs,
             output_labels=list(self.state_names), state_labels=list(self.state_names),

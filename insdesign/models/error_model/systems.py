@@ -19,20 +19,21 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
+import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-import control as ct
 
 from insdesign.core import earth
 from insdesign.models.error_model.engine import block_state, resolve_trajectory
 from insdesign.models.error_model.layout import ErrorStateLayout
-from insdesign.models.error_model.pinson import (SENSOR_INPUTS,
+from insdesign.models.error_model.pinson import (
+    SENSOR_INPUTS,
     UnstableVerticalWarning,
     baro_gains,
     input_matrix,
     nav_matrix,
-    nav_state_names)
+    nav_state_names,
+)
 
 __all__ = ["ErrorModelInfo", "error_model", "augmented_error_model", "error_system"]
 

@@ -193,7 +193,8 @@ def triad_allan(spec, sensor: str) -> TriadAllan:
 
 
 def imu_allan(spec) -> dict[str, TriadAllan]:
-    """Both triads of an :class:`~insdesign.models.imu.spec.ImuSpec`: ``{"gyro": ..., "accel": ...}``."""
+    """Both triads of an :class:`~insdesign.models.imu.spec.ImuSpec`:
+    ``{"gyro": ..., "accel": ...}``."""
     return {s: triad_allan(spec, s) for s in ("gyro", "accel")}
 
 

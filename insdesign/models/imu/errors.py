@@ -42,7 +42,8 @@ turntable angle sensor reads ``angle + bias + noise``; the mechanisation uses it
 Streaming
 ---------
 :class:`IncrementStream` and :class:`ErrorStream` take a mission in consecutive chunks
-(:func:`insdesign.analyses.simulation.simulate` feeds them :data:`insdesign.analyses.simulation.CHUNK_STEPS`
+(:func:`insdesign.analyses.simulation.simulate` feeds them
+:data:`insdesign.analyses.simulation.CHUNK_STEPS`
 steps at a time), so that memory does not grow with the mission; their results are bit
 for bit those of :func:`synthesize_increments` and :meth:`ImuErrors.apply` on the whole
 mission at once.
@@ -58,13 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core import earth
 from insdesign.core.errors import ArgumentError
-from insdesign.kernels import (inv_i_plus_skew,
-    jit,
-    nav_terms,
-    q_axis,
-    q_rotate_t,
-    qmul,
-    qmul_axis)
+from insdesign.kernels import inv_i_plus_skew, jit, nav_terms, q_axis, q_rotate_t, qmul, qmul_axis
 
 #: Longest grid step of the Gauss-Markov bias processes [s] (also at most tau / 100);
 #: the bias is linear between grid points.

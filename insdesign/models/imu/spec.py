@@ -39,8 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from insdesign.core.errors import DesignError
-from insdesign.design.imu_keys import (IMU_FIELDS, SIGNED_KEYS,
-                                       grade_values)
+from insdesign.design.imu_keys import IMU_FIELDS, SIGNED_KEYS, grade_values
 from insdesign.design.schema import parse_field
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -166,7 +165,8 @@ class ImuSpec:
         signed : bool
             Keep the signs of the :data:`SIGNED_KEYS` (the nominal values of
             ``analysis.error_scenario = "nominal"``, for
-            :meth:`insdesign.models.imu.errors.ImuErrors.nominal`). By default their magnitudes are the
+            :meth:`insdesign.models.imu.errors.ImuErrors.nominal`). By default their magnitudes are
+            the
             1-sigma statistics that the covariance, the alignment filter and the random
             draws use (in the ``"random"`` scenario the values are never negative).
         """

@@ -47,24 +47,31 @@ The piecewise laws are evaluated by compiled kernels made with
 :func:`insdesign.kernels.jit`, one implementation per law.
 """
 
-from insdesign.models.rotation.base import LAWS, RotationLaw, design_fields, optimizable_laws, register_law
 from insdesign.design.law_keys import DEFAULT_LAW
-from insdesign.models.rotation.geometry import C_bs_from_angles, angle_jacobian_s, table_rate_s
+from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
+from insdesign.models.rotation.base import (
+                                            LAWS,
+                                            RotationLaw,
+                                            design_fields,
+                                            optimizable_laws,
+                                            register_law,
+)
+
 # the laws, registered in this order (the order of the rotation.law choices)
 from insdesign.models.rotation.continuous import Continuous, NoRotation
-from insdesign.models.rotation.reversing import (LaggedReversing,
-    Reversing,
-    TrapezoidalReversing)
-from insdesign.models.rotation.sinusoidal import Sinusoidal
+from insdesign.models.rotation.from_design import (
+                                            MIN_SAMPLES,
+                                            MIN_STEPS,
+                                            check_resolution,
+                                            isolate_heading,
+                                            law_from_design,
+)
+from insdesign.models.rotation.geometry import C_bs_from_angles, angle_jacobian_s, table_rate_s
 from insdesign.models.rotation.indexing import Indexing, scheme_axes, scheme_law, scheme_positions
-from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
-from insdesign.models.rotation.tabulated import Tabulated
 from insdesign.models.rotation.isolation import HeadingHistory, HeadingIsolated
-from insdesign.models.rotation.from_design import (MIN_SAMPLES,
-    MIN_STEPS,
-    check_resolution,
-    isolate_heading,
-    law_from_design)
+from insdesign.models.rotation.reversing import LaggedReversing, Reversing, TrapezoidalReversing
+from insdesign.models.rotation.sinusoidal import Sinusoidal
+from insdesign.models.rotation.tabulated import Tabulated
 
 __all__ = ["C_bs_from_angles", "angle_jacobian_s", "table_rate_s", "RotationLaw",
            "LAWS", "DEFAULT_LAW", "register_law", "design_fields", "optimizable_laws",

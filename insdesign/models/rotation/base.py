@@ -33,10 +33,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError, DesignError
-from insdesign.design.law_keys import AXES as _AXES
-from insdesign.design.law_keys import (DEFAULT_LAW, LawKeys, design_fields, register_keys)
-from insdesign.design.schema import Field
 from insdesign.core.units import DEG
+from insdesign.design.law_keys import AXES as _AXES
+from insdesign.design.law_keys import DEFAULT_LAW, LawKeys, design_fields, register_keys
+from insdesign.design.schema import Field
 from insdesign.models.rotation.geometry import C_bs_from_angles, table_rate_s
 
 if TYPE_CHECKING:  # pragma: no cover

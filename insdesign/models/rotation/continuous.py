@@ -9,12 +9,7 @@ import numpy as np
 
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS
-from insdesign.models.rotation.base import (RotationLaw,
-    _axis,
-    _D,
-    _DEG,
-    _finite,
-    register_law)
+from insdesign.models.rotation.base import _D, _DEG, RotationLaw, _axis, _finite, register_law
 
 if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design

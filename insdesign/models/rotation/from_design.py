@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from insdesign.core.errors import DesignError
-from insdesign.models.rotation.base import LAWS, RotationLaw, _D
+from insdesign.models.rotation.base import _D, LAWS, RotationLaw
 from insdesign.models.rotation.isolation import HeadingHistory, HeadingIsolated
 
 if TYPE_CHECKING:  # pragma: no cover

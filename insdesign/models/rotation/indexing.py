@@ -11,19 +11,20 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from insdesign.core.errors import DesignError
-from insdesign.design.law_keys import LAW_KEYS
-from insdesign.kernels import jit
-from insdesign.design.law_keys import PROFILES
+from insdesign.design.law_keys import LAW_KEYS, PROFILES
 from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
-from insdesign.models.rotation.base import (_AXES,
-    RotationLaw,
-    _axis,
+from insdesign.kernels import jit
+from insdesign.models.rotation.base import (
+    _AXES,
     _D,
     _DEG,
+    RotationLaw,
+    _axis,
     _finite,
     _positive,
     register_law,
-    run_kernel)
+    run_kernel,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design

@@ -15,13 +15,15 @@ import numpy as np
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS
 from insdesign.kernels import jit
-from insdesign.models.rotation.base import (RotationLaw,
-    _axis,
+from insdesign.models.rotation.base import (
     _D,
     _DEG,
+    RotationLaw,
+    _axis,
     _positive,
     register_law,
-    run_kernel)
+    run_kernel,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design

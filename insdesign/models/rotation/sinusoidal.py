@@ -8,16 +8,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from insdesign.core.errors import DesignError
+from insdesign.core.units import DEG
 from insdesign.design.law_keys import LAW_KEYS
 from insdesign.design.schema import quantity
-from insdesign.core.units import DEG
-from insdesign.models.rotation.base import (RotationLaw,
-    _axis,
+from insdesign.models.rotation.base import (
     _D,
     _DEG,
+    RotationLaw,
+    _axis,
     _finite,
     _positive,
-    register_law)
+    register_law,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design

@@ -14,12 +14,14 @@ from numpy.typing import ArrayLike
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS
 from insdesign.kernels import jit
-from insdesign.models.rotation.base import (RotationLaw,
-    _axis,
+from insdesign.models.rotation.base import (
     _D,
+    RotationLaw,
+    _axis,
     _positive,
     register_law,
-    run_kernel)
+    run_kernel,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design

@@ -47,8 +47,7 @@ from insdesign.reporting.sections.law import rotation_law_section
 from insdesign.reporting.sections.mission import mission_section
 from insdesign.reporting.sections.modulation import modulation_section
 from insdesign.reporting.sections.optimization import optimization_section
-from insdesign.reporting.sections.reproducibility import (ANALYSIS_NAMES,
-    reproducibility_section)
+from insdesign.reporting.sections.reproducibility import ANALYSIS_NAMES, reproducibility_section
 from insdesign.reporting.sections.statistics import statistics_section
 from insdesign.reporting.sections.summary import law_infeasibility, summary
 from insdesign.reporting.sections.title import title_page

@@ -5,12 +5,18 @@ from __future__ import annotations
 
 import math
 
-from insdesign.core import earth
 from insdesign.analyses.alignment import gyrocompass_heading_sigma
-from insdesign.presentation.covariance import alignment_text
+from insdesign.core import earth
 from insdesign.core.format import fmt
-from insdesign.reporting.document import FAIL_COLOR, FigureBlock, PASS_COLOR, Paragraph, Table
-from insdesign.reporting.document import subaxes
+from insdesign.presentation.covariance import alignment_text
+from insdesign.reporting.document import (
+    FAIL_COLOR,
+    PASS_COLOR,
+    FigureBlock,
+    Paragraph,
+    Table,
+    subaxes,
+)
 from insdesign.reporting.sections.common import Section
 
 #: The assumption every alignment mode makes, in words.

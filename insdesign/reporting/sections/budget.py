@@ -3,11 +3,13 @@ navigation error at the mission end and over time."""
 
 from __future__ import annotations
 
-from insdesign.presentation.budget import (BUDGET_ROW_UNITS,
+from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.budget import (
+    BUDGET_ROW_UNITS,
     dominant_text,
     group_label,
-    ranked_figure)
-from insdesign.core.format import fmt, fmt_pct
+    ranked_figure,
+)
 from insdesign.reporting.document import FigureBlock, Paragraph, Table, subaxes
 from insdesign.reporting.sections.common import Section
 

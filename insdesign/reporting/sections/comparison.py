@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from insdesign.presentation.budget import group_label
 from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.budget import group_label
 from insdesign.presentation.limits import margin_text
 from insdesign.reporting.context import UNAVAILABLE, WORDING
 from insdesign.reporting.document import FAIL_COLOR, NOTE_COLOR, Paragraph, Table

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from insdesign.models.imu import spec as sensors
 from insdesign.core.conventions import frames_text
+from insdesign.core.format import fmt
 from insdesign.design import SCHEMA
 from insdesign.models.error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
+from insdesign.models.imu import spec as sensors
 from insdesign.presentation.covariance import alignment_text
-from insdesign.core.format import fmt
 from insdesign.presentation.simulation import simulation_info
 from insdesign.reporting.document import FigureBlock, Heading, Paragraph, Table, subaxes
 from insdesign.reporting.sections.common import Section
-
 
 #: dimension of each section of the design, shown as a sub-heading
 _DESIGN_PARTS = (("mission", "Mission"), ("imu", "IMU (1 sigma per sensor axis)"),
@@ -25,7 +24,6 @@ def design_section(design, ctx) -> Section:
     norm = design.normalized()
     s.numbers["normalized"] = norm
     s.numbers["si"] = design.si()
-    from insdesign.design import SCHEMA
     from insdesign.presentation.design import check_json
     s.units.update(check_json(design, SCHEMA)["units"])     # as `insdesign check --json`
     s.blocks.append(Paragraph(

@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 from insdesign.analyses.modulation import J0_ZERO
-from insdesign.optimization import OPTIMAL
 from insdesign.core.display import VARIABLE_UNITS
 from insdesign.core.format import fmt, fmt_pct
-from insdesign.presentation.optimum import (STATUS_WORDS,
+from insdesign.optimization import OPTIMAL
+from insdesign.presentation.optimum import (
+    STATUS_WORDS,
     alignment_text,
     certificate_text,
     constraint_rows,
@@ -22,7 +23,8 @@ from insdesign.presentation.optimum import (STATUS_WORDS,
     objective_text,
     pareto_status_texts,
     phase_text,
-    search_text)
+    search_text,
+)
 from insdesign.presentation.report_command import effort_sentences
 from insdesign.reporting import figures
 from insdesign.reporting.context import Reason
@@ -47,14 +49,14 @@ def optimization_section(design, ctx) -> Section:
         unit = opt["objective_unit"]
         eff, _ = ctx.try_get("effort")
         notes = [] if eff is None else effort_sentences(eff, "optimisation")
-        intro = ([f"The free-form periodic law of this design's rotation axis that "
-                  f"minimises the objective (from the error model (5)-(8) with this IMU's "
-                  f"errors), subject to the turntable's torque, rate, power and "
-                  f"angle-range limits with the vehicle's manoeuvres in the torque, by "
-                  f"IPOPT (CasADi) from the best sinusoid on the same limits; a local "
-                  f"optimum, with no certificate. The objective assumes a perfect initial "
-                  f"alignment (it starts the error model from zero); 'The initial "
-                  f"alignment' shows what the design's alignment adds."]
+        intro = (["The free-form periodic law of this design's rotation axis that "
+                  "minimises the objective (from the error model (5)-(8) with this IMU's "
+                  "errors), subject to the turntable's torque, rate, power and "
+                  "angle-range limits with the vehicle's manoeuvres in the torque, by "
+                  "IPOPT (CasADi) from the best sinusoid on the same limits; a local "
+                  "optimum, with no certificate. The objective assumes a perfect initial "
+                  "alignment (it starts the error model from zero); 'The initial "
+                  "alignment' shows what the design's alignment adds."]
                  if res.family == "freeform" else None)
         s.blocks.append(Paragraph(" ".join(intro + notes) if intro else " ".join([
             f"The parameters of this design's own law family, {opt['label']}, that "

@@ -6,15 +6,18 @@ from __future__ import annotations
 
 from insdesign.core.format import fmt, fmt_pct
 from insdesign.presentation.montecarlo import STATISTIC_LABELS, agreement_text, interval_text
-from insdesign.reporting.document import (FAIL_COLOR,
-    FigureBlock,
+from insdesign.reporting.document import (
+    FAIL_COLOR,
     NOTE_COLOR,
     PASS_COLOR,
+    FigureBlock,
     Paragraph,
-    Table)
-from insdesign.reporting.document import subaxes
+    Table,
+    subaxes,
+)
 from insdesign.reporting.requirements import STATISTICS
 from insdesign.reporting.sections.common import Section
+
 
 def statistics_section(design, ctx) -> Section:
     """The nonlinear ensemble: CEP50/CEP95 of the final and the maximum horizontal error

@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-from insdesign.presentation.covariance import alignment_text, validity_warnings
 from insdesign.core.display import si_unit
 from insdesign.core.format import fmt, fmt_pct
+from insdesign.presentation.covariance import alignment_text, validity_warnings
 from insdesign.presentation.limits import load_verdict
 from insdesign.reporting.context import reason_phrase
-from insdesign.reporting.document import (FAIL_COLOR,
+from insdesign.reporting.document import (
+    FAIL_COLOR,
     NOTE_COLOR,
     PASS_COLOR,
     Heading,
     Notice,
     Paragraph,
-    Table)
+    Table,
+)
 from insdesign.reporting.requirements import FAILED, NOT_EVALUATED, PASSED, STATISTICS
 from insdesign.reporting.sections.common import Section
 
