@@ -25,6 +25,9 @@ from insdesign.rotation import (SCHEMES, Continuous, Indexing, LaggedReversing, 
                                 scheme_positions)
 
 D = math.pi / 180.0
+#: The founding paper's residual of the lagged uniform law (6 deg/s, tau 10 s, reversal
+#: at 0/360 deg): "22 %", two digits, so held to +-0.005 (the discussion of eq. (12)).
+PAPER_LAGGED_RESIDUAL = 0.22
 
 
 # ------------------------------------------------------------------ the sinusoidal law
@@ -133,9 +136,11 @@ def test_lagged_reversing_paper_case_is_22_percent():
     law = LaggedReversing(6 * D, 360 * D, 10.0, reversal="angle")
     r = analyze(law)
     ref = _ode_mean_cos(6 * D, 10.0, 360 * D, "angle")
-    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=1e-8)
-    assert r.horizontal_residual_fraction == pytest.approx(0.224, abs=5e-4)
-    assert round(r.horizontal_residual_fraction, 2) == 0.22
+    # the product's figure (0.224269) is the mean cos of the lag's ODE (measured 7.2e-12)
+    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=4e-11)
+    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=4e-11)
+    # the paper's figure is "22 %", stated to two digits: held to that precision
+    assert r.horizontal_residual_fraction == pytest.approx(PAPER_LAGGED_RESIDUAL, abs=0.005)
     assert r.vertical_residual_fraction == pytest.approx(1.0, abs=1e-14)
 
 
@@ -143,8 +148,8 @@ def test_lagged_reversing_timer_rule():
     law = LaggedReversing(6 * D, 360 * D, 10.0, reversal="timer", reversal_interval=60.0)
     r = analyze(law)
     ref = _ode_mean_cos(6 * D, 10.0, None, "timer", 60.0)
-    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=1e-8)
-    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=1e-8)
+    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=5e-13)             # measured 8.1e-14
+    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=5e-13)
     assert 0.05 < r.horizontal_residual_fraction < 0.15         # another number than 0.22
 
 

@@ -28,26 +28,26 @@ def stationary(law="none", lat="55 deg", extra=()):
 # ---------------------------------------------------------------- error-free closure
 
 def test_error_free_stationary_3h_100Hz_rotating():
-    """Error-free IMU, 55 deg, 3 h, 100 Hz, block turning by the sinusoidal law: < 1 cm."""
+    """Error-free IMU, 55 deg, 3 h, 100 Hz, block turning by the sinusoidal law: closes to
+    round-off."""
     d = stationary("sinusoidal")
     r = simulate(d, errors="none")
     assert r.info["steps"] == 1_080_000 and r.t[-1] == pytest.approx(3 * 3600)
-    assert r.max_horizontal_error < 0.01                 # measured: 3e-7 m
-    assert np.abs(r.velocity_error_n).max() < 1e-6
-    assert np.abs(r.attitude_error_n).max() < 1e-10
-    assert np.abs(r.alpha).max() < 1e-12
+    assert r.max_horizontal_error < 1e-6                 # measured: 0 m (earlier 3e-7 m)
+    assert np.abs(r.velocity_error_n).max() < 2e-9       # measured: 4.2e-10 m/s
+    assert np.abs(r.attitude_error_n).max() < 3e-12      # measured: 6.0e-13 rad
+    assert np.abs(r.alpha).max() < 1e-28                 # measured: 7.9e-30 rad (round-off)
     assert r.seed is None
 
 
 def test_error_free_default_flight_3h_100Hz():
-    """The default 3-h flight with turns, a climb and a speed change, error-free: < 1 m."""
+    """The default 3-h flight with turns, a climb and a speed change, error-free: < 0.5 mm."""
     r = simulate(load_design(), errors="none")
     assert r.info["steps"] == 1_080_000
-    assert r.max_horizontal_error < 1.0
-    assert r.max_horizontal_error < 0.01                 # measured: 2e-4 m
-    assert np.abs(r.velocity_error_n).max() < 1e-5
-    assert np.abs(r.attitude_error_n).max() < 1e-9
-    assert np.abs(r.heading_error).max() < 1e-9
+    assert r.max_horizontal_error < 5e-4                 # measured: 1.27e-4 m
+    assert np.abs(r.velocity_error_n).max() < 5e-7       # measured: 1.3e-7 m/s
+    assert np.abs(r.attitude_error_n).max() < 1e-10      # measured: 2.0e-11 rad
+    assert np.abs(r.heading_error).max() < 1e-10         # measured: 1.9e-11 rad
 
 
 # ---------------------------------------------------------------- closed forms
@@ -62,40 +62,49 @@ def test_accelerometer_bias_schuler_closed_form():
     ws2 = float(earth.gravity(0.0, 0.0)) / float(rn)
     expect = b / ws2 * (1 - np.cos(math.sqrt(ws2) * r.t))
     scale = 2 * b / ws2                                   # 127 m
-    assert np.abs(r.position_error_n[:, 0] - expect).max() < 0.03 * scale
-    assert np.abs(r.position_error_n[:, 1]).max() < 0.05 * scale
+    assert np.abs(r.position_error_n[:, 0] - expect).max() < 0.015 * scale  # measured 4.8e-3
+    assert np.abs(r.position_error_n[:, 1]).max() < 3e-9 * scale            # measured 5.6e-10
 
 
-#: A reference value, not a computation: 0.01 deg/h on the north gyro, stationary at
-#: 55 deg, gives about 3.1 km of horizontal error after 3 h in pyins 1.0.1 (the Python
-#: strapdown library), as the project measured it once. pyins is not a dependency and is
-#: not run here; the linear-model tests below are the independent check of this number.
-PYINS_NORTH_GYRO_3H = 3100.0
+#: The peer value: the same case (0.01 deg/h on the north gyro, stationary at 55 deg N, 3 h
+#: at 20 Hz, no rotation, altitude held) flown in pyins, the Python strapdown library
+#: (https://github.com/nmayorov/pyins, commit 8377ede, version 1.0.1), by the script
+#: ``tests/_peer_pyins.py`` (``PYTHONPATH=<pyins checkout> python tests/_peer_pyins.py``
+#: prints "E 2972.25 m  N -916.41 m  horizontal 3110.32 m"). pyins is not a dependency
+#: and is not run here: these are its printed figures [m], east and north.
+PYINS_NORTH_GYRO_3H_EN = (2972.25, -916.41)
 
 
-def test_north_gyro_bias_against_the_pyins_reference_value():
-    """0.01 deg/h on the north gyro, 55 deg, 3 h, no rotation: about 3.1 km, the published
-    pyins reference value (:data:`PYINS_NORTH_GYRO_3H`)."""
+def test_north_gyro_bias_against_pyins():
+    """0.01 deg/h on the north gyro, 55 deg, 3 h, no rotation: the east and north error
+    against pyins' (:data:`PYINS_NORTH_GYRO_3H_EN`), each to 0.05 %."""
     d = stationary("none", extra=['imu.rate="20 Hz"'])
     r = simulate(d, errors=ImuErrors.constant(gyro_bias_s=(0, B, 0)))
-    assert r.final_horizontal_error == pytest.approx(PYINS_NORTH_GYRO_3H, rel=0.05)  # 3111 m
+    east, north = r.position_error_n[-1, :2]
+    pe, pn = PYINS_NORTH_GYRO_3H_EN
+    # measured (insdesign 2972.61 / -916.74 m): east 1.2e-4, north 3.6e-4 relative
+    assert east == pytest.approx(pe, rel=5e-4)
+    assert north == pytest.approx(pn, rel=5e-4)
+    # measured: 0.48 m apart, 1.6e-4 of the 3110.3 m; horizontal 1.4e-4 relative
+    assert math.hypot(east - pe, north - pn) < 5e-4 * math.hypot(pe, pn)
+    assert r.final_horizontal_error == pytest.approx(math.hypot(pe, pn), rel=5e-4)
 
 
 # ---------------------------------------------------------------- the linear model
 
 @pytest.mark.parametrize("axis", [0, 1], ids=["east-gyro", "north-gyro"])
 def test_horizontal_gyro_bias_no_rotation_matches_linear_model(axis):
-    """0.01 deg/h horizontal gyro bias, 55 deg, 3 h, 100 Hz, no rotation: within 2%."""
+    """0.01 deg/h horizontal gyro bias, 55 deg, 3 h, 100 Hz, no rotation: within 0.03 %."""
     d = stationary("none")
     bias = np.eye(3)[axis] * B
     r = simulate(d, errors=ImuErrors.constant(gyro_bias_s=bias))
     lin = em.constant_error_response(r.t, law_from_design(d), lat=d.mission.latitude,
                                      alt=0.0, gyro_bias_s=bias)
     e_nl, e_lin = r.final_horizontal_error, float(np.hypot(*lin.position_error_n[-1, :2]))
-    assert e_nl == pytest.approx(e_lin, rel=0.02)         # measured: 0.03-0.05 %
+    assert e_nl == pytest.approx(e_lin, rel=3e-4)         # measured: 3.6e-5 east, 9.4e-5 north
     assert e_lin > 2500                                   # km-level error without rotation
-    # the whole curve, not just the end
-    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 0.02 * e_lin
+    # the whole curve, not just the end; measured 2.7e-4 (east gyro), 3.0e-4 (north) of e_lin
+    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 1e-3 * e_lin
 
 
 @pytest.mark.parametrize("axis", [0, 1], ids=["east-gyro", "north-gyro"])
@@ -106,11 +115,12 @@ def test_sinusoidal_law_cancels_horizontal_gyro_bias(axis):
         "sinusoidal", extra=['imu.rate="50 Hz"'])
     r0 = simulate(d0, errors=ImuErrors.constant(gyro_bias_s=bias))
     r = simulate(d, errors=ImuErrors.constant(gyro_bias_s=bias))
-    assert r.max_horizontal_error < 0.01 * r0.final_horizontal_error   # measured 0.5 %
+    assert r.max_horizontal_error < 0.01 * r0.final_horizontal_error   # measured 0.46, 0.45 %
     lin = em.constant_error_response(r.t, law_from_design(d), lat=d.mission.latitude,
                                      alt=0.0, gyro_bias_s=bias)
     scale = np.abs(lin.position_error_n[:, :2]).max()
-    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 0.1 * scale
+    # measured 1.5e-6 (east gyro), 1.4e-6 (north gyro) of the linear model's peak
+    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 5e-6 * scale
 
 
 # ---------------------------------------------------------------- vertical channel
@@ -123,11 +133,16 @@ def test_vertical_channel_modes():
     baro = simulate(stationary("none", extra=extra), errors=err)
     none = simulate(stationary("none", extra=extra + ['analysis.vertical_channel="none"']),
                     errors=err)
-    # free: the unstable channel, exponential growth (time constant about 570 s)
-    assert abs(free.position_error_n[-1, 2]) > 50.0
+    # free: the unstable channel dU'' = k^2 dU + b, k^2 = -dg/dh (1 / k = 569 s):
+    # dU = b / k^2 (cosh k t - 1), 88.2 km after 1 h; measured 87.3 km, 1.0 % below (the
+    # gravity's fall-off is not linear over 87 km)
+    lat = float(stationary("none").mission.latitude)
+    k2 = -(float(earth.gravity(lat, 1.0)) - float(earth.gravity(lat, -1.0))) / 2.0
+    closed = 100 * UG / k2 * (math.cosh(math.sqrt(k2) * free.t[-1]) - 1.0)
+    assert free.position_error_n[-1, 2] == pytest.approx(closed, rel=0.03)
     # baro-damped: the second-order loop settles at b / w_v^2 = 9.8 m
     assert baro.position_error_n[-1, 2] == pytest.approx(
-        100 * UG / BARO_NATURAL_FREQUENCY ** 2, rel=0.02)
+        100 * UG / BARO_NATURAL_FREQUENCY ** 2, rel=3e-3)             # measured 6.8e-4
     assert np.all(none.position_error_n[:, 2] == 0) and np.all(none.velocity_error_n[:, 2] == 0)
 
 
