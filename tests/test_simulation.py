@@ -26,24 +26,33 @@ CASES = {
     "accel-z": dict(accel_bias_s=(0, 0, 100 * UG)),
     "combined": dict(gyro_bias_s=(B, -2 * B, 0.5 * B), accel_bias_s=(50 * UG, -80 * UG, 30 * UG)),
 }
+#: The largest difference, nonlinear against linear, of each case's position, velocity and
+#: attitude error, as a fraction of the linear model's peak: measured (3-h default flight,
+#: 100 Hz) gyro-x 1.10e-3 2.70e-3 1.78e-3, gyro-y 0.97e-3 2.14e-3 0.99e-3, gyro-z 1.68e-3
+#: 14.5e-3 0.78e-3, accel-x 1.99e-3 1.37e-3 1.92e-3, accel-z 1.52e-3 0.34e-3 1.37e-3,
+#: combined 1.59e-3 9.33e-3 0.78e-3. Held at 3 times these.
+LINEAR_TOLERANCE = {"gyro-x": (3.3e-3, 8.1e-3, 5.4e-3), "gyro-y": (2.9e-3, 6.5e-3, 3.0e-3),
+                    "gyro-z": (5.1e-3, 0.044, 2.4e-3), "accel-x": (6.0e-3, 4.1e-3, 5.8e-3),
+                    "accel-z": (4.6e-3, 1.1e-3, 4.2e-3), "combined": (4.8e-3, 0.028, 2.4e-3)}
 
 
 @pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
 def test_linear_vs_nonlinear_default_flight_with_rotation(case):
-    """Default 3-h flight, sinusoidal law, 100 Hz: the linear model (5)-(7) within 10% of
-    the error scale (measured: 0.1-0.3 %) for position, velocity and attitude."""
+    """Default 3-h flight, sinusoidal law, 100 Hz: the linear model (5)-(7) within 3 times
+    the measured difference (:data:`LINEAR_TOLERANCE`: 0.03-1.5 % of the error scale) for
+    position, velocity and attitude."""
     d = load_design()
     kw = CASES[case]
     r = simulate(d, errors=ImuErrors.constant(**kw))
     traj, _ = imu_truth(d)
     lin = em.constant_error_response(r.t, law_from_design(d), lat=d.mission.latitude,
                                      alt=d.mission.altitude, trajectory=traj, **kw)
-    for nl, li in ((r.position_error_n, lin.position_error_n),
-                   (r.velocity_error_n, lin.velocity_error_n),
-                   (r.attitude_error_n, lin.attitude_error_n)):
+    for nl, li, tol in zip((r.position_error_n, r.velocity_error_n, r.attitude_error_n),
+                           (lin.position_error_n, lin.velocity_error_n, lin.attitude_error_n),
+                           LINEAR_TOLERANCE[case]):
         scale = np.abs(li).max()
         assert scale > 0
-        assert np.abs(nl - li).max() < 0.1 * scale
+        assert np.abs(nl - li).max() < tol * scale
 
 
 def test_lagged_reversing_law_leaves_the_papers_residual():
@@ -58,17 +67,19 @@ def test_lagged_reversing_law_leaves_the_papers_residual():
     err = ImuErrors.constant(gyro_bias_s=(0, B, 0))
     r0, r = simulate(d0, errors=err), simulate(d, errors=err)
     ratio = r.final_horizontal_error / r0.final_horizontal_error
-    assert ratio == pytest.approx(0.224, abs=0.01)                 # measured 0.2245
+    # the paper's figure, "22 %", to its two digits (measured 0.22451)
+    assert ratio == pytest.approx(0.22, abs=0.005)
     from insdesign import modulation
-    frac = modulation.analyze(law).horizontal_residual_fraction
-    assert ratio == pytest.approx(frac, rel=0.02)
-    # and the growth goes on: the error at the end is far above mid-run
+    frac = modulation.analyze(law).horizontal_residual_fraction      # the product's, 0.22427
+    assert ratio == pytest.approx(frac, rel=4e-3)                    # measured 1.08e-3
+    # and the growth goes on: the error at the end is far above mid-run (measured 1.99 x)
     mid = r.horizontal_error[len(r.t) // 2]
     assert r.final_horizontal_error > 1.5 * mid
     lin = em.constant_error_response(r.t, law, lat=d.mission.latitude, alt=0.0,
                                      gyro_bias_s=(0, B, 0))
     scale = np.abs(lin.position_error_n[:, :2]).max()
-    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 0.1 * scale
+    # measured 7.2e-5 of the linear model's peak
+    assert np.abs(r.position_error_n - lin.position_error_n)[:, :2].max() < 3e-4 * scale
 
 
 @pytest.fixture(scope="module")
@@ -111,9 +122,9 @@ def test_result_outputs(short):
 def test_angle_sensor_error_only_corrupts_the_body_attitude(short):
     e = ImuErrors(angle_bias=[1e-4, 0])
     r = simulate(short, errors=e)
-    assert r.max_horizontal_error < 0.01                  # navigation unaffected
-    assert np.abs(r.heading_error).max() == pytest.approx(1e-4, rel=0.05)
-    assert np.abs(r.attitude_error_n).max() < 1e-9
+    assert r.max_horizontal_error < 5e-3                  # unaffected: measured 1.4e-3 m
+    assert np.abs(r.heading_error).max() == pytest.approx(1e-4, rel=5e-7)  # measured 1.2e-7
+    assert np.abs(r.attitude_error_n).max() < 1e-9        # measured 2.6e-10 rad
 
 
 def test_bad_errors_argument(short):
@@ -191,9 +202,9 @@ def test_amplitude_sweep_follows_bessel_j0():
     sw = amplitude_sweep(d, amps, period=120.0,
                          errors=ImuErrors.constant(gyro_bias_s=(B, 0, 0)))
     assert sw.reference.final_horizontal_error > 2500
-    assert np.abs(sw.ratio - j0(amps)).max() < 0.005          # measured 0.002
-    assert abs(sw.ratio[5]) < 0.005
-    assert sw.final_horizontal_error[5] < 0.005 * sw.reference.final_horizontal_error
+    assert np.abs(sw.ratio - j0(amps)).max() < 1e-3           # measured 2.1e-4
+    assert abs(sw.ratio[5]) < 8e-4                            # measured 1.6e-4
+    assert sw.final_horizontal_error[5] < 3e-3 * sw.reference.final_horizontal_error  # 6.8e-4
     with pytest.raises(ValueError, match="amplitudes"):
         amplitude_sweep(d, [-1.0])
 
