@@ -98,15 +98,15 @@ def test_ship_truth_is_consistent(ship, t0):
     rm, rn = earth.principal_radii(s.lat[1], s.alt[1])
     v_num = np.array([(s.lon[2] - s.lon[0]) / (2 * dt) * rn * math.cos(s.lat[1]),
                       (s.lat[2] - s.lat[0]) / (2 * dt) * rm, (s.alt[2] - s.alt[0]) / (2 * dt)])
-    np.testing.assert_allclose(v_num, s.V_n[1], rtol=0, atol=2e-6)
+    np.testing.assert_allclose(v_num, s.V_n[1], rtol=0, atol=4e-6)   # measured 1.9e-6 m/s
     dC = (s.C_nb[2] - s.C_nb[0]) / (2 * dt)
     W = s.C_nb[1].T @ dC                                     # [omega_nb_b x]
     w_num = np.array([W[2, 1], W[0, 2], W[1, 0]])
-    np.testing.assert_allclose(w_num, s.omega_nb_b[1], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(w_num, s.omega_nb_b[1], rtol=0, atol=1e-8)   # measured 2.2e-9
     dV = (s.V_n[2] - s.V_n[0]) / (2 * dt)
     w_ie, w_en = earth.rate_n(s.lat[1]), earth.transport_rate_n(s.lat[1], s.alt[1], s.V_n[1])
     f_num = dV + np.cross(2 * w_ie + w_en, s.V_n[1]) - earth.gravity_n(s.lat[1], s.alt[1])
-    np.testing.assert_allclose(f_num, s.f_n[1], rtol=0, atol=2e-5)
+    np.testing.assert_allclose(f_num, s.f_n[1], rtol=0, atol=2e-7)   # measured 4.7e-8 m/s^2
     np.testing.assert_allclose(s.f_b[1], s.C_nb[1].T @ s.f_n[1], atol=1e-12)
     np.testing.assert_allclose(s.C_nb[1], dcm_from_euler(s.heading[1], s.pitch[1], s.roll[1]),
                                atol=1e-15)
@@ -123,28 +123,35 @@ def test_turntable_loads_see_the_ship_motion(ship):
     s = tr.sample(np.linspace(0.0, 60.0, 6001))
     m = tr.motion
     w_roll = m.roll_amplitude * 2 * math.pi / m.roll_period
-    assert np.abs(s.omega_nb_b).max() == pytest.approx(w_roll, rel=0.1)
-    assert np.abs(s.omega_nb_b[:, 1]).max() > 0.9 * w_roll     # roll is about body y
+    # measured 3.0e-3 above A w (the yaw and pitch rates add to it); roll is about body y
+    assert np.abs(s.omega_nb_b).max() == pytest.approx(w_roll, rel=0.01)
+    assert np.abs(s.omega_nb_b[:, 1]).max() == pytest.approx(w_roll, rel=0.01)
 
 
 def test_error_free_imu_closes_after_24_h():
     """An error-free IMU on the ship (legs, sea state 5, the hull's roll and yaw, dual-axis
-    indexing, 100 Hz) closes: horizontal position error under 1 m after 24 h (measured
-    2 mm)."""
+    indexing, 100 Hz) closes: horizontal position error under 2 cm after 24 h (measured
+    4.8 mm)."""
     d = load_design("ship", ['mission.duration="24 h"', LEGS])
     r = simulate(d, errors="none")
     assert r.info["steps"] == 24 * 3600 * 100
-    assert r.final_horizontal_error < 1.0
-    assert r.max_horizontal_error < 1.0
-    assert np.abs(r.attitude_error_n).max() < 1e-8            # rad
+    assert r.final_horizontal_error < 0.02                    # measured 4.77e-3 m
+    assert r.max_horizontal_error < 0.02                      # measured 4.77e-3 m
+    assert np.abs(r.attitude_error_n).max() < 4e-11           # measured 8.9e-12 rad
+
+
+#: The largest difference, nonlinear SINS against the linear model, in position, velocity
+#: and attitude, as a fraction of the linear model's peak, measured on the 6-h biased ship:
+#: indexing 2.11e-5 7.18e-6 3.28e-6, no rotation 8.73e-5 1.58e-4 3.99e-4. Held at 3 times.
+SHIP_LINEAR_TOLERANCE = {"indexing": (6.3e-5, 2.2e-5, 1.0e-5), "none": (2.6e-4, 4.7e-4, 1.2e-3)}
 
 
 @pytest.mark.parametrize("law", ["indexing", "none"])
 def test_linear_model_agrees_with_the_nonlinear_sins_on_a_biased_ship(law):
     """Constant gyro and accelerometer biases on the ship (sea motion, a course change and
     a slow-down), 6 h: the linear model (5)-(7) along the ship's F(t) agrees with the
-    nonlinear SINS within 2 % of the error scale in position, velocity and attitude
-    (measured 4e-5 with the dual-axis indexing law, 4e-4 without rotation)."""
+    nonlinear SINS within 3 times the measured difference (:data:`SHIP_LINEAR_TOLERANCE`:
+    3e-6 to 4e-4 of the error scale) in position, velocity and attitude."""
     over = ['mission.duration="6 h"', LEGS] + (['rotation.law="none"'] if law == "none" else [])
     d = load_design("ship", over)
     kw = dict(gyro_bias_s=(0.003 * DEG_PER_H, -0.002 * DEG_PER_H, 0.001 * DEG_PER_H),
@@ -154,26 +161,67 @@ def test_linear_model_agrees_with_the_nonlinear_sins_on_a_biased_ship(law):
     lin = em.constant_error_response(tl, law_from_design(d),
                                      trajectory=mission_trajectory(d), **kw)
     idx = np.rint(r.t).astype(int)
-    for nl, li in ((r.position_error_n, lin.position_error_n[idx]),
-                   (r.velocity_error_n, lin.velocity_error_n[idx]),
-                   (r.attitude_error_n, lin.attitude_error_n[idx])):
+    for nl, li, tol in zip((r.position_error_n, r.velocity_error_n, r.attitude_error_n),
+                           (lin.position_error_n[idx], lin.velocity_error_n[idx],
+                            lin.attitude_error_n[idx]), SHIP_LINEAR_TOLERANCE[law]):
         scale = np.abs(li).max()
         assert scale > 0
-        assert np.abs(nl - li).max() < 0.02 * scale
+        assert np.abs(nl - li).max() < tol * scale
+
+
+#: every random term of the IMU switched off and a perfect alignment, leaving the turn-on
+#: biases (as tests/test_covariance.py's BIAS_ONLY)
+BIAS_ONLY = ["alignment.mode=perfect",
+             "imu.gyro.bias_instability=0 deg/h", "imu.accel.bias_instability=0 ug",
+             "imu.gyro.arw=0 deg/sqrt(h)", "imu.accel.vrw=0 m/s/sqrt(h)",
+             "imu.gyro.scale_factor=0 ppm", "imu.accel.scale_factor=0 ppm",
+             "imu.gyro.scale_factor_asymmetry=0 ppm", "imu.gyro.misalignment=0 arcsec",
+             "imu.accel.misalignment=0 arcsec", "imu.angle_sensor.bias=0 arcsec",
+             "imu.angle_sensor.noise=0 arcsec"]
+
+
+def _bias_superposition(d, t_out):
+    """The covariance of independent turn-on biases, computed apart from the covariance
+    recursion (8): the root-sum-square of the six unit responses of the linear model
+    along the design's own truth (the ship's sea motion included)."""
+    from insdesign.sensors import ImuSpec
+    spec = ImuSpec.from_design(d)
+    law, traj = law_from_design(d), mission_trajectory(d)
+    tl = np.arange(0.0, d.mission.duration + 0.5, 1.0)
+    idx = np.rint(t_out).astype(int)
+    var = 0.0
+    for i, s in enumerate(np.r_[spec.accel.bias, spec.gyro.bias]):
+        u = np.zeros(6)
+        u[i] = s
+        r = em.constant_error_response(tl, law, trajectory=traj, accel_bias_s=u[:3],
+                                       gyro_bias_s=u[3:])
+        var = var + r.states[idx] ** 2
+    return np.sqrt(var)
 
 
 def test_covariance_of_the_ship_runs_on_its_motion():
-    """The covariance engine takes F(t) from the ship's truth: it differs from a calm sea
-    on the same legs, and the sea motion makes the step matrices vary within the legs."""
+    """The covariance engine takes F(t) from the ship's truth: its sigmas of the turn-on
+    biases equal the root-sum-square of the linear model's unit responses along the same
+    truth (an independent path), on the sea and on a calm sea, whose final horizontal
+    sigmas (10.434 and 10.443 m) differ by 1e8 times the tolerance."""
     from insdesign.covariance_analysis import covariance_analysis
-    d = load_design("ship", ['mission.duration="1 h"', LEGS])
+    d = load_design("ship", ['mission.duration="1 h"', LEGS] + BIAS_ONLY)
     calm = d.with_overrides(['mission.sea.state=0', 'mission.sea.roll_amplitude="0 deg"',
                              'mission.sea.yaw_amplitude="0 deg"'])
     assert not build_trajectory(calm).motion.moves
-    a, b = covariance_analysis(d), covariance_analysis(calm)
-    assert a.final_horizontal_sigma > 0 and b.final_horizontal_sigma > 0
-    assert a.final_horizontal_sigma != pytest.approx(b.final_horizontal_sigma, rel=1e-6)
-    assert a.settings["trajectory"] == "ship"
+    final = []
+    for design in (d, calm):
+        cov = covariance_analysis(design)
+        assert cov.settings["trajectory"] == "ship"
+        ref = _bias_superposition(design, cov.t)
+        # measured 5.9e-13 (sea), 8.1e-13 (calm) relative, every state and time
+        np.testing.assert_allclose(cov.sigma[1:], ref[1:], rtol=4e-12)
+        hs = math.hypot(ref[-1, 0], ref[-1, 1])
+        assert cov.final_horizontal_sigma == pytest.approx(hs, rel=4e-12)
+        final.append(cov.final_horizontal_sigma)
+    # the sea's own share, each side checked above: 8.6 mm of 10.44 m (measured 8.3e-4),
+    # 1e8 times what the check above resolves
+    assert abs(final[1] - final[0]) > 1e-4 * final[0]
 
 
 @pytest.mark.parametrize("over, key", [
