@@ -86,17 +86,23 @@ def test_the_papers_case_runs_from_the_cli_and_the_design_file_alone(paper):
                                                            rel=1e-12)
     assert data["seed"] is None and set(data["initial_errors"].values()) == {0.0}
     assert data["error_scenario"].startswith("nominal sensor errors")
-    # east about 2.97 km, north about -0.92 km: 3.11 km horizontal after 3 h
+    # the README's figures: 2.97 km east, -0.92 km north (3.11 km) after 3 h (measured
+    # 2972.61, -916.74, 3110.76 m; pyins gives 2972.25 / -916.41 m, tests/test_strapdown.py)
+    from _readme import assert_readme_says
     e, n = data["final_position_error_n"][:2]
-    assert 2900 < e < 3050 and -1000 < n < -850
+    said = r"`insdesign simulate paper.toml --json`: "
+    assert_readme_says(said + r"([-\d.]+) km east", e / 1000)
+    assert_readme_says(said + r"[-\d.]+ km east, ([-\d.]+) km north", n / 1000)
+    assert_readme_says(said + r"[-\d.]+ km east, [-\d.]+ km north \(([\d.]+) km\)",
+                       math.hypot(e, n) / 1000)
     lin = em.constant_error_response(np.arange(0.0, 10801.0), NoRotation(),
                                      lat=d.mission.latitude,
                                      gyro_bias_s=(0.0, 0.01 * DEG_PER_H, 0.0))
     np.testing.assert_allclose(api.position_error_n[-1, :2], lin.position_error_n[-1, :2],
-                               rtol=0, atol=1e-3 * api.final_horizontal_error)
+                               rtol=0, atol=1e-3 * api.final_horizontal_error)  # 3.0e-4
     # and the covariance, the magnitude as 1 sigma: one source, so sigma_h = |error|
     cov = covariance_analysis(d)
-    assert cov.final_horizontal_sigma == pytest.approx(math.hypot(e, n), rel=1e-3)
+    assert cov.final_horizontal_sigma == pytest.approx(math.hypot(e, n), rel=4e-4)  # 9.4e-5
 
 
 def test_a_negative_value_is_a_signed_error_in_the_nominal_scenario_only(tmp_path):
