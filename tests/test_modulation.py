@@ -109,6 +109,31 @@ def test_mean_rate_ratio_against_the_analysis():
     assert sin / uni == pytest.approx(float(mean_rate_ratio(a)), rel=1e-12)
 
 
+def test_the_readme_paper_figures_are_the_products():
+    """The README's figures of the founding paper's case, each the product's own number
+    (not typed twice) to the digits printed: the J0 zero 137.79 deg (the introduction, the
+    studies table and the paper section), its 276-deg swing, the lagged law's 22 %, the
+    sinusoid's 23 % lower mean rate and its ratio 0.765."""
+    from _readme import assert_readme_says, readme_text
+    text = readme_text()
+    zero = math.degrees(J0_ZERO)
+    assert_readme_says(r"`J0\(phi_m\)`, zero at ([\d.]+) deg\)", zero, text)
+    assert_readme_says(r"\| the paper's numbers: ([\d.]+) deg", zero, text)
+    assert_readme_says(r"zero at phi_m = ([\d.]+) deg", zero, text)
+    lo, hi = analyze(Sinusoidal(J0_ZERO, 120.0)).swing[0]
+    swing = math.degrees(hi - lo)
+    assert swing == pytest.approx(2 * zero, rel=1e-12)
+    assert_readme_says(r"\(a swing of ([\d.]+) deg\)", swing, text)
+    lagged = analyze(LaggedReversing(6 * D, 360 * D, 10.0, reversal="angle"))
+    assert_readme_says(r"which leaves ([\d.]+) % with a rate lag",
+                       100 * lagged.horizontal_residual_fraction, text)
+    assert_readme_says(r"the ([\d.]+) % residual of the lagged uniform law",
+                       100 * lagged.horizontal_residual_fraction, text)
+    ratio = float(mean_rate_ratio(J0_ZERO))
+    assert_readme_says(r"the sinusoid's mean rate is ([\d.]+) % lower", 100 * (1 - ratio), text)
+    assert_readme_says(r"the lagged uniform law, ([\d.]+) \|", ratio, text)
+
+
 # ------------------------------------------------------------------ the lagged uniform law
 
 def _ode_mean_cos(w, tau, sweep, reversal, interval=None, cycles=12):

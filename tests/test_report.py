@@ -178,9 +178,19 @@ def _check_against_the_analyses(data, design):
     hz = np.hypot(mc.errors[:, -1, iE], mc.errors[:, -1, iN])
     assert mis["monte_carlo_final_horizontal_rms"] == pytest.approx(
         float(np.sqrt(np.mean(hz ** 2))), **close)
-    # covariance against Monte Carlo, independent paths (RMS of `runs` draws)
-    assert 0.6 < mis["monte_carlo_final_horizontal_rms"] / mis["final_horizontal_sigma"] \
-        < 1.5
+    # covariance against Monte Carlo, independent paths (RMS of `runs` draws): the ratio's
+    # two-sided 99.9 % interval if the runs follow the covariance, sum_i |e_i|^2 a sum of
+    # lambda_1 chi2_1 + lambda_2 chi2_1 over the runs (lambda the horizontal covariance's
+    # eigenvalues), taken as a scaled chi2 of Satterthwaite's degrees of freedom. Measured
+    # ratio 1.018 in [0.591, 1.451] at 20 runs (nu 28.5; a 200 000-draw sample of the exact
+    # law gives 0.609, 1.464): 20 runs cannot see less than about 40 %, so this check
+    # catches a broken path, not a drift; the Monte Carlo tests hold the ensemble.
+    from scipy.stats import chi2
+    ih = [cov.state_names.index("dE"), cov.state_names.index("dN")]
+    lam = np.linalg.eigvalsh(cov.P_nav[-1][np.ix_(ih, ih)])
+    nu = runs * lam.sum() ** 2 / (lam ** 2).sum()
+    lo, hi = np.sqrt(chi2.ppf([0.0005, 0.9995], nu) / nu)
+    assert lo < mis["monte_carlo_final_horizontal_rms"] / mis["final_horizontal_sigma"] < hi
     seeds = secs["reproducibility"]["seeds"]
     assert seed in seeds.values() and seeds["analysis.seed"] == seed
     # the optimum, and what relaxing each limit is worth
@@ -268,10 +278,12 @@ def test_the_j0_zero_of_the_report_cancels_a_bias_in_the_modulation_analysis(sho
     def residual(amplitude):
         return analyze(Sinusoidal(amplitude, 120.0)).horizontal_residual_fraction
 
-    assert residual(zero) < 1e-9
-    # and sharply so: half a degree away, J1(zero) * 0.5 deg = 4.5e-3 survives
+    assert residual(zero) < 1e-15                                       # measured 1.8e-16
+    # and sharply so: half a degree away, about J1(zero) * 0.5 deg = 4.5e-3 survives, the
+    # closed form |J0| there (measured 4.539e-3 and 4.522e-3, to 2.1e-14 relative)
     for off in (-0.5, 0.5):
-        assert residual(zero + math.radians(off)) == pytest.approx(4.53e-3, rel=0.02)
+        a = zero + math.radians(off)
+        assert residual(a) == pytest.approx(abs(j0(a)), rel=1e-13)
     assert math.degrees(zero) == pytest.approx(137.79, abs=0.005)      # the paper's
     # the numeric sweep of the report against the closed form (13): independent paths
     amp = np.asarray(mod["residual_sweep_amplitude"])
@@ -328,10 +340,17 @@ def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
     assert ideal["reason"].endswith("; " + margin_text(over[0]))
     text = " ".join(" ".join(pages).split())
     assert "ideal reversing is not feasible on this turntable" in text
-    # the paper's numbers: J0 zero cancels, the lagged law leaves about 22 %
+    # the paper's numbers: J0 zero cancels, the lagged law leaves 22 % (the paper's figure,
+    # to its two digits); the report's figure is the product's own, 0.224269 (against the
+    # lag's ODE in tests/test_modulation.py), computed here (measured: equal to 1e-16)
+    from insdesign.modulation import analyze
+    from insdesign.rotation import LaggedReversing
     assert by["sinusoidal at the J0 zero"]["horizontal_residual_fraction"] < 1e-6
-    assert by["lagged reversing"]["horizontal_residual_fraction"] == pytest.approx(0.224,
-                                                                                  abs=0.005)
+    lagged = by["lagged reversing"]["horizontal_residual_fraction"]
+    assert lagged == pytest.approx(0.22, abs=0.005)                        # the paper's 22 %
+    assert lagged == pytest.approx(analyze(LaggedReversing(
+        math.radians(6.0), 2 * math.pi, 10.0, reversal="angle")).horizontal_residual_fraction,
+        rel=1e-12)
     assert by["none"]["horizontal_residual_fraction"] == pytest.approx(1.0)
     # the sinusoid at the report's J0 zero: swing 2 phi_m, mean rate 4 phi_m / T
     s = by["sinusoidal at the J0 zero"]
