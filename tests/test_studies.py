@@ -20,6 +20,21 @@ import pytest
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 SCRIPTS = sorted(p for p in STUDIES.glob("*.py") if p.name != "paths.py")
 _RUNS: dict[str, tuple] = {}
+#: The founding paper's residual of the lagged uniform law (6 deg/s, tau 10 s, reversal
+#: at 0/360 deg): "22 %", two digits, so held to +-0.005 (the discussion of eq. (12)).
+PAPER_LAGGED_RESIDUAL = 0.22
+
+
+def _product_lagged_residual() -> float:
+    """insdesign's own figure for the paper's lagged law (0.224269; against the lag's ODE
+    in tests/test_modulation.py), computed here, not typed."""
+    from insdesign.modulation import analyze
+    from insdesign.rotation import LaggedReversing
+    d = math.pi / 180.0
+    return analyze(LaggedReversing(6 * d, 360 * d, 10.0, reversal="angle")
+                   ).horizontal_residual_fraction
+
+
 UMASK = 0o022                         # the studies run under this umask: files are 0644
 
 
@@ -109,8 +124,10 @@ def test_paper_numbers_reproduces_the_papers_three_numbers(tmp_root):
     assert data["compensating_amplitude_deg"] == pytest.approx(137.79, abs=0.005)
     assert data["sinusoidal_swing"] == pytest.approx(2 * phi, rel=1e-12)
     assert data["sinusoidal_needs_slip_rings"] is False     # 275.6 deg < 360 deg
-    # 2. the lagged uniform law leaves 22 %
-    assert data["lagged_residual"] == pytest.approx(0.224, abs=0.005)
+    # 2. the lagged uniform law leaves 22 % (the paper, to its two digits); the study's
+    # figure is the product's (measured: equal to 1e-16)
+    assert data["lagged_residual"] == pytest.approx(PAPER_LAGGED_RESIDUAL, abs=0.005)
+    assert data["lagged_residual"] == pytest.approx(_product_lagged_residual(), rel=1e-12)
     assert data["ideal_reversing_residual"] < 1e-9
     # 3. the mean rate 23 % lower: 4 phi_m / 720 deg, closed form and numeric
     assert data["mean_rate_ratio"] == pytest.approx(4 * phi / (4 * math.pi), rel=1e-12)
@@ -164,8 +181,9 @@ def test_scheme_comparison_cancels_what_each_scheme_should(tmp_root):
     assert by["none"]["horizontal_residual_fraction"] == pytest.approx(1.0)
     for name in ("continuous", "ideal reversing", "sinusoidal at the J0 zero", "8-position"):
         assert by[name]["horizontal_residual_fraction"] < 1e-9, name
-    assert by["lagged reversing"]["horizontal_residual_fraction"] == pytest.approx(0.224,
-                                                                                  abs=0.005)
+    lagged = by["lagged reversing"]["horizontal_residual_fraction"]
+    assert lagged == pytest.approx(PAPER_LAGGED_RESIDUAL, abs=0.005)       # the paper's 22 %
+    assert lagged == pytest.approx(_product_lagged_residual(), rel=1e-12)  # measured 1e-16
     # single-axis schemes leave the vertical bias whole; only dual-axis cancels it
     for name, r in by.items():
         if r["axes"] == "single":
