@@ -32,16 +32,17 @@ BIAS_ONLY = STATIONARY + [
 def test_cep_closed_forms():
     s = 3.0
     assert cep_from_covariance(np.diag([s * s, s * s])) == pytest.approx(
-        s * math.sqrt(2 * math.log(2)), rel=1e-7)
+        s * math.sqrt(2 * math.log(2)), rel=1e-12)               # measured 9.9e-14
     assert cep_from_covariance(np.diag([s * s, 0.0])) == pytest.approx(
-        s * 0.6744897501960817, rel=1e-7)
+        s * 0.6744897501960817, rel=1e-12)                       # measured 2.2e-13
     assert cep_from_covariance(np.zeros((2, 2))) == 0.0
     # rotation invariance and exact vs tabulated
     R = np.array([[math.cos(0.3), -math.sin(0.3)], [math.sin(0.3), math.cos(0.3)]])
     P = R @ np.diag([9.0, 1.0]) @ R.T
     assert cep_from_covariance(P) == pytest.approx(cep_from_covariance(np.diag([9.0, 1.0])),
                                                    rel=1e-12)
-    assert cep_from_covariance(P) == pytest.approx(cep_from_covariance(P, exact=True), rel=1e-6)
+    # the tabulated CEP against the exact one: measured 3.5e-8
+    assert cep_from_covariance(P) == pytest.approx(cep_from_covariance(P, exact=True), rel=2e-7)
 
 
 @pytest.mark.parametrize("ratio", [1.0, 0.5, 0.1])
@@ -70,7 +71,7 @@ def test_bias_covariance_equals_superposition_of_responses():
                                        alt=d.mission.altitude, accel_bias_s=u[:3],
                                        gyro_bias_s=u[3:])
         var += r.states[np.rint(res.t).astype(int)] ** 2
-    np.testing.assert_allclose(res.sigma[1:], np.sqrt(var[1:]), rtol=1e-8)
+    np.testing.assert_allclose(res.sigma[1:], np.sqrt(var[1:]), rtol=2e-12)  # measured 3.6e-13
 
 
 def test_vrw_short_time_closed_form():
@@ -176,7 +177,7 @@ def test_cli_json_fields():
     assert set(data["modal_periods"]) == {"schuler", "foucault", "earth_rate"}
     from insdesign.earth import schuler_period
     assert data["modal_periods"]["schuler"] == pytest.approx(
-        float(schuler_period(d.mission.latitude, d.mission.altitude)), rel=1e-3)
+        float(schuler_period(d.mission.latitude, d.mission.altitude)), rel=1e-14)  # 1.8e-16
     assert "CEP" in out.text and "nmi" in out.text
 
 

@@ -35,9 +35,10 @@ def test_default_flight_end_states(flight):
     st = flight.sample(np.array([0.0, flight.duration]))
     # turns: +90 -135 +60 deg; speed change -40 m/s; climb +1500 m
     assert flight.duration == pytest.approx(3 * 3600)
-    assert math.degrees(st.heading[-1] - st.heading[0]) % 360 == pytest.approx(15.0, abs=1e-9)
+    # measured 1.1e-14 deg
+    assert math.degrees(st.heading[-1] - st.heading[0]) % 360 == pytest.approx(15.0, abs=5e-14)
     assert np.linalg.norm(st.V_n[-1]) == pytest.approx(180.0, abs=1e-9)
-    assert st.alt[-1] - st.alt[0] == pytest.approx(1500.0, abs=1e-6)
+    assert st.alt[-1] - st.alt[0] == pytest.approx(1500.0, abs=3e-9)           # 5.6e-10 m
     assert st.lat[0] == d.mission.latitude and st.lon[0] == d.mission.longitude
     assert np.allclose(st.pitch, 0) and np.allclose(st.roll, 0)
 
@@ -106,7 +107,7 @@ def test_meridian_arc_matches_independent_quadrature():
     st = tr.sample(np.array([3600.0]))
     arc, _ = quad(lambda p: earth.principal_radii(p, 0.0)[0], lat0, st.lat[0],
                   epsabs=1e-6, epsrel=1e-13)
-    assert arc == pytest.approx(250.0 * 3600.0, abs=1e-4)
+    assert arc == pytest.approx(250.0 * 3600.0, abs=5e-8)                      # 1.4e-8 m
     assert st.lon[0] == pytest.approx(0.3, abs=1e-14)
 
 
