@@ -202,3 +202,19 @@ def test_scheme_comparison_cancels_what_each_scheme_should(tmp_root):
     # mean-rate ratio of the sinusoid to the uniform law: 4 phi_m / 720 deg at equal period
     ratio = (s["mean_rate"] * s["period"]) / (u["mean_rate"] * u["period"])
     assert ratio == pytest.approx(4 * phi / (4 * math.pi), rel=1e-6)
+
+
+def test_the_readme_psins_figures_are_the_studys(tmp_root):
+    """The README's studies table: the psins-16 error of the deterministic biases (the
+    24-h peak, 1.78 km) and of psins-16 stretched to 4 Schuler periods (17.5 km), each the
+    study's own figure to the digits printed (measured on the --fast run at a 5 Hz IMU:
+    1775.2 m and 17483.9 m)."""
+    from _readme import assert_readme_says
+    data = _study_json("psins_schemes", tmp_root)
+    assert data["units"]["nominal_peak"] == "m"
+    by = {r["scheme"]: r for r in data["schemes"]}
+    said = r"the psins-16 peak error ([\d.]+) km \(deterministic, over 24 h\)"
+    assert_readme_says(said, by["psins-16"]["nominal_peak"] / 1000)
+    stretched = (said.replace(r"([\d.]+)", r"[\d.]+")
+                 + r", ([\d.]+) km with its cycle stretched to 4 Schuler periods")
+    assert_readme_says(stretched, by["psins-16 x 4 T_s"]["nominal_peak"] / 1000)
