@@ -202,6 +202,35 @@ def test_cli_freeform_write_check_strict_and_covariance(tmp_path, capsys):
     assert cov["final_horizontal_sigma"] == pytest.approx(phase0, rel=5e-4)
     assert NavigationObjective(d2).sigma(law_from_design(d2)) == pytest.approx(
         out["objective"], rel=1e-9)
+    # the README's figures of this 1-h flight, each the output's own to the digits printed
+    # (measured 1382.9 m against 1720.8 m, 20 %; the written designs' covariance at phase
+    # 0: 1373.2 m and, for the best sinusoid, 1697.9 m)
+    from _readme import assert_readme_says
+    sin = ff["sinusoid"]
+    sin_design = load_design(overrides=SHORT + [
+        "analysis.objective=final", "rotation.law=sinusoidal",
+        f'rotation.amplitude="{sin["amplitude"]!r} rad"',
+        f'rotation.period="{sin["period"]!r} s"'])
+    from insdesign.covariance_analysis import covariance_analysis
+    sin_cov = covariance_analysis(sin_design).final_horizontal_sigma
+    said = (r"on a 1-h flight with two turns and a climb, aligned perfectly "
+            r"\(`analysis.objective = \"final\"`\), ")
+    assert_readme_says(said + r"([\d.]+) m against", out["objective"])
+    assert_readme_says(said + r"[\d.]+ m against ([\d.]+) m", out["best_sinusoid_objective"])
+    assert_readme_says(said + r"[\d.]+ m against [\d.]+ m \(([\d.]+) %",
+                       100 * out["gain"] / out["best_sinusoid_objective"])
+    assert_readme_says(r"the written designs at their phase 0: ([\d.]+) m",
+                       cov["final_horizontal_sigma"])
+    assert_readme_says(r"the written designs at their phase 0: [\d.]+ m and ([\d.]+) m",
+                       sin_cov)
+    # and the settings it names: 24 knots, the last 10 % of the mission, 4 phases
+    assert_readme_says(r"a periodic cubic spline through ([\d]+) knot angles", ff["knots"])
+    assert_readme_says(r"over the last ([\d]+)% of the mission",
+                       100 * load_design().analysis.objective_window)
+    assert_readme_says(r"`analysis.objective_phases` \(default ([\d]+)\)",
+                       out["objective_settings"]["phases"])
+    assert_readme_says(r"the objective is the mean over ([\d]+) phases of the law",
+                       out["objective_settings"]["phases"])
 
 
 def test_cli_write_design_of_a_sinusoid(tmp_path, capsys):
@@ -230,7 +259,7 @@ def test_cli_write_design_refuses_a_directory(tmp_path, capsys):
 def test_default_design_freeform_not_above_the_sinusoid_and_feasible(tmp_path, capsys):
     """The issue's must-show: ``optimize --family freeform --json`` on the default
     design: feasible by ``check --strict`` of the written design, objective not above the
-    best sinusoid's (measured 4420.63 m against 4431.93 m, alignment perfect)."""
+    best sinusoid's (alignment perfect; the README's figures, checked here)."""
     path = tmp_path / "default-freeform.toml"
     assert main(["optimize", "--family", "freeform", "--json", "-q", "--set",
                  "alignment.mode=perfect", "--write-design", str(path)]) == 0
@@ -241,6 +270,13 @@ def test_default_design_freeform_not_above_the_sinusoid_and_feasible(tmp_path, c
     assert NavigationObjective(d2).sigma(law_from_design(d2)) == pytest.approx(
         out["objective"], rel=1e-10)
     assert math.isfinite(out["freeform"]["mesh"]["objective_half_step"])
+    from _readme import assert_readme_says
+    said = r"On the default design aligned perfectly \(`--set alignment.mode=perfect`\) it gives "
+    assert_readme_says(said + r"([\d.]+) m against", out["objective"])
+    assert_readme_says(said + r"[\d.]+ m against the best sinusoid's ([\d.]+) m",
+                       out["best_sinusoid_objective"])
+    assert_readme_says(said + r"[\d.]+ m against the best sinusoid's [\d.]+ m \(([\d.]+) %",
+                       100 * out["gain"] / out["best_sinusoid_objective"])
 
 
 def test_the_report_optimisation_section_of_a_tabulated_design_is_the_freeform_law(
