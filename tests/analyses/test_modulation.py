@@ -39,6 +39,9 @@ from insdesign.models.rotation import (
 from insdesign.presentation.modulation import modulation_table
 
 D = math.pi / 180.0
+#: The founding paper's residual of the lagged uniform law (6 deg/s, tau 10 s, reversal
+#: at 0/360 deg): "22 %", two digits, so held to +-0.005 (the discussion of eq. (12)).
+PAPER_LAGGED_RESIDUAL = 0.22
 
 
 # ------------------------------------------------------------------ the sinusoidal law
@@ -120,6 +123,31 @@ def test_mean_rate_ratio_against_the_analysis():
     assert sin / uni == pytest.approx(float(mean_rate_ratio(a)), rel=1e-12)
 
 
+def test_the_readme_paper_figures_are_the_products():
+    """The README's figures of the founding paper's case, each the product's own number
+    (not typed twice) to the digits printed: the J0 zero 137.79 deg (the introduction, the
+    studies table and the paper section), its 276-deg swing, the lagged law's 22 %, the
+    sinusoid's 23 % lower mean rate and its ratio 0.765."""
+    from _readme import assert_readme_says, readme_text
+    text = readme_text()
+    zero = math.degrees(J0_ZERO)
+    assert_readme_says(r"`J0\(phi_m\)`, zero at ([\d.]+) deg\)", zero, text)
+    assert_readme_says(r"\| the paper's numbers: ([\d.]+) deg", zero, text)
+    assert_readme_says(r"zero at phi_m = ([\d.]+) deg", zero, text)
+    lo, hi = analyze(Sinusoidal(J0_ZERO, 120.0)).swing[0]
+    swing = math.degrees(hi - lo)
+    assert swing == pytest.approx(2 * zero, rel=1e-12)
+    assert_readme_says(r"\(a swing of ([\d.]+) deg\)", swing, text)
+    lagged = analyze(LaggedReversing(6 * D, 360 * D, 10.0, reversal="angle"))
+    assert_readme_says(r"which leaves ([\d.]+) % with a rate lag",
+                       100 * lagged.horizontal_residual_fraction, text)
+    assert_readme_says(r"the ([\d.]+) % residual of the lagged uniform law",
+                       100 * lagged.horizontal_residual_fraction, text)
+    ratio = float(mean_rate_ratio(J0_ZERO))
+    assert_readme_says(r"the sinusoid's mean rate is ([\d.]+) % lower", 100 * (1 - ratio), text)
+    assert_readme_says(r"the lagged uniform law, ([\d.]+) \|", ratio, text)
+
+
 # ------------------------------------------------------------------ the lagged uniform law
 
 def _ode_mean_cos(w, tau, sweep, reversal, interval=None, cycles=12):
@@ -147,9 +175,11 @@ def test_lagged_reversing_paper_case_is_22_percent():
     law = LaggedReversing(6 * D, 360 * D, 10.0, reversal="angle")
     r = analyze(law)
     ref = _ode_mean_cos(6 * D, 10.0, 360 * D, "angle")
-    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=1e-8)
-    assert r.horizontal_residual_fraction == pytest.approx(0.224, abs=5e-4)
-    assert round(r.horizontal_residual_fraction, 2) == 0.22
+    # the product's figure (0.224269) is the mean cos of the lag's ODE (measured 7.2e-12)
+    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=4e-11)
+    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=4e-11)
+    # the paper's figure is "22 %", stated to two digits: held to that precision
+    assert r.horizontal_residual_fraction == pytest.approx(PAPER_LAGGED_RESIDUAL, abs=0.005)
     assert r.vertical_residual_fraction == pytest.approx(1.0, abs=1e-14)
 
 
@@ -157,8 +187,8 @@ def test_lagged_reversing_timer_rule():
     law = LaggedReversing(6 * D, 360 * D, 10.0, reversal="timer", reversal_interval=60.0)
     r = analyze(law)
     ref = _ode_mean_cos(6 * D, 10.0, None, "timer", 60.0)
-    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=1e-8)
-    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=1e-8)
+    assert r.mean_C_ns[0, 0] == pytest.approx(ref, abs=5e-13)             # measured 8.1e-14
+    assert r.horizontal_residual_fraction == pytest.approx(abs(ref), abs=5e-13)
     assert 0.05 < r.horizontal_residual_fraction < 0.15         # another number than 0.22
 
 
