@@ -196,7 +196,7 @@ def main(argv=None) -> int:
                         import numpy as np
                         from insdesign.api import load_design
                         from insdesign.runtime.executor import get_executor
-                        from insdesign.analyses.simulation import amplitude_sweep
+                        from insdesign.analyses.sweeps import amplitude_sweep
                         d = load_design(None, ['turntable.angle_range="unlimited"'])
                         amps = np.radians([0, 60, 90, 120, 137.79, 180])
                         for n in (1, 2):

@@ -325,7 +325,7 @@ def budget(design: Design | str | os.PathLike | None = None,
 
     Returns
     -------
-    insdesign.analyses.budget.BudgetResult
+    insdesign.analyses.budget_result.BudgetResult
         Contributions over time [SI]; ``.shares()``, ``.dominant()``, ``.table()``,
         ``.to_pandas()``, ``.export(path)``, ``.plot()`` (stacked, display units).
 

@@ -1,6 +1,6 @@
-"""The error budget (:class:`insdesign.analyses.budget.BudgetResult`) for people: the names of the
-sources and axes, the one line "what dominates", the text of ``insdesign budget`` and its
-``--json`` object.
+"""The error budget (:class:`insdesign.analyses.budget_result.BudgetResult`) for people:
+the names of the sources and axes, the one line "what dominates", the text of
+``insdesign budget`` and its ``--json`` object.
 
 The result holds codes (``"bias"``, ``"gyro x"``, ``"bg_x"``); the words are made here.
 """

@@ -29,8 +29,8 @@ same version, start ``dask worker tcp://10.0.0.5:8786 --nthreads 1 --nworkers N`
 ``analysis.workers``) sets the size of the local pool instead. :func:`executor_for` reads
 these keys; the analyses that take ``executor=``
 (:func:`insdesign.analyses.montecarlo.monte_carlo`,
-:func:`insdesign.analyses.simulation.amplitude_sweep`,
-:func:`insdesign.analyses.simulation.period_sweep`,
+:func:`insdesign.analyses.sweeps.amplitude_sweep`,
+:func:`insdesign.analyses.sweeps.period_sweep`,
 :func:`insdesign.optimization.pareto_curve`) default to it.
 
 Examples

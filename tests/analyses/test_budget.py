@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from insdesign import cli
-from insdesign.analyses.budget import SOURCES, BudgetResult, error_budget
+from insdesign.analyses.budget import error_budget
+from insdesign.analyses.budget_result import SOURCES, BudgetResult
 from insdesign.analyses.covariance import cep_from_covariance, covariance_analysis
 from insdesign.api import load_design
 from insdesign.core import earth
@@ -443,7 +444,7 @@ def test_the_ranked_chart_shows_each_source_in_one_colour_with_its_phases():
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    from insdesign.analyses.budget import source_colors
+    from insdesign.analyses.budget_result import source_colors
     from insdesign.presentation.budget import ranked_figure
     b = error_budget(load_design(None, ["mission.profile=stationary",
                                         "mission.duration=20 min"]))

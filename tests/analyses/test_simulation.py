@@ -196,7 +196,7 @@ def test_amplitude_sweep_follows_bessel_j0():
     relative to the error without, is J0(phi_m) (eq. 13), zero at 137.79 deg."""
     from scipy.special import j0
 
-    from insdesign.analyses.simulation import amplitude_sweep
+    from insdesign.analyses.sweeps import amplitude_sweep
     d = load_design().with_overrides(['mission.profile="stationary"', 'mission.heading="0 deg"',
                                       'imu.rate="20 Hz"'])
     amps = np.radians([0, 30, 60, 90, 120, 137.79, 160, 180])

@@ -1,13 +1,16 @@
-"""The house as the import graph draws it (``docs/import_graph.py``): no cycle, one
-direction of dependency, no fallbacks for insdesign's own modules, small modules.
+"""The house as the import graph draws it (``docs/import_graph.py``): the layers declared
+once (``LAYERS``, bottom first) and enforced, no cycle, no fallbacks for insdesign's own
+modules, compiled code in one place, small modules.
 
-Every import counts, at module level or inside a function, except under
-``if TYPE_CHECKING:``.
+Every import counts: at module level, inside a function and under ``if TYPE_CHECKING:``.
 """
 
 import ast
 import importlib.util
+import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,31 +22,56 @@ import_graph = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(import_graph)
 
 GRAPH = import_graph.graph()
-PRES = "insdesign.presentation"
-#: presentation modules a model may use to word an exception message, draw its .plot()
-#: or render its notebook table and repr (html)
-LEAVES = {f"{PRES}.format", f"{PRES}.limits", f"{PRES}.plotting", f"{PRES}.display",
-          f"{PRES}.html"}
 #: The lazy lookup of the top-level API, which is not a fallback (an import error
 #: propagates): the package's PEP 562 __getattr__.
 LAZY_API = {PKG / "__init__.py"}
-UPPER = ("insdesign.presentation", "insdesign.cli", "insdesign.reporting", "insdesign.api",
-         "insdesign.__main__")
 
 
-def _is_upper(mod: str) -> bool:
-    return mod == "insdesign" or any(mod == u or mod.startswith(u + ".") for u in UPPER)
+def _closure(start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m not in seen:
+            seen.add(m)
+            todo.extend(GRAPH.get(m, ()))
+    return seen
 
 
 def test_the_graph_sees_every_module_and_the_known_edges():
-    """A check of the checker: it finds the modules and some edges known to exist."""
-    assert {"insdesign.design", "insdesign.models.rotation.base", "insdesign.models.error_model.engine",
-            "insdesign.analyses.covariance", "insdesign.cli.commands"} <= set(GRAPH)
-    assert "insdesign.models.rotation" in GRAPH["insdesign.design"]
+    """A check of the checker: it finds the modules and edges known to exist, including
+    one inside a function and one under ``if TYPE_CHECKING:``."""
+    assert {"insdesign.design", "insdesign.models.rotation.base",
+            "insdesign.models.error_model.engine", "insdesign.analyses.covariance",
+            "insdesign.cli"} <= set(GRAPH)
     assert "insdesign.models.error_model.engine" in GRAPH["insdesign.analyses.covariance"]
-    # a function-level import is an edge too
-    src = ast.parse("def f():\n    from .units import DEG\n")
-    assert "insdesign.core.units" in import_graph._imports(src, "insdesign.x", False, set(GRAPH))
+    assert "insdesign.design" in GRAPH["insdesign.models.rotation.base"]
+    known = set(GRAPH)
+    src = ast.parse("def f():\n    from ..core.units import DEG\n")
+    assert "insdesign.core.units" in import_graph._imports(src, "insdesign.models.x", False, known)
+    src = ast.parse("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                    "    from insdesign.analyses.covariance import CovarianceResult\n")
+    assert import_graph._imports(src, "insdesign.models.x", False, known) \
+        == {"insdesign.analyses.covariance"}
+
+
+def test_every_module_is_in_a_declared_layer():
+    for mod in GRAPH:
+        import_graph.layer_of(mod)          # raises KeyError for a module in no layer
+    names = [name for name, _ in import_graph.LAYERS]
+    assert names[:2] == ["core", "design"] and names[-1] == "interfaces"
+
+
+def test_no_module_imports_one_of_a_higher_layer():
+    """The one rule of the layout, TYPE_CHECKING and function-level imports included."""
+    assert import_graph.upward(GRAPH) == []
+
+
+def test_the_layer_check_finds_an_upward_import():
+    g = {"insdesign.core.units": {"insdesign.models.sea"}, "insdesign.models.sea": set(),
+         "insdesign.analyses.modal": {"insdesign.models.sea"}}
+    assert import_graph.upward(g) == [("insdesign.core.units", "insdesign.models.sea")]
+    assert import_graph.layer_of("insdesign.models.rotation.base") \
+        == [n for n, _ in import_graph.LAYERS].index("models")
 
 
 def test_no_import_cycle():
@@ -55,40 +83,47 @@ def test_the_cycle_detector_finds_a_cycle():
         == [["a", "b", "c"]]
 
 
-def test_models_never_import_the_cli_or_the_report_and_presentation_only_its_leaves():
-    for mod, deps in GRAPH.items():
-        if _is_upper(mod):
+def test_the_design_is_the_ground_floor():
+    """``insdesign.design`` reaches only the core and the design layer, by the graph (every
+    import counted) and in a fresh interpreter: neither numba nor CasADi is loaded."""
+    reached = _closure("insdesign.design")
+    assert {"insdesign.design.schema", "insdesign.design.law_keys",
+            "insdesign.design.imu_keys", "insdesign.design.alignment_keys"} <= reached
+    allowed = {k for k, (name, _) in enumerate(import_graph.LAYERS) if name in ("core", "design")}
+    assert {m for m in reached if import_graph.layer_of(m) not in allowed} == set()
+    code = ("import sys, json, insdesign.design as d; d.load_design(); "
+            "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('numba', 'casadi', 'control', 'matplotlib', 'insdesign'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=ROOT)
+    loaded = json.loads(out.stdout)
+    assert not [m for m in loaded if not m.startswith("insdesign")], loaded
+    # the package itself is loaded first; its PEP 562 lookup imports nothing more
+    assert {import_graph.layer_of(m) for m in loaded if m != "insdesign"} <= allowed
+
+
+def test_compiled_code_lives_in_the_kernels_package_only():
+    """Every numba-compiled function is in ``insdesign.kernels``: one place to look for
+    compiled code, its cache and its numerics."""
+    found = []
+    for path in PKG.rglob("*.py"):
+        rel = path.relative_to(PKG)
+        if rel.parts[0] == "kernels":
             continue
-        for dep in deps:
-            assert not dep.startswith(("insdesign.cli", "insdesign.reporting",
-                                       "insdesign.api")), (mod, dep)
-            if dep.startswith(PRES):
-                assert dep in LEAVES, (mod, dep)
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.Import, ast.ImportFrom)):
+                text = ast.unparse(node) if not isinstance(node, ast.FunctionDef) else \
+                    " ".join(ast.unparse(d) for d in node.decorator_list)
+                if re.search(r"\b(numba|n?jit|vectorize|guvectorize)\b", text):
+                    found.append(f"{rel}: {text[:60]}")
+    assert found == []
 
 
-def test_presentation_imports_no_model_and_its_leaves_only_units_and_errors():
-    base = {"insdesign.core.units", "insdesign.core.errors"}
-    for mod, deps in GRAPH.items():
-        if not mod.startswith(PRES):
-            continue
-        for dep in deps:
-            assert dep.startswith(PRES) or dep in base, (mod, dep)
-            if mod in LEAVES:
-                assert dep in LEAVES | base, (mod, dep)
-
-
-def test_nothing_that_design_imports_imports_design():
-    """design imports the rotation registry, the schema and the sensors; none of the
-    modules it reaches imports it back, and it does not reach the turntable."""
-    seen, todo = set(), ["insdesign.design"]
-    while todo:
-        m = todo.pop()
-        if m not in seen:
-            seen.add(m)
-            todo.extend(GRAPH.get(m, ()))
-    assert {"insdesign.models.rotation", "insdesign.design.schema", "insdesign.models.imu.spec"} <= seen
-    assert "insdesign.models.turntable" not in seen
-    assert all("insdesign.design" not in GRAPH[m] for m in seen - {"insdesign.design"})
+def test_tests_mirror_the_layers():
+    """Each test module sits in the folder of the layer it tests."""
+    layers = {name for name, _ in import_graph.LAYERS} | {"cli"}
+    for path in (ROOT / "tests").rglob("test_*.py"):
+        assert path.parent.name in layers, path
 
 
 def test_no_import_fallback_for_insdesign_modules():
@@ -108,15 +143,10 @@ def test_no_import_fallback_for_insdesign_modules():
 
 
 @pytest.mark.parametrize("path", sorted(PKG.rglob("*.py")), ids=lambda p: str(p.relative_to(PKG)))
-def test_modules_stay_small_or_say_why(path):
-    """No module over about 800 lines, unless its docstring says it is one cohesive
-    concept (and why)."""
+def test_modules_stay_well_under_the_cap(path):
+    """No module over 700 lines: a module that grows past it is two concepts."""
     lines = path.read_text(encoding="utf-8").count("\n")
-    if lines <= 850:
-        return
-    doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
-    assert re.search(r"one cohesive concept", doc, re.I), \
-        f"{path.relative_to(ROOT)} has {lines} lines and no word on why"
+    assert lines <= 700, f"{path.relative_to(ROOT)} has {lines} lines"
 
 
 def test_the_frames_are_stated_once_and_rendered_for_the_docs_and_the_report():

@@ -222,7 +222,7 @@ def test_monte_carlo_identical_serial_local_pool_and_local_cluster():
 
 
 def test_amplitude_sweep_identical_serial_and_pool():
-    from insdesign.analyses.simulation import amplitude_sweep, period_sweep
+    from insdesign.analyses.sweeps import amplitude_sweep, period_sweep
     d = load_design(None, SHORT + ['imu.rate="20 Hz"'])
     amps = np.radians([0.0, 90.0, 137.79])
     a = amplitude_sweep(d, amps, executor=SerialExecutor())

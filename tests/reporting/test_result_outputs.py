@@ -14,7 +14,8 @@ from insdesign.analyses.alignment import align
 from insdesign.analyses.budget import error_budget
 from insdesign.analyses.modulation import analyze
 from insdesign.analyses.montecarlo import nonlinear_monte_carlo
-from insdesign.analyses.simulation import OUTPUT_NAMES, amplitude_sweep
+from insdesign.analyses.simulation import OUTPUT_NAMES
+from insdesign.analyses.sweeps import amplitude_sweep
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
 from insdesign.core.figures import Panel, Series, display_unit, plot_panels, time_unit
