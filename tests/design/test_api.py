@@ -79,7 +79,8 @@ def test_import_insdesign_stays_light():
             "print(sorted(mods))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
-    assert out == "['insdesign._version', 'insdesign.core.conventions', 'insdesign.core.errors']"
+    assert out == ("['insdesign._version', 'insdesign.core', 'insdesign.core.conventions', "
+                   "'insdesign.core.errors']")
 
 
 def test_a_design_is_a_design_a_path_or_none(tmp_path):
