@@ -9,12 +9,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from insdesign.models.limits import LIMITS, Limit, infeasible_law_message, load_verdict, margin_text
+from insdesign.models.limits import load_verdict
 from insdesign.models.turntable import MARGIN_UNITS
-from insdesign.optimization.infeasibility import infeasibility_message, test_law_text
 
-__all__ = ["Limit", "LIMITS", "margin_text", "load_verdict", "infeasible_law_message",
-           "infeasibility_message", "test_law_text", "load_summary"]
+__all__ = ["load_summary"]
 
 
 def load_summary(load: Any) -> dict:

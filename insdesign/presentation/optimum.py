@@ -27,7 +27,8 @@ from typing import Any
 
 from insdesign.core.display import PEAK_UNITS, VARIABLE_UNITS, si_unit
 from insdesign.core.format import fmt, number
-from insdesign.presentation.limits import LIMITS, infeasibility_message
+from insdesign.models.limits import LIMITS
+from insdesign.optimization.infeasibility import infeasibility_message
 
 #: Status code of a point where no law meets the limits (insdesign.optimization.INFEASIBLE).
 _INFEASIBLE = -4

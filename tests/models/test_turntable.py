@@ -7,6 +7,7 @@ import pytest
 
 from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError, DesignError, InfeasibleDesignError
+from insdesign.models.limits import LIMITS, load_verdict, margin_text
 from insdesign.models.rotation import (
     Indexing,
     NoRotation,
@@ -15,7 +16,7 @@ from insdesign.models.rotation import (
     scheme_positions,
 )
 from insdesign.models.turntable import Turntable, sinusoid_peaks, turntable_load
-from insdesign.presentation.limits import LIMITS, load_summary, load_verdict, margin_text
+from insdesign.presentation.limits import load_summary
 
 DEG = math.pi / 180
 

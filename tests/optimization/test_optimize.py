@@ -18,6 +18,7 @@ from insdesign.core.errors import (
     DesignError,
     InfeasibleDesignError,
 )
+from insdesign.models.limits import load_verdict
 from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
 from insdesign.models.turntable import Turntable, design_motion, sinusoid_peaks, turntable_load
 from insdesign.optimization import (
@@ -32,7 +33,6 @@ from insdesign.optimization import (
     trade_table,
 )
 from insdesign.optimization.families import num_max
-from insdesign.presentation.limits import load_verdict
 from insdesign.presentation.optimum import (
     constraint_rows,
     pareto_status_texts,

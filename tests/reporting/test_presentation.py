@@ -185,7 +185,7 @@ def test_what_relaxing_a_limit_buys_is_made_once_from_the_sensitivity():
 
 def test_infeasibility_is_worded_from_its_numbers():
     from insdesign.optimization import Infeasibility
-    from insdesign.presentation.limits import infeasibility_message
+    from insdesign.optimization.infeasibility import infeasibility_message
     rec = Infeasibility("limit", "trapezoidal-reversing", "rate", 0.5 * DEG, 0.25 * DEG,
                         {"rate": 0.5 * DEG, "acceleration": 0.01 * DEG})
     assert infeasibility_message(rec) == (

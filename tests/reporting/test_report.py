@@ -314,9 +314,9 @@ def test_figures_are_vector_and_numbered(short_report):
 
 
 def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
+    from insdesign.models.limits import margin_text
     from insdesign.models.rotation import Reversing
     from insdesign.models.turntable import Turntable, turntable_load
-    from insdesign.presentation.limits import margin_text
     res, pages, data, design = short_report
     laws = data["sections"]["comparison"]["numbers"]["laws"]
     names = [r["name"] for r in laws]
@@ -360,9 +360,9 @@ def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
 def test_a_law_over_the_torque_limit_alone_is_named_by_its_margin(monkeypatch):
     """Without a cable problem, the reason is the exceeded limits themselves, worded from
     the turntable's margins (the analysis holds the margins, not words)."""
+    from insdesign.models.limits import margin_text
     from insdesign.models.rotation import Sinusoidal
     from insdesign.models.turntable import Turntable, turntable_load
-    from insdesign.presentation.limits import margin_text
     from insdesign.reporting import analyses
     from insdesign.reporting.sections.comparison import infeasibility
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])

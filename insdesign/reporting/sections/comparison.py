@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from insdesign.core.format import fmt, fmt_pct
+from insdesign.models.limits import margin_text
 from insdesign.presentation.budget import group_label
-from insdesign.presentation.limits import margin_text
 from insdesign.reporting.context import UNAVAILABLE, WORDING
 from insdesign.reporting.document import FAIL_COLOR, NOTE_COLOR, Paragraph, Table
 from insdesign.reporting.sections.common import Section
@@ -12,7 +12,7 @@ from insdesign.reporting.sections.common import Section
 
 def infeasibility(row: dict) -> str:
     """Why a compared law is not feasible on this turntable: the cable check's message,
-    then every other exceeded limit (:func:`insdesign.presentation.margin_text`)."""
+    then every other exceeded limit (:func:`insdesign.models.limits.margin_text`)."""
     parts = [row["cable"]] if row.get("cable") else []
     return "; ".join(parts + [margin_text(m) for m in row.get("violations", [])])
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from insdesign.core.format import fmt, fmt_pct
-from insdesign.presentation.limits import load_verdict
+from insdesign.models.limits import load_verdict
 from insdesign.presentation.modulation import metrics_lines, resonance_warnings
 from insdesign.reporting import figures
 from insdesign.reporting.document import FAIL_COLOR, PASS_COLOR, FigureBlock, Paragraph, Table

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from insdesign.core.display import si_unit
 from insdesign.core.format import fmt, fmt_pct
+from insdesign.models.limits import load_verdict
 from insdesign.presentation.covariance import alignment_text, validity_warnings
-from insdesign.presentation.limits import load_verdict
 from insdesign.reporting.context import reason_phrase
 from insdesign.reporting.document import (
     FAIL_COLOR,
