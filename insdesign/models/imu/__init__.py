@@ -1,1 +1,3 @@
-"""insdesign.models.imu."""
+"""The inertial measurement unit: the sensors' specification (:mod:`.spec`), their error
+model and the increments it corrupts (:mod:`.errors`), and the Allan variance of the
+specification (:mod:`.allan`)."""
