@@ -42,8 +42,11 @@ the folder 'out' does not exist; it is created when the report is written``; not
 ``-q``); a report that cannot be written removes the folders it made. Progress goes to
 stderr on a terminal, never with ``-q``.
 
-The commands are adapters (:mod:`insdesign.cli.commands`): design -> analysis ->
-presentation (:mod:`insdesign.presentation`). An import error of insdesign's own modules
+The commands are adapters, one module per command (:mod:`insdesign.cli.check`,
+``modulation``, ``covariance``, ``simulate``, ``budget``, ``montecarlo``, ``optimize``,
+``report``), each returning a :class:`~insdesign.cli.result.CommandResult`: design ->
+analysis -> presentation (:mod:`insdesign.presentation`). A new command is a module here
+with its adapter, added to :data:`COMMANDS`. An import error of insdesign's own modules
 is a bug and shows as one; it is never turned into a notice.
 """
 
@@ -56,10 +59,15 @@ import textwrap
 from typing import Sequence
 
 from insdesign import __version__
-from insdesign.cli import commands
 from insdesign.cli.budget import budget as _budget
-from insdesign.cli.commands import CommandResult
+from insdesign.cli.check import check as _check
+from insdesign.cli.covariance import covariance as _covariance
+from insdesign.cli.modulation import modulation as _modulation
 from insdesign.cli.montecarlo import montecarlo as _montecarlo
+from insdesign.cli.optimize import optimize as _optimize
+from insdesign.cli.report import report as _report
+from insdesign.cli.result import CommandResult
+from insdesign.cli.simulate import simulate as _simulate
 from insdesign.core.errors import (
     AnalysisUnavailableError,
     ClusterError,
@@ -91,21 +99,21 @@ TIMESERIES = ("simulate", "covariance", "budget", "montecarlo")
 
 #: command -> (adapter, one-line help)
 COMMANDS = {
-    "check": (commands.check, "validate a design and print it normalised, with units"),
-    "modulation": (commands.modulation,
+    "check": (_check, "validate a design and print it normalised, with units"),
+    "modulation": (_modulation,
                    "residual fractions, rates and swing of the design's rotation law"),
-    "covariance": (commands.covariance,
+    "covariance": (_covariance,
                    "covariance analysis (8) of the linear error model over the mission"),
-    "simulate": (commands.simulate,
+    "simulate": (_simulate,
                  "nonlinear SINS simulation (1)-(4) of the mission with the rotating block"),
     "budget": (_budget, "error budget: what each error source contributes to the "
                         "navigation error"),
     "montecarlo": (_montecarlo, "nonlinear Monte Carlo: percentiles of the horizontal "
                                 "error with confidence intervals, against the covariance"),
-    "optimize": (commands.optimize,
+    "optimize": (_optimize,
                  "best law of the design's law family (or --family NAME, or all) under "
                  "the turntable limits, beside the design's own law"),
-    "report": (commands.report, "write the PDF design-review report and its JSON"),
+    "report": (_report, "write the PDF design-review report and its JSON"),
 }
 
 

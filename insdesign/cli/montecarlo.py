@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from insdesign.cli.commands import CommandResult, _quiet
+from insdesign.cli.result import CommandResult, is_quiet
 from insdesign.presentation import montecarlo as pmc
 
 __all__ = ["montecarlo", "add_arguments"]
@@ -55,7 +55,7 @@ def montecarlo(design, args) -> CommandResult:
     res = nonlinear_monte_carlo(design, getattr(args, "runs", None),
                                 workers=getattr(args, "workers", None),
                                 scheduler=getattr(args, "scheduler", None),
-                                quiet=_quiet(args, False))
+                                quiet=is_quiet(args, False))
     return CommandResult(pmc.montecarlo_json(res), pmc.montecarlo_text(res, design.name),
                          result=res)
 

@@ -12,7 +12,7 @@ from insdesign.analyses.covariance import (
     propagate_covariance,
 )
 from insdesign.api import load_design
-from insdesign.cli.commands import covariance as cli_command
+from insdesign.cli.covariance import covariance as cli_command
 from insdesign.core.errors import DesignError
 from insdesign.models import error_model as em
 from insdesign.models.imu.spec import ImuSpec

@@ -12,7 +12,8 @@ import pytest
 from insdesign import cli
 from insdesign.analyses.modal import modal_analysis
 from insdesign.api import load_design
-from insdesign.cli import commands
+from insdesign.cli.report import report as report_command
+from insdesign.cli.result import CommandResult
 from insdesign.core.errors import AnalysisUnavailableError
 
 DEG = math.pi / 180
@@ -53,7 +54,7 @@ def test_a_law_the_turntable_cannot_carry_is_a_warning_and_strict_refuses_it(mon
     stderr; --strict refuses it before any analysis (exit 2)."""
     ran = []
     monkeypatch.setitem(cli.COMMANDS, "covariance", (
-        lambda d, a: ran.append(d) or commands.CommandResult({}, "done"), "covariance"))
+        lambda d, a: ran.append(d) or CommandResult({}, "done"), "covariance"))
     code, out, err = run("covariance", "--set", "turntable.max_torque=0.001 N*m")
     assert (code, out, len(ran)) == (0, "done\n", 1)
     assert err.startswith("insdesign: warning: the turntable cannot carry this design's "
@@ -195,11 +196,11 @@ def test_report_adapter_exit_codes_follow_strict_and_failures(monkeypatch):
     for (res, strict), code in cases:
         monkeypatch.setattr(rep, "write_report", lambda *a, r=res, **k: r)
         args = types.SimpleNamespace(output=None, quiet=True, strict=strict)
-        out = commands.report(d, args)
+        out = report_command(d, args)
         assert out.exit_code == code
         assert out.files == ["r.pdf", "r.json"] and out.data["files"] == ["r.pdf", "r.json"]
     monkeypatch.setattr(rep, "write_report", lambda *a, **k: fake([bad], feasible=False))
-    text = commands.report(d, types.SimpleNamespace(output=None, quiet=True, strict=True)).text
+    text = report_command(d, types.SimpleNamespace(output=None, quiet=True, strict=True)).text
     assert text.splitlines() == [
         "# design review report of 'paper-default': 3 pages", "# wrote r.pdf",
         "# wrote r.json",

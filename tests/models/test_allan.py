@@ -334,7 +334,7 @@ def test_allan_plot_and_report_figure():
 def test_check_json_and_text_give_the_sensor_noise():
     """``insdesign check``: the noise terms with their Allan floors, SI with units in the
     JSON, datasheet units in the text (comment lines: the text still loads back)."""
-    from insdesign.cli.commands import check
+    from insdesign.cli.check import check
     d = load_design(None, ["imu.gyro.datasheet.bias_instability=0.003 deg/h",
                            "imu.gyro.datasheet.bias_instability_tau=400 s",
                            "imu.accel.rrw=5 ug/sqrt(h)"])

@@ -11,7 +11,7 @@ import pytest
 from insdesign import optimization as opt
 from insdesign.analyses.objective import NavigationObjective
 from insdesign.api import load_design
-from insdesign.cli.commands import optimize as cli_command
+from insdesign.cli.optimize import optimize as cli_command
 from insdesign.core.errors import (
     AnalysisUnavailableError,
     ArgumentError,

@@ -865,7 +865,7 @@ def test_summary_says_failed_when_the_law_is_infeasible_on_the_turntable(tmp_pat
     the report, called as a library, still says FAILED on its summary and title pages.
     """
     from insdesign import reporting as rep
-    from insdesign.cli.commands import report as report_command
+    from insdesign.cli.report import report as report_command
     from insdesign.models.turntable import Turntable, turntable_load
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])
     from insdesign.models.rotation import law_from_design

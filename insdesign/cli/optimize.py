@@ -1,117 +1,14 @@
-"""One adapter per CLI command: design -> analysis -> presentation.
-
-Each adapter takes the validated :class:`~insdesign.design.Design` and the parsed
-arguments, runs the analysis, and returns a :class:`CommandResult` whose JSON object and
-text are made by :mod:`insdesign.presentation`. The adapters hold no wording and no
-formatting of their own.
-"""
+"""``insdesign optimize [DESIGN] [--family NAME|all|freeform] [--write-design PATH]``: the
+optimum law under the turntable's limits (adapter: design -> :mod:`insdesign.optimization`
+-> :mod:`insdesign.presentation.optimum`)."""
 
 from __future__ import annotations
 
 import contextlib
-from dataclasses import dataclass, field
-from typing import Any
 
+from insdesign.cli.result import CommandResult, is_quiet
 from insdesign.core.errors import AnalysisUnavailableError, DesignError
-from insdesign.presentation import covariance as pcov
-from insdesign.presentation import design as pdesign
-from insdesign.presentation import modulation as pmod
 from insdesign.presentation import optimum as popt
-from insdesign.presentation import report_command as prep
-from insdesign.presentation import simulation as psim
-from insdesign.presentation.envelope import warning
-
-
-@dataclass
-class CommandResult:
-    """What a CLI command produced.
-
-    Attributes
-    ----------
-    data : dict
-        JSON-ready results: SI values, with a ``units`` entry naming the unit of each.
-    text : str
-        The same results as a readable table with units, for the terminal.
-    exit_code : int
-        0 for success; 1 when a ``--strict`` check failed or an analysis did not finish.
-    files : list of str
-        Files the command wrote.
-    result : object, optional
-        The analysis result (for ``--timeseries``: a :class:`~insdesign.core.tables.Tabular`).
-    warnings : list of dict
-        What the reader must know about the results (entries of
-        :func:`insdesign.presentation.envelope.warning`: the JSON ``warnings`` and
-        stderr), e.g. a covariance beyond the linear model's small-angle range.
-    """
-
-    data: dict[str, Any]
-    text: str
-    exit_code: int = 0
-    files: list[str] = field(default_factory=list)
-    result: Any = None
-    warnings: list = field(default_factory=list)
-
-
-def _quiet(args, default: bool = True) -> bool:
-    return bool(getattr(args, "quiet", default))
-
-
-def check(design, args) -> CommandResult:
-    """``insdesign check``: the normalised design, once its route is known to be flyable."""
-    from insdesign.models.trajectory import build_trajectory
-    build_trajectory(design)  # the route must be flyable (bank, climb, poles)
-    from insdesign.design import SCHEMA
-    from insdesign.models.imu.allan import imu_allan
-    from insdesign.models.imu.spec import ImuSpec
-    noise = imu_allan(ImuSpec.from_design(design))      # the sensor noise, Allan terms
-    return CommandResult(pdesign.check_json(design, SCHEMA, noise),
-                         pdesign.check_text(design, noise))
-
-
-def modulation(design, args) -> CommandResult:
-    """``insdesign modulation``: the modulation analysis of the design's law, with the
-    body level at the mission's initial heading."""
-    import math
-
-    from insdesign.analyses.modulation import analyze, modulation_metrics
-    from insdesign.core.frames import dcm_from_euler
-    from insdesign.models.rotation import law_from_design
-    from insdesign.models.trajectory import build_trajectory
-    heading = design.mission.heading or 0.0
-    law = law_from_design(design)
-    res = analyze(law, C_nb=dcm_from_euler(heading, 0.0, 0.0),
-                  angle_range=design.turntable.angle_range)
-    metrics = None
-    if math.isfinite(law.period):
-        m = design.mission
-        metrics = modulation_metrics(law, m.latitude, m.altitude, design,
-                                     build_trajectory(design))
-    notes = ([warning("resonance", w) for w in pmod.resonance_warnings(metrics)]
-             + [warning("schuler_cycle", w) for w in pmod.schuler_cycle_lines(metrics)]
-             if metrics else [])
-    return CommandResult(pmod.modulation_json(res, design, heading, metrics),
-                         pmod.modulation_text(res, design, heading, metrics),
-                         warnings=notes)
-
-
-def covariance(design, args) -> CommandResult:
-    """``insdesign covariance``: covariance analysis (8) and modal periods of the design."""
-    from insdesign.analyses.covariance import covariance_analysis
-    from insdesign.analyses.modal import modal_analysis
-    res = covariance_analysis(design, quiet=_quiet(args))
-    m = design.mission
-    periods = modal_analysis(m.latitude, m.altitude).periods()
-    return CommandResult(pcov.covariance_json(res, periods),
-                         pcov.covariance_text(res, periods, m.latitude), result=res,
-                         warnings=pcov.validity_notes(res.settings))
-
-
-def simulate(design, args) -> CommandResult:
-    """``insdesign simulate``: one nonlinear run of the design with its sensor spec."""
-    from insdesign.analyses.simulation import simulate as run
-    res = run(design, errors="spec", quiet=_quiet(args, False))
-    return CommandResult(psim.simulation_json(res), psim.simulation_text(res, design.name),
-                         result=res)
 
 
 def optimize(design, args) -> CommandResult:
@@ -176,7 +73,7 @@ def _counting(objective, args, label: str):
         return
     import os
     main = os.getpid()
-    with Progress(total, label, _quiet(args, False)) as bar:
+    with Progress(total, label, is_quiet(args, False)) as bar:
         inner = objective.sigmas
 
         def sigmas(laws, *a, **kw):
@@ -238,22 +135,3 @@ def _executor(design, args):
     from insdesign.runtime.executor import executor_for
     return executor_for(design, getattr(args, "workers", None),
                         getattr(args, "scheduler", None))
-
-
-def report(design, args) -> CommandResult:
-    """``insdesign report``: write the PDF and JSON; exit 1 under ``--strict`` if a
-    requirement is not met or the design's law is infeasible on its turntable, and exit
-    1 if an analysis failed unexpectedly. An invalid design, or an output path that
-    cannot be written, raises :class:`~insdesign.core.errors.DesignError` (exit 2) before
-    anything is written."""
-    from insdesign.reporting import write_report
-    from insdesign.reporting.requirements import PASSED
-    res = write_report(design, getattr(args, "output", None), quiet=_quiet(args, False))
-    strict = bool(getattr(args, "strict", False))
-    not_met = [v for v in res.verdicts if v.status != PASSED]
-    bad_law = not res.data.get("law_feasible", True)
-    code = 1 if (strict and (not_met or bad_law)) or res.failures else 0
-    files = [str(res.pdf), str(res.json)]
-    return CommandResult(prep.report_json(res),
-                         prep.report_text(res, design.name, not_met, strict), code,
-                         files=files)
