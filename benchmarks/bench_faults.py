@@ -4,7 +4,7 @@ files left behind.
 
     python benchmarks/bench_faults.py
 
-It reuses the helpers of ``tests/test_faults.py`` (a LocalCluster in a helper process,
+It reuses the helpers of ``tests/analyses/test_faults.py`` (a LocalCluster in a helper process,
 peers on 127.0.0.1 with ports from the OS). It takes a few minutes on 2 cores.
 """
 

@@ -45,7 +45,7 @@ turn). A source's total does not depend on this convention.
 
 "One source at a time" is the reference this equals: a covariance analysis in which only
 that source is non-zero in truth, the alignment filter keeping the gains of the full
-model (a real filter does not retune itself to the errors present; tests/test_budget.py
+model (a real filter does not retune itself to the errors present; tests/analyses/test_budget.py
 computes it on its own path).
 
 Contributions are variances. The horizontal position variance ``P_EE + P_NN``, the

@@ -149,7 +149,7 @@ def schuler_cycle_resonances(law: RotationLaw, latitude: float, duration: float,
     least :data:`HARMONIC_THRESHOLD` within the envelope's half height, ``|Delta| D <=``
     :data:`SCHULER_ENVELOPE` (4): in cycle length, ``|P / (k T_s) - 1| <= w_f / w_s + 4 /
     (w_s D)``, 7.0 % for a 24-h mission at 34 deg. The study ``studies/psins_schemes.py``
-    and ``tests/test_metrics.py`` hold it against a sweep of the cycle length.
+    and ``tests/analyses/test_metrics.py`` hold it against a sweep of the cycle length.
     """
     from insdesign.core import earth
     P = float(law.period)

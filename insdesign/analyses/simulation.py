@@ -17,8 +17,8 @@ on the chunk size. The comparison with the truth runs in blocks of
 10-s outputs: a peak resident set of about 284 MB, of which 162 MB are the imports;
 ``benchmarks/bench_memory.py``).
 
-Error conventions (the same as :mod:`insdesign.models.error_model`; all *computed minus true*)
----------------------------------------------------------------------------------------
+Error conventions (as in :mod:`insdesign.models.error_model`; all *computed minus true*)
+----------------------------------------------------------------------------------------
 ``position_error_n`` = ``[dE, dN, dU]`` [m] (ENU):
 ``dE = (lon_c - lon)(N + h) cos lat``, ``dN = (lat_c - lat)(M + h)``, ``dU = h_c - h``.
 ``velocity_error_n`` [m/s], ENU. ``attitude_error_n`` = ``phi`` [rad] with

@@ -16,12 +16,12 @@ the variance as a CasADi MX graph of ``a``: dense products with the kernels (2M 
 body axis), so IPOPT gets exact gradients by reverse-mode AD. The terms are those of
 :meth:`insdesign.analyses.objective.NavigationObjective.terms` (random constants, white noise,
 Gauss-Markov on blocks of ``L`` steps) term by term, on the same grid, and they agree with
-it to rounding (``tests/test_freeform.py``).
+it to rounding (``tests/optimization/test_freeform.py``).
 
 Single axis: the law turns the design's ``rotation.axis`` (z or x) alone.
 
 The initial state (a hook for an objective that starts from the design's alignment)
--------------------------------------------------------------------------------
+-----------------------------------------------------------------------------------
 A start error ``x_0`` with covariance ``P_nn`` and cross covariance ``P_nz`` with the
 constant sensor errors adds, per end time, ``A_j P_nn A_j^T + 2 A_j P_nz g_j^T`` with
 ``A_j = sqrt(w_j) S Phi(t_j, 0)`` (2 x 9, law-independent) and ``g_j`` the law's response

@@ -22,7 +22,7 @@ Every ``insdesign COMMAND --json`` prints one object::
   ``"m (ENU)"``), or to a map of the same kind for a nested object (a table's rows
   share one map; the report's requirement rows take the unit of their ``key``). Every
   number has a unit: ``"1"`` for the dimensionless ones (counts, probabilities, ratios,
-  status codes, seeds); keys that hold words have none. ``tests/test_json_envelope.py``
+  status codes, seeds); keys that hold words have none. ``tests/reporting/test_json_envelope.py``
   walks every command's JSON to hold this.
 * ``warnings`` lists what the reader must know about the results, each with a stable
   ``code`` and the ``message`` printed on stderr (``infeasible_law``: the turntable cannot

@@ -94,7 +94,7 @@ rounded ``|omega|`` (``abs_smoothing``) in the asymmetry term. Validation: again
 :func:`insdesign.analyses.covariance.covariance_analysis` (a P-propagation of the
 augmented model with the same ``F``, started from the same alignment) for every
 statistic, every alignment mode and rotation, single- and dual-axis laws
-(``tests/test_objective.py``). The turntable angle-sensor error (the error of C in
+(``tests/analyses/test_objective.py``). The turntable angle-sensor error (the error of C in
 eq. 3) enters only the aircraft attitude ``D = A C``, not the navigation solution.
 
 The angles and rates of a law on the grid are :meth:`insdesign.models.rotation.RotationLaw.

@@ -14,7 +14,7 @@ the values::
 (:func:`walk_covariance`). The walk's value at the mission start (what it walked during
 the alignment) and its correlation with the alignment's errors are not in this term; it is
 of order ``K^2 T_align`` against the mission's ``K^2 T``. Checked against the covariance
-analysis in ``tests/test_allan.py``.
+analysis in ``tests/models/test_allan.py``.
 """
 
 from __future__ import annotations

@@ -31,8 +31,9 @@ one law after another:
 * the filter's dot products are compiled with reordered sums (``jit(reassociate=
   True)``), so that they vectorise.
 
-Agreement with :func:`insdesign.analyses.alignment.align` is tested (``tests/test_objective.py``:
-6e-14 in ``P_nn``, 3e-11 in ``P_nz``, relative to the largest entry). Cost on the
+Agreement with :func:`insdesign.analyses.alignment.align` is tested
+(``tests/analyses/test_objective.py``: 6e-14 in ``P_nn``, 3e-11 in ``P_nz``, relative to
+the largest entry). Cost on the
 default design (a 10-min alignment at 1 s, 27 of 34 sensor states live for a sinusoid
 about the vertical, 24 filter states after merging): about 7 ms CPU per law under load
 (the filter about half of it, the step quadrature a fifth), against about 130 ms for
