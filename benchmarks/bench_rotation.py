@@ -3,7 +3,7 @@
 
 Target (issue 3): 50 ms or less for the closed-form laws. Each law has one
 implementation: numpy for the sinusoid and the constant-rate laws, a compiled kernel
-(:func:`insdesign.kernels.jit`) for the lagged, trapezoidal, indexing and tabulated laws.
+(:mod:`insdesign.kernels.rotation`) for the lagged, trapezoidal, indexing and tabulated laws.
 
 Run: ``python benchmarks/bench_rotation.py [--repeats N]``
 """

@@ -60,7 +60,7 @@ from numpy.typing import ArrayLike, NDArray
 from insdesign.analyses.covariance import WINDOW_STEPS, mission_setup, radius_of_probability
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.tables import Tabular
-from insdesign.kernels import jit
+from insdesign.kernels.montecarlo import propagate_runs
 from insdesign.models.error_model.engine import discretize_windows, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.imu.spec import ImuSpec
@@ -544,42 +544,6 @@ def _run_batch(item: dict) -> NDArray:
             W = np.stack([g.standard_normal((k1 - k0, 6)) for g in white]) * w_sd
             Z = np.stack([g.standard_normal((k1 - k0, gm.size)) for g in driving]) \
                 * z_sd[gm]
-            _propagate_runs(A, Bz, Gam, np.asarray(disc.d, float), idx, k0 - a, x, z, W,
-                            np.ascontiguousarray(Z), gm, row[k0 + 1:k1 + 1], out)
+            propagate_runs(A, Bz, Gam, np.asarray(disc.d, float), idx, k0 - a, x, z, W,
+                           np.ascontiguousarray(Z), gm, row[k0 + 1:k1 + 1], out)
     return out
-
-
-@jit
-def _propagate_runs(A, Bz, Gam, d, index, k_off, x, z, W, Z, gm, row, out):
-    """``x <- A x + Bz z + Gam w``, ``z <- d z (+ driving noise on gm)`` for each run and
-    each step ``k_off + k`` of a window, recording ``x`` after step ``k`` in row
-    ``row[k]`` of ``out`` (when >= 0). Each run's arithmetic is independent of the others
-    (the same for any batch of runs)."""
-    R, nn = x.shape
-    nz = z.shape[1]
-    m = W.shape[1]
-    single = A.shape[0] == 1
-    xn = np.empty(nn)
-    for k in range(m):
-        kk = k_off + k
-        r_ = index[kk]
-        ka = 0 if single else kk
-        for r in range(R):
-            for i in range(nn):
-                acc = 0.0
-                for j in range(nn):
-                    acc += A[ka, i, j] * x[r, j]
-                for c in range(nz):
-                    acc += Bz[r_, i, c] * z[r, c]
-                for c in range(6):
-                    acc += Gam[r_, i, c] * W[r, k, c]
-                xn[i] = acc
-            for i in range(nn):
-                x[r, i] = xn[i]
-            for c in range(nz):
-                z[r, c] *= d[c]
-            for g in range(gm.shape[0]):
-                z[r, gm[g]] += Z[r, k, g]
-            if row[k] >= 0:
-                for i in range(nn):
-                    out[r, row[k], i] = x[r, i]

@@ -1,8 +1,8 @@
 """The WGS-84 Earth: constants, radii of curvature, normal gravity, Earth and transport rates.
 
 Quantities are SI; vectors are resolved in the navigation frame ``n`` (East-North-Up).
-This module is the one home of these formulas: :mod:`insdesign.kernels` compiles them for
-the scalar loops, so the numpy code and the compiled code evaluate the same text.
+This module is the one home of these formulas: :mod:`insdesign.kernels.earth` compiles them
+for the scalar loops, so the numpy code and the compiled code evaluate the same text.
 Reference: NIMA TR8350.2, *Department of Defense World Geodetic System 1984*, 3rd ed.
 (2000), sections 3 and 4.
 """
@@ -40,7 +40,7 @@ _M = RATE ** 2 * A ** 2 * B / GM
 #
 # Each WGS-84 formula is written once, here, in plain arithmetic on ``sin(lat)`` (and
 # ``cos(lat)``) that works on floats and on numpy arrays alike. The array API below calls
-# them with arrays; :mod:`insdesign.kernels` compiles the same functions (numba, inlined)
+# them with arrays; :mod:`insdesign.kernels.earth` compiles the same functions (numba, inlined)
 # for the scalar loops of the mechanisation, the IMU synthesis and the trajectory.
 
 def radii_sinlat(sin_lat, alt):

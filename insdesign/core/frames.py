@@ -76,7 +76,7 @@ def quat_product(a0, a1, a2, a3, b0, b1, b2, b3):
     """Hamilton product ``a * b`` of scalar-first quaternions given as components.
 
     Plain arithmetic on floats or arrays: :func:`quat_mult` calls it with arrays and
-    :mod:`insdesign.kernels` compiles it for the scalar loops.
+    :mod:`insdesign.kernels.quaternion` compiles it for the scalar loops.
     """
     return (a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3,
             a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,

@@ -28,11 +28,12 @@ ramps of length ``r = min(T/4, RAMP_MAX)``, ``integral_0^T s = 1``. So
 
 The position (latitude, longitude, altitude) is the only integrated quantity:
 ``lat' = v_N / (M + h)``, ``lon' = v_E / ((N + h) cos lat)``, ``h' = v_U``, solved once
-by classical RK4 (compiled with numba) on a 0.25 s grid (at most
+by classical RK4 (compiled: :mod:`insdesign.kernels.trajectory`) on a 0.25 s grid (at most
 :data:`MAX_POSITION_NODES` nodes: a coarser grid beyond 73 h) and interpolated by cubic
 Hermite polynomials with the exact derivatives at the nodes (interpolation error below
 1e-5 m, and below 2e-5 m/s in its derivative during the steepest turn). The IMU-rate samples
-(``sample(t, full=False)``) are computed by a compiled kernel; the full state by numpy.
+(``sample(t, full=False)``) are computed by a compiled kernel
+(:func:`insdesign.kernels.trajectory.kinematics`); the full state by numpy.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 from insdesign.core import earth
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import C_ne_from_position, dcm_from_euler
-from insdesign.kernels import jit, radii
+from insdesign.kernels.trajectory import hermite, kinematics, rk4_position
 from insdesign.models.sea import SeaMotion, sea_motion
 
 #: Longest raised-cosine ramp at either end of a manoeuvre [s].
@@ -120,150 +121,6 @@ class TrajectoryState:
     def C_ne(self) -> NDArray:
         """Earth-to-navigation DCM (the paper's B), shape (N, 3, 3)."""
         return C_ne_from_position(self.lat, self.lon)
-
-
-@jit
-def _rk4_position(p0, V_half, h):
-    """RK4 of ``(lat, lon, alt)' = (v_N/(M+h), v_E/((N+h) cos lat), v_U)``.
-
-    ``V_half`` holds V_n at the grid nodes and half steps (2 n + 1 rows).
-    """
-    n = (V_half.shape[0] - 1) // 2
-    out = np.empty((n + 1, 3))
-    y = p0.copy()
-    out[0] = y
-    k = np.empty((4, 3))
-    for i in range(n):
-        for stage in range(4):
-            if stage == 0:
-                yy0, yy2 = y[0], y[2]
-                V = V_half[2 * i]
-            elif stage == 3:
-                yy0, yy2 = y[0] + h * k[2, 0], y[2] + h * k[2, 2]
-                V = V_half[2 * i + 2]
-            else:
-                yy0, yy2 = y[0] + 0.5 * h * k[stage - 1, 0], y[2] + 0.5 * h * k[stage - 1, 2]
-                V = V_half[2 * i + 1]
-            rm, rn = radii(math.sin(yy0), yy2)
-            k[stage, 0] = V[1] / rm
-            k[stage, 1] = V[0] / (rn * math.cos(yy0))
-            k[stage, 2] = V[2]
-        for j in range(3):
-            y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-        out[i + 1] = y
-    return out
-
-
-@jit(inline=True)
-def _shape(tau, T, ramp_max):
-    """Shape ``s``, its integral ``S`` and derivative ``s'`` of a manoeuvre of duration ``T``
-    [s] at ``tau`` in [0, T]: a plateau of height ``c = 1 / (T - r)`` with raised-cosine
-    ramps of length ``r = min(T / 4, ramp_max)``; ``S(0) = 0``, ``S(T) = 1``,
-    ``s(0) = s(T) = 0``."""
-    r = min(T / 4.0, ramp_max)
-    c = 1.0 / (T - r)
-    if tau < r:
-        a = math.pi * tau / r
-        return 0.5 * c * (1.0 - math.cos(a)), 0.5 * c * (tau - r / math.pi * math.sin(a)), \
-            0.5 * c * math.pi / r * math.sin(a)
-    if tau > T - r:
-        x = T - tau
-        a = math.pi * x / r
-        return 0.5 * c * (1.0 - math.cos(a)), 1.0 - 0.5 * c * (x - r / math.pi * math.sin(a)), \
-            -0.5 * c * math.pi / r * math.sin(a)
-    return c, c * (0.5 * r + (tau - r)), 0.0
-
-
-@jit
-def _kinematics(t, start, dur, kind, change, psi0, v0, g0, ramp_max, rates):
-    """The profile's kinematics at the times ``t`` (the one implementation of the module
-    docstring's formulas; any order of ``t``).
-
-    ``kind``: 1 turn, 2 climb, 3 speed; ``psi0``, ``v0`` hold the heading and speed at
-    each manoeuvre start plus the final ones (len(start) + 1 entries).
-
-    Returns
-    -------
-    V : (N, 3)
-        ``V_n`` [m/s].
-    psi, theta, phi : (N,)
-        Heading, pitch, roll [rad].
-    out : (6, N), or (6, 0) without ``rates``
-        The speed along the path and the horizontal speed [m/s], d(speed)/dt [m/s^2], the
-        turn rate [rad/s] and its rate [rad/s^2], and d(v_U)/dt [m/s^2].
-    """
-    n = t.shape[0]
-    m = start.shape[0]
-    V = np.empty((n, 3))
-    psi_o = np.empty(n)
-    th_o = np.empty(n)
-    ph_o = np.empty(n)
-    out = np.empty((6, n if rates else 0))
-    j = 0
-    for i in range(n):
-        ti = t[i]
-        # manoeuvre index: last one started (t need not be sorted)
-        if j > 0 and ti < start[j - 1]:
-            j = 0
-        while j < m and start[j] <= ti:
-            j += 1
-        seg = j - 1
-        psi = psi0[seg + 1] if seg >= 0 else psi0[0]
-        v = v0[seg + 1] if seg >= 0 else v0[0]
-        dpsi = ddpsi = dv = vu = dvu = 0.0
-        if seg >= 0 and ti < start[seg] + dur[seg]:
-            sh, S, dsh = _shape(ti - start[seg], dur[seg], ramp_max)
-            k = kind[seg]
-            if k == 1:
-                psi = psi0[seg] + change[seg] * S
-                dpsi = change[seg] * sh
-                ddpsi = change[seg] * dsh
-            elif k == 3:
-                v = v0[seg] + change[seg] * S
-                dv = change[seg] * sh
-            else:
-                vu = change[seg] * sh
-                dvu = change[seg] * dsh
-        vh = math.sqrt(max(v * v - vu * vu, 0.0))
-        V[i, 0] = vh * math.sin(psi)
-        V[i, 1] = vh * math.cos(psi)
-        V[i, 2] = vu
-        psi_o[i] = psi
-        th_o[i] = math.atan2(vu, vh)
-        ph_o[i] = math.atan(vh * dpsi / g0)
-        if rates:
-            out[0, i] = v
-            out[1, i] = vh
-            out[2, i] = dv
-            out[3, i] = dpsi
-            out[4, i] = ddpsi
-            out[5, i] = dvu
-    return V, psi_o, th_o, ph_o, out
-
-
-@jit
-def _hermite(grid, pos, dpos, t):
-    """Cubic Hermite interpolation of ``pos`` (nodes ``grid``, uniform) at ``t``."""
-    n = grid.shape[0]
-    h = grid[1] - grid[0]
-    out = np.empty((t.shape[0], 3))
-    for i in range(t.shape[0]):
-        k = int((t[i] - grid[0]) / h)
-        if k < 0:
-            k = 0
-        elif k > n - 2:
-            k = n - 2
-        x = (t[i] - grid[k]) / h
-        x2 = x * x
-        x3 = x2 * x
-        h00 = 2 * x3 - 3 * x2 + 1
-        h10 = (x3 - 2 * x2 + x) * h
-        h01 = -2 * x3 + 3 * x2
-        h11 = (x3 - x2) * h
-        for j in range(3):
-            out[i, j] = (h00 * pos[k, j] + h10 * dpos[k, j] + h01 * pos[k + 1, j]
-                         + h11 * dpos[k + 1, j])
-    return out
 
 
 #: Largest |latitude| a route may reach [rad] (the design's start limit, 89 deg).
@@ -367,11 +224,12 @@ class Trajectory:
 
     # ------------------------------------------------------------ kinematics
     def _state(self, t: NDArray, rates: bool = True):
-        """:func:`_kinematics` of this profile at ``t`` (1-D): ``V_n`` and the rows of
-        ``out`` (heading, pitch, roll, and with ``rates`` the speeds and rates)."""
+        """:func:`insdesign.kernels.trajectory.kinematics` of this profile at ``t`` (1-D):
+        ``V_n`` and the rows of ``out`` (heading, pitch, roll, and with ``rates`` the speeds
+        and rates)."""
         kinds = np.array([{"turn": 1, "climb": 2, "speed": 3}[s.kind]
                           for s in self.segments], dtype=np.int64)
-        V, psi, theta, phi, out = _kinematics(
+        V, psi, theta, phi, out = kinematics(
             np.ascontiguousarray(t, dtype=float), self._t0[:-1].copy(),
             np.array([s.duration for s in self.segments], float), kinds,
             np.array([s.change for s in self.segments], float), self._psi0, self._v0,
@@ -410,7 +268,7 @@ class Trajectory:
             if i1 == n:
                 tt[-1] = self.duration
             V_half = self._state(tt, rates=False)[0]
-            pos[i0:i1 + 1] = _rk4_position(pos[i0].copy(), V_half, h)
+            pos[i0:i1 + 1] = rk4_position(pos[i0].copy(), V_half, h)
         beyond = ~(np.abs(pos[:, 0]) <= MAX_LATITUDE)      # NaN counts as beyond
         if beyond.any():
             k = int(np.argmax(beyond))
@@ -433,7 +291,7 @@ class Trajectory:
         if self.stationary:
             return (np.full(t.shape, self.lat0), np.full(t.shape, self.lon0),
                     np.full(t.shape, self.alt0))
-        p = _hermite(self._grid, self._pos, self._dpos, np.ascontiguousarray(t))
+        p = hermite(self._grid, self._pos, self._dpos, np.ascontiguousarray(t))
         return p[:, 0], p[:, 1], p[:, 2]
 
     # ------------------------------------------------------------ public
@@ -575,7 +433,7 @@ class ShipTrajectory(Trajectory):
         if self._at_rest:
             lat, lon = np.full(t.shape, self.lat0), np.full(t.shape, self.lon0)
         else:
-            p = _hermite(self._grid, self._pos, self._dpos, np.ascontiguousarray(t))
+            p = hermite(self._grid, self._pos, self._dpos, np.ascontiguousarray(t))
             lat, lon = p[:, 0], p[:, 1]
         heave = self.motion.evaluate(t)[3][0]
         return lat, lon, self.alt0 + heave

@@ -4,8 +4,8 @@ The sensor-error sums of :class:`insdesign.analyses.objective.NavigationObjectiv
 array products on the unfactored kernels ``W_jk`` of
 :func:`insdesign.analyses.objective.horizontal_kernel` (weighted by ``sqrt(w_j)``): an independent
 evaluation of the same sums, against which the compiled pass
-(:func:`insdesign.kernels.objective_sums`, factored through the 9 error states at the
-end times) is tested. Its terms are the weighted sums ``sum_j w_j tr(cov_j)`` of every
+(:func:`insdesign.kernels.objective.objective_sums`, factored through the 9 error states
+at the end times) is tested. Its terms are the weighted sums ``sum_j w_j tr(cov_j)`` of every
 sensor source group, for laws at phase 0.
 """
 

@@ -396,8 +396,8 @@ def test_a_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
             for f in files:
                 (dst / f.name).write_bytes(f.read_bytes())
     garbage = b"\x80\x04not a pickle at all"
-    index = sorted(cache.rglob("strapdown._write_output-*.nbi"))
-    data = sorted(cache.rglob("strapdown._initial_state-*.nbc"))
+    index = sorted(cache.rglob("strapdown.write_output-*.nbi"))
+    data = sorted(cache.rglob("strapdown.initial_state-*.nbc"))
     for f in index:
         f.write_bytes(garbage)
     for f in data:
@@ -422,10 +422,10 @@ def test_a_damaged_kernel_cache_is_rebuilt_with_a_warning(tmp_path):
 _ONE_KERNEL = """
 import warnings
 import numpy as np
-from insdesign import kernels
+from insdesign.kernels.objective import segment_sweep
 with warnings.catch_warnings(record=True) as w:
     warnings.simplefilter("always")
-    lam = kernels.segment_sweep(np.tile(np.eye(9), (5, 1, 1)), np.array([5]))
+    lam = segment_sweep(np.tile(np.eye(9), (5, 1, 1)), np.array([5]))
 print(lam.shape, [str(x.message) for x in w])
 """
 
@@ -437,18 +437,19 @@ def test_a_damaged_index_of_one_kernel_is_a_miss_with_a_warning(tmp_path):
     from numba.core.caching import _CacheLocator
     cache = tmp_path / "numba"
     env = _env(NUMBA_CACHE_DIR=str(cache))
-    src = ROOT / "insdesign" / "__pycache__"
-    dst = cache / _CacheLocator.get_suitable_cache_subpath(str(ROOT / "insdesign" / "x.py"))
+    src = ROOT / "insdesign" / "kernels" / "__pycache__"
+    dst = cache / _CacheLocator.get_suitable_cache_subpath(
+        str(ROOT / "insdesign" / "kernels" / "x.py"))
     dst.mkdir(parents=True)
-    for f in src.glob("kernels.segment_sweep-*.nb[ic]"):   # the checkout's compiled copy
+    for f in src.glob("objective.segment_sweep-*.nb[ic]"):  # the checkout's compiled copy
         (dst / f.name).write_bytes(f.read_bytes())
     if not list(dst.glob("*.nbi")):                        # none: compile it once
         r = subprocess.run([sys.executable, "-c", _ONE_KERNEL], env=env,
                            capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr[-2000:]
-    from insdesign import kernels
-    line = kernels.segment_sweep.compiled.py_func.__code__.co_firstlineno
-    index = sorted(cache.rglob(f"kernels.segment_sweep-{line}.*.nbi"))
+    from insdesign.kernels.objective import segment_sweep
+    line = segment_sweep.compiled.py_func.__code__.co_firstlineno
+    index = sorted(cache.rglob(f"objective.segment_sweep-{line}.*.nbi"))
     assert len(index) == 1
     index[0].write_bytes(b"\x80\x04garbage")
     r = subprocess.run([sys.executable, "-c", _ONE_KERNEL], env=env, capture_output=True,

@@ -195,8 +195,8 @@ def test_merged_sensor_states_equal_the_unmerged_filter(monkeypatch):
 
 
 def _dense_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
-    """The filter of kernels.gyrocompass_filter on the dense augmented matrices, in the
-    Joseph form (numpy, written apart from the compiled loop)."""
+    """The filter of kernels.gyrocompass.gyrocompass_filter on the dense augmented matrices,
+    in the Joseph form (numpy, written apart from the compiled loop)."""
     N, nn, nz = Bz.shape
     P = np.block([[Pnn, Pnz], [Pnz.T, Pzz]])
     H = np.zeros((iv.size, nn + nz))
@@ -214,11 +214,11 @@ def _dense_filter(A, Bz, Qnn, Qnz, d, qzz, Pnn, Pnz, Pzz, iv, hv, r):
 
 
 def test_compiled_gyrocompass_filter_equals_the_dense_filter():
-    """kernels.gyrocompass_filter (compiled with reordered sums, on its blocks) against
+    """kernels.gyrocompass.gyrocompass_filter (compiled with reordered sums, on its blocks) against
     the dense Joseph-form filter on seeded random inputs (Gauss-Markov and constant
     sensor states, per-step noise): measured 5e-16 in P_nn, 1.8e-15 in P_nz (relative to the
     largest entry); tolerance 2e-14."""
-    from insdesign import kernels
+    from insdesign.kernels.gyrocompass import gyrocompass_filter
     rng = np.random.default_rng(20261222)
     N, nn, nz = 60, 5, 7
     A = np.eye(nn) + 0.05 * rng.standard_normal((nn, nn))
@@ -234,8 +234,8 @@ def test_compiled_gyrocompass_filter_equals_the_dense_filter():
     iv, hv, r = np.array([1, 2, 3]), np.array([1.0, 2.0, 0.5]), 0.01
     want = _dense_filter(A, Bz, Qnn, Qnz, d, qzz, P0[:nn, :nn], P0[:nn, nn:],
                          P0[nn:, nn:], iv, hv, r)
-    got = kernels.gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, P0[:nn, :nn].copy(),
-                                     P0[:nn, nn:].copy(), P0[nn:, nn:].copy(), iv, hv, r)
+    got = gyrocompass_filter(A, Bz, Qnn, Qnz, d, qzz, P0[:nn, :nn].copy(),
+                             P0[:nn, nn:].copy(), P0[nn:, nn:].copy(), iv, hv, r)
     for g, w in zip(got, want):
         assert np.max(np.abs(g - w)) < 2e-14 * np.max(np.abs(w))
 

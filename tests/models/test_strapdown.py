@@ -165,17 +165,18 @@ def test_baro_loop_step_response_closed_form():
 
 
 def test_compiled_navigation_terms_are_eq_1():
-    """The compiled scalar terms of the mechanisation and the synthesis (kernels.nav_terms,
-    kernels.q_rotate, kernels.qmul) against eq. (1) written with earth's and frames' array
-    API: G = g_n - (2 omega_ie_n + omega_en_n) x V_n, C(q) v and the Hamilton product."""
-    from insdesign import kernels
+    """The compiled scalar terms of the mechanisation and the synthesis
+    (kernels.earth.nav_terms, kernels.quaternion.q_rotate, qmul) against eq. (1) written
+    with earth's and frames' array API: G = g_n - (2 omega_ie_n + omega_en_n) x V_n, C(q) v and the Hamilton product."""
     from insdesign.core import frames
+    from insdesign.kernels.earth import nav_terms
+    from insdesign.kernels.quaternion import q_rotate, q_rotate_t, qmul
     rng = np.random.default_rng(4)
     for lat, alt in ((0.3, 0.0), (-1.1, 9000.0), (1.5, 300.0)):
         V = rng.normal(size=3) * 150.0
         w_ie, w_en = earth.rate_n(lat), earth.transport_rate_n(lat, alt, V)
         G = earth.gravity_n(lat, alt) - np.cross(2 * w_ie + w_en, V)
-        out = kernels.nav_terms(math.sin(lat), math.cos(lat), alt, *V)
+        out = nav_terms(math.sin(lat), math.cos(lat), alt, *V)
         np.testing.assert_allclose(out[:2], w_ie[1:], rtol=1e-15)
         np.testing.assert_allclose(out[2:5], w_en, rtol=1e-14, atol=1e-22)
         np.testing.assert_allclose(out[5:8], G, rtol=1e-14, atol=1e-14)
@@ -184,9 +185,9 @@ def test_compiled_navigation_terms_are_eq_1():
     p = frames.quat_normalize(rng.normal(size=4))
     v = rng.normal(size=3)
     C = frames.quat_to_dcm(q)
-    np.testing.assert_allclose(kernels.q_rotate(*q, *v), C @ v, rtol=1e-14, atol=1e-15)
-    np.testing.assert_allclose(kernels.q_rotate_t(*q, *v), C.T @ v, rtol=1e-14, atol=1e-15)
-    np.testing.assert_allclose(frames.quat_to_dcm(kernels.qmul(*q, *p)), C @ frames.quat_to_dcm(p),
+    np.testing.assert_allclose(q_rotate(*q, *v), C @ v, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(q_rotate_t(*q, *v), C.T @ v, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(frames.quat_to_dcm(qmul(*q, *p)), C @ frames.quat_to_dcm(p),
                                atol=1e-14)
 
 

@@ -79,10 +79,10 @@ only through ``C_bs`` and the sensed signals. The error sources
 Evaluation: the kernels factor through the 9 error states at the end times,
 ``W_jk = P_s[j] Z_k`` with ``Z_k = Phi(t_e, t_k+1) Gamma_k B C_nb,k`` for the step ``k``
 in the segment ``s`` that ends at the end time ``t_e``, so one compiled pass over the
-grid (:func:`insdesign.kernels.objective_sums`) accumulates 9-vectors per source and
-law, mapped to the 2 x M rows only at the segment ends; it keeps the response vectors
-of every sensor state (for the cross terms with the alignment) and the 2 x 2 forms of
-the noise terms at every end time (for the CEP and the peak).
+grid (:func:`insdesign.kernels.objective.objective_sums`) accumulates 9-vectors per
+source and law, mapped to the 2 x M rows only at the segment ends; it keeps the response
+vectors of every sensor state (for the cross terms with the alignment) and the 2 x 2 forms
+of the noise terms at every end time (for the CEP and the peak).
 ``tests/objective_reference.py`` evaluates the sensor sums by array products on the
 unfactored kernels (the reference of the tests).
 

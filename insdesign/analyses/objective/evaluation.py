@@ -16,7 +16,6 @@ from typing import Callable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from insdesign import kernels
 from insdesign.analyses.objective.bias_walk import walk_terms
 from insdesign.analyses.objective.initial import (
     SENSOR_SOURCE,
@@ -32,6 +31,7 @@ from insdesign.analyses.objective.path import (
 )
 from insdesign.analyses.objective.phases import check_phases, phase_offsets, shifted
 from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.kernels.objective import objective_sums, segment_sweep
 from insdesign.models.imu.spec import ImuSpec
 
 __all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "Sums", "BATCH",
@@ -43,8 +43,8 @@ BATCH = 8
 
 @dataclass
 class Sums:
-    """The compiled pass's sums for a batch of N laws (:func:`insdesign.kernels.
-    objective_sums`), rows ``E, N`` of the M end times.
+    """The compiled pass's sums for a batch of N laws
+    (:func:`insdesign.kernels.objective.objective_sums`), rows ``E, N`` of the M end times.
 
     Attributes
     ----------
@@ -331,13 +331,13 @@ class NavigationObjective:
     # ------------------------------------------------------------------ kernels
     def _factor_kernels(self, F: NDArray) -> None:
         """The kernels of the compiled pass, factored through the 9 error states at the
-        end times (see :mod:`insdesign.kernels`): ``W_jk = P_s[j] Z_k`` for step ``k``
+        end times (see :mod:`insdesign.kernels.objective`): ``W_jk = P_s[j] Z_k`` for step ``k``
         in the segment ``s`` that ends at the end time ``e_s``; and the initial
         response ``Y_j = S Phi(t_j, 0)``."""
         path, ends = self.path, self.ends
         Phi, Gam = step_matrices(F, path.dt)
         e = np.asarray(ends.index, np.int64)            # increasing, unique, >= 1
-        lam = kernels.segment_sweep(Phi, e)             # Phi(t_e, t_k+1), (K, 9, 9)
+        lam = segment_sweep(Phi, e)                     # Phi(t_e, t_k+1), (K, 9, 9)
         LG = np.matmul(lam, Gam)
         # Z[t, k, m, :] = Phi(t_e, t_k+1) Gamma_k B C_nb[:, m]: gyro (t = 0), accel (1)
         self._Z = np.ascontiguousarray(np.stack(
@@ -421,7 +421,7 @@ class NavigationObjective:
         a, b = arr(alpha), arr(beta)
         block, rho, rate = self._gm
         on = self._white_law if white_on is None else white_on
-        dp, dg, white, gm = kernels.objective_sums(
+        dp, dg, white, gm = objective_sums(
             self._Z, self._P, self._seg_end, self._V, np.cos(a), np.sin(a), arr(dalpha),
             np.cos(b), np.sin(b), arr(dbeta), has_a, has_b, sub_w, eps, block, rho, rate,
             np.asarray(on, np.bool_))

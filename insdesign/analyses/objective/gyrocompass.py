@@ -12,8 +12,8 @@ one law after another:
 * the law's step matrices ``Bz_k`` (and the rotating noise terms) come from the
   engine's own compiled quadrature (:func:`insdesign.models.error_model.engine.
   _step_integrals`, the core of :func:`~insdesign.models.error_model.discretize`);
-* the filter is :func:`insdesign.kernels.gyrocompass_filter`, a compiled loop on the
-  blocks ``P_nn, P_nz, P_zz`` with ``Phi = [[A, Bz], [0, diag d]]`` (no dense n x n
+* the filter is :func:`insdesign.kernels.gyrocompass.gyrocompass_filter`, a compiled loop
+  on the blocks ``P_nn, P_nz, P_zz`` with ``Phi = [[A, Bz], [0, diag d]]`` (no dense n x n
   products), in the standard form ``P - U S^-1 U^T`` of the optimal update (the
   Joseph form of ``align`` equals it in exact arithmetic) and in SI (``align`` scales
   by the prior sigmas; the two agree to 3e-11 relative in ``P_nz`` on the default
@@ -46,7 +46,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from insdesign import kernels
+from insdesign.kernels.gyrocompass import gyrocompass_filter
 from insdesign.models.error_model.engine import (
     QUADRATURE_NODES,
     _gm_step_integrals,
@@ -236,7 +236,7 @@ class FastGyrocompass:
         mine = owner >= 0
         var_w = np.bincount(owner[mine], weights=lam[mine] ** 2 * var_z[mine],
                             minlength=nl)
-        Pnn, Pnw = kernels.gyrocompass_filter(
+        Pnn, Pnw = gyrocompass_filter(
             self.A, Bz, Qnn, Qnz, np.ascontiguousarray(L["d"][cols]),
             np.ascontiguousarray(L["qzz"][cols]), np.diag(L["prior_n"] ** 2),
             np.zeros((nn, nl)), np.diag(var_w), L["iv"], np.ones(L["iv"].size),

@@ -23,8 +23,8 @@ Modes (``alignment.mode``): ``"perfect"`` adds nothing; ``"given"`` and a gyroco
 with ``alignment.rotation = "none"`` do not depend on the law (computed once); with
 ``alignment.rotation = "law"`` the block turns by the candidate law during the
 gyrocompass, so the alignment is recomputed for every law, by the compiled filter of
-:func:`insdesign.kernels.gyrocompass_filter` (:func:`fast_gyrocompass`), and cached by
-the law's angles over the alignment.
+:func:`insdesign.kernels.gyrocompass.gyrocompass_filter` (:func:`fast_gyrocompass`), and
+cached by the law's angles over the alignment.
 """
 
 from __future__ import annotations

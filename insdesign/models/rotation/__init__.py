@@ -43,8 +43,8 @@ Modules
 ``from_design``  :func:`law_from_design`, :func:`isolate_heading`;
 ``continuous``, ``reversing``, ``sinusoidal``, ``indexing``, ``tabulated``  the laws;
 ``isolation``  heading isolation of any law that drives the inner axis.
-The piecewise laws are evaluated by compiled kernels made with
-:func:`insdesign.kernels.jit`, one implementation per law.
+The piecewise laws are evaluated by compiled kernels (:mod:`insdesign.kernels.rotation`),
+one implementation per law.
 """
 
 from insdesign.design.law_keys import DEFAULT_LAW

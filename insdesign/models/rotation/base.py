@@ -99,7 +99,7 @@ def run_kernel(kernel: Callable, t: NDArray, nax: int, *params
     """Angle, rate and acceleration, each ``(nax, t.size)``, from a compiled law kernel.
 
     ``kernel(t, *params, angle, rate, acceleration)`` fills the three output arrays; it
-    is compiled with :func:`insdesign.kernels.jit` (the package's one numba policy).
+    is compiled in :mod:`insdesign.kernels.rotation` (the package's one numba policy).
     """
     out = (np.empty((nax, t.size)), np.empty((nax, t.size)), np.empty((nax, t.size)))
     kernel(np.ascontiguousarray(t, dtype=float), *params, *out)

@@ -1,6 +1,7 @@
 """Multi-position indexing: rotate-and-dwell tables, and the built-in schemes.
 
-The law is evaluated by one compiled kernel (made with :func:`insdesign.kernels.jit`).
+The law is evaluated by one compiled kernel (:func:`insdesign.kernels.rotation.indexing_law`,
+or :func:`~insdesign.kernels.rotation.indexing_ramp_law` for smoothed turns).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import numpy as np
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS, PROFILES
 from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
-from insdesign.kernels import jit
+from insdesign.kernels.rotation import indexing_law, indexing_ramp_law
 from insdesign.models.rotation.base import (
     _AXES,
     _D,
@@ -33,92 +34,8 @@ __all__ = ["Indexing", "SCHEMES", "SCHEME_SOURCES", "SCHEME_TIMINGS", "PROFILES"
            "scheme_positions", "scheme_axes", "scheme_law"]
 
 
-@jit
-def _k_indexing(t, P, t0, trot, turn, axk, start, net, ang, rate, acc):  # pragma: no cover
-    """The indexing law at each time (see Indexing)."""
-    n = t0.size
-    nax = start.shape[1]
-    for i in range(t.size):
-        cyc = math.floor(t[i] / P)
-        tau = t[i] - cyc * P
-        lo, hi = 0, n                      # last row with t0 <= tau
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if t0[mid] <= tau:
-                lo = mid
-            else:
-                hi = mid
-        k = lo
-        s = tau - t0[k]
-        for a in range(nax):
-            ang[a, i] = start[k, a] + cyc * net[a]
-            rate[a, i] = 0.0
-            acc[a, i] = 0.0
-        a = axk[k]
-        if s < trot[k]:
-            u = s / trot[k]
-            th = 2.0 * math.pi * u
-            ang[a, i] += turn[k] * (u - math.sin(th) / (2.0 * math.pi))
-            rate[a, i] = turn[k] / trot[k] * (1.0 - math.cos(th))
-            acc[a, i] = turn[k] / (trot[k] * trot[k]) * 2.0 * math.pi * math.sin(th)
-        else:
-            ang[a, i] += turn[k]
-
-
-@jit
-def _k_indexing_ramp(t, P, t0, trot, turn, axk, start, net, dur, tau, ang, rate,
-                     acc):  # pragma: no cover
-    """The indexing law with constant-rate turns smoothed by a zero-phase first-order
-    filter of time constant ``tau`` (see Indexing)."""
-    n = t0.size
-    nax = start.shape[1]
-    for i in range(t.size):
-        cyc = math.floor(t[i] / P)
-        tt = t[i] - cyc * P
-        lo, hi = 0, n
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if t0[mid] <= tt:
-                lo = mid
-            else:
-                hi = mid
-        k = lo
-        s = tt - t0[k]
-        for a in range(nax):
-            ang[a, i] = start[k, a] + cyc * net[a]
-            rate[a, i] = 0.0
-            acc[a, i] = 0.0
-        # this row's turn: W [R(s) - R(s - T)], R the ramp filtered by the kernel
-        # exp(-|u|/tau)/(2 tau): R(x) = x + tau/2 e^(-x/tau) (x >= 0), tau/2 e^(x/tau)
-        a = axk[k]
-        w = turn[k] / trot[k]
-        for j in range(2):
-            x = s - j * trot[k]
-            sg = 1.0 - 2.0 * j
-            if x >= 0.0:
-                e = math.exp(-x / tau)
-                ang[a, i] += sg * w * (x + 0.5 * tau * e)
-                rate[a, i] += sg * w * (1.0 - 0.5 * e)
-            else:
-                e = math.exp(x / tau)
-                ang[a, i] += sg * w * 0.5 * tau * e
-                rate[a, i] += sg * w * 0.5 * e
-            acc[a, i] += sg * w * e / (2.0 * tau)
-        # the next row's turn begins before its start (the filter is zero-phase)
-        kn = (k + 1) % n
-        x = s - dur[k]
-        e = math.exp(x / tau)
-        wn = turn[kn] / trot[kn]
-        b = axk[kn]
-        ang[b, i] += wn * 0.5 * tau * e
-        rate[b, i] += wn * 0.5 * e
-        acc[b, i] += wn * e / (2.0 * tau)
-
-
 def _row(axis, deg, rotate_time, dwell):
     return {"axis": axis, "angle": deg * _DEG, "rotate_time": rotate_time, "dwell": dwell}
-
-
 
 
 def scheme_positions(scheme: str, dwell: float = 60.0, rotate_time: float = 5.0
@@ -317,10 +234,10 @@ class Indexing(RotationLaw):
         if self.lead:
             t = t - self.lead
         if self.profile == "constant-rate":
-            return run_kernel(_k_indexing_ramp, t, len(self.axes), self.period, self._t0,
+            return run_kernel(indexing_ramp_law, t, len(self.axes), self.period, self._t0,
                               self._trot, self._turn, self._ax, self._start, self.net,
                               self._dur, self.smoothing)
-        return run_kernel(_k_indexing, t, len(self.axes), self.period, self._t0,
+        return run_kernel(indexing_law, t, len(self.axes), self.period, self._t0,
                           self._trot, self._turn, self._ax, self._start, self.net)
 
     def breakpoints(self):

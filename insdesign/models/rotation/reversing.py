@@ -2,7 +2,7 @@
 trapezoidal-rate law with a finite acceleration (paper section 2).
 
 The lagged and trapezoidal laws are evaluated by compiled kernels (one implementation
-each, made with :func:`insdesign.kernels.jit`); the ideal law is a triangle wave in numpy.
+each, in :mod:`insdesign.kernels.rotation`); the ideal law is a triangle wave in numpy.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS
-from insdesign.kernels import jit
+from insdesign.kernels.rotation import lagged_law, trapezoid_law
 from insdesign.models.rotation.base import (
     _D,
     _DEG,
@@ -29,43 +29,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design
 
 __all__ = ["Reversing", "LaggedReversing", "TrapezoidalReversing"]
-
-
-
-# ------------------------------------------------------------------ compiled kernels
-
-@jit
-def _k_lagged(t, half, w, tau, rho, low, delta, ang, rate, acc):  # pragma: no cover
-    """The lagged law's periodic steady state at each time (see LaggedReversing)."""
-    g = w + rho
-    for i in range(t.size):
-        k = math.floor(t[i] / half)
-        s = t[i] - k * half
-        sign = 1.0 - 2.0 * (k - 2.0 * math.floor(0.5 * k))
-        e = math.exp(-s / tau)
-        start = low + delta if sign < 0 else low
-        ang[0, i] = start + sign * (w * s - g * tau * (1.0 - e))
-        rate[0, i] = sign * (w - g * e)
-        acc[0, i] = sign * (g / tau) * e
-
-
-@jit
-def _k_trapezoid(t, half, a, v, S, ta, ang, rate, acc):  # pragma: no cover - compiled
-    """The trapezoidal-rate law at each time (see TrapezoidalReversing)."""
-    for i in range(t.size):
-        k = math.floor(t[i] / half)
-        s = t[i] - k * half
-        sign = 1.0 - 2.0 * (k - 2.0 * math.floor(0.5 * k))
-        r = half - s
-        if s < ta:
-            p, q, c = 0.5 * a * s * s, a * s, a
-        elif r < ta:
-            p, q, c = S - 0.5 * a * r * r, a * r, -a
-        else:
-            p, q, c = 0.5 * v * ta + v * (s - ta), v, 0.0
-        ang[0, i] = p if sign > 0 else S - p
-        rate[0, i] = sign * q
-        acc[0, i] = sign * c
 
 
 # ------------------------------------------------------------------ the laws
@@ -206,7 +169,7 @@ class LaggedReversing(RotationLaw):
         return cls(r.rate, r.sweep, r.tau, r.reversal, r.reversal_interval, r.axis)
 
     def _evaluate(self, t):
-        return run_kernel(_k_lagged, t, 1, self.half, self.rate, self.tau, self.rho,
+        return run_kernel(lagged_law, t, 1, self.half, self.rate, self.tau, self.rho,
                           float(self.low), self.delta)
 
     def breakpoints(self):
@@ -275,7 +238,7 @@ class TrapezoidalReversing(RotationLaw):
         return cls(r.rate, r.sweep, r.acceleration, r.axis)
 
     def _evaluate(self, t):
-        return run_kernel(_k_trapezoid, t, 1, self.half, self.acceleration, self.peak,
+        return run_kernel(trapezoid_law, t, 1, self.half, self.acceleration, self.peak,
                           self.sweep, self.t_acc)
 
     def breakpoints(self):

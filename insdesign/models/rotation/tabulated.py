@@ -1,11 +1,10 @@
 """Tabulated laws: samples of phi(t) over one period through a periodic cubic spline.
 
-The law is evaluated by one compiled kernel (made with :func:`insdesign.kernels.jit`).
+The law is evaluated by one compiled kernel (:func:`insdesign.kernels.rotation.spline_law`).
 """
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
@@ -13,7 +12,7 @@ from numpy.typing import ArrayLike
 
 from insdesign.core.errors import DesignError
 from insdesign.design.law_keys import LAW_KEYS
-from insdesign.kernels import jit
+from insdesign.kernels.rotation import spline_law
 from insdesign.models.rotation.base import (
     _D,
     RotationLaw,
@@ -27,36 +26,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from insdesign.design import Design
 
 __all__ = ["Tabulated"]
-
-
-@jit
-def _k_spline(t, x, c, t_start, P, step, ang, rate, acc):  # pragma: no cover - compiled
-    """Horner's rule on the periodic spline's piece at each time (see Tabulated)."""
-    n = x.size
-    nax = c.shape[2]
-    for i in range(t.size):
-        tau = t[i] - t_start
-        tau = t_start + (tau - math.floor(tau / P) * P)
-        if step > 0.0:                     # uniform knots: the interval directly
-            lo = min(max(int((tau - t_start) / step), 0), n - 2)
-            if x[lo] > tau and lo > 0:
-                lo -= 1
-            elif lo < n - 2 and x[lo + 1] <= tau:
-                lo += 1
-        else:
-            lo, hi = 0, n - 1
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if x[mid] <= tau:
-                    lo = mid
-                else:
-                    hi = mid
-        d = tau - x[lo]
-        for a in range(nax):
-            c3, c2, c1, c0 = c[0, lo, a], c[1, lo, a], c[2, lo, a], c[3, lo, a]
-            ang[a, i] = ((c3 * d + c2) * d + c1) * d + c0
-            rate[a, i] = (3.0 * c3 * d + 2.0 * c2) * d + c1
-            acc[a, i] = 6.0 * c3 * d + 2.0 * c2
 
 
 @register_law
@@ -148,7 +117,7 @@ class Tabulated(RotationLaw):
         return cls(r.sample_times, r.sample_angles, r.period, (r.axis,))
 
     def _evaluate(self, t):
-        return run_kernel(_k_spline, t, len(self.axes), self.times, self._c,
+        return run_kernel(spline_law, t, len(self.axes), self.times, self._c,
                           self._t_start, self.period, self._step)
 
     def breakpoints(self):
