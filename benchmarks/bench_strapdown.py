@@ -64,8 +64,9 @@ def main(argv=None):
     from insdesign.analyses.simulation import clear_truth_cache, imu_truth, simulate
     from insdesign.api import load_design
     from insdesign.core.frames import C_ne_from_position
-    from insdesign.models.imu.errors import ImuErrors, body_terms, synthesize_increments
+    from insdesign.models.imu.errors import ImuErrors
     from insdesign.models.imu.spec import ImuSpec
+    from insdesign.models.imu.synthesis import body_terms, synthesize_increments
     from insdesign.models.rotation import Sinusoidal, law_from_design
     from insdesign.models.strapdown import mechanize
 

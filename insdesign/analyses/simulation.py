@@ -8,7 +8,7 @@ alignment leaves (:func:`initial_errors`; none for a perfect alignment), and com
 result with the truth at ``analysis.output_step``.
 
 The mission streams through these stages in chunks of :data:`CHUNK_STEPS` IMU steps
-(:class:`insdesign.models.imu.errors.IncrementStream`,
+(:class:`insdesign.models.imu.synthesis.IncrementStream`,
 :class:`insdesign.models.imu.errors.ErrorStream`,
 :class:`insdesign.models.strapdown.Mechanizer`), and only the output instants are kept: memory
 is O(outputs), whatever the mission's length or IMU rate, and the results do not depend
@@ -51,7 +51,8 @@ from insdesign.core.frames import (
     quat_to_rotvec,
 )
 from insdesign.core.tables import Tabular, TimeSeries
-from insdesign.models.imu.errors import ImuErrors, IncrementStream
+from insdesign.models.imu.errors import ImuErrors
+from insdesign.models.imu.synthesis import IncrementStream
 from insdesign.models.rotation import C_bs_from_angles, RotationLaw, law_from_design
 from insdesign.models.strapdown import Mechanizer
 from insdesign.models.trajectory import build_trajectory

@@ -1,7 +1,7 @@
 """The IMU's compiled loops: the synthesis of the error-free increments of the turning
-sensor block and the injection of the sensor errors into them
-(:mod:`insdesign.models.imu.errors`, where the inversion of the mechanisation and the
-error model are stated).
+sensor block (:mod:`insdesign.models.imu.synthesis`, where the inversion of the
+mechanisation is stated) and the injection of the sensor errors into them
+(:mod:`insdesign.models.imu.errors`, where the error model is stated).
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ The aircraft attitude ``D = A C`` (eq. 3) and its Euler angles (eq. 4) are forme
 output instants by :func:`insdesign.analyses.simulation.simulate` from the kernel's quaternion and
 the angle-sensor reading of ``C``.
 
-:func:`insdesign.models.imu.errors.synthesize_increments` inverts exactly these formulas,
+:func:`insdesign.models.imu.synthesis.synthesize_increments` inverts exactly these formulas,
 so an error-free IMU reproduces the truth up to the O(h^3) terms of the mid-step estimates.
 """
 

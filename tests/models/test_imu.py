@@ -9,8 +9,9 @@ from insdesign.api import load_design
 from insdesign.core.errors import ArgumentError
 from insdesign.core.frames import rot
 from insdesign.core.units import DEG_PER_H
-from insdesign.models.imu.errors import ImuErrors, gauss_markov, synthesize_increments
+from insdesign.models.imu.errors import ImuErrors, gauss_markov
 from insdesign.models.imu.spec import ImuSpec
+from insdesign.models.imu.synthesis import synthesize_increments
 from insdesign.models.rotation import RotationLaw, Sinusoidal
 from insdesign.models.trajectory import build_trajectory
 
