@@ -83,7 +83,8 @@ from insdesign.analyses.covariance import (
 from insdesign.core.errors import ArgumentError
 from insdesign.core.files import Progress
 from insdesign.core.tables import Tabular
-from insdesign.models.error_model.engine import block_attitude, discretize_windows
+from insdesign.models.error_model.block import block_attitude
+from insdesign.models.error_model.engine import discretize_windows
 
 __all__ = ["SOURCES", "PHASES", "GROUPINGS", "BudgetResult", "error_budget",
            "source_colors"]

@@ -58,12 +58,8 @@ from insdesign.core.tables import TimeSeries
 from insdesign.core.units import to_unit
 from insdesign.kernels.covariance import covariance_kernel
 from insdesign.kernels.discretization import NAV_BLOCK
-from insdesign.models.error_model.engine import (
-    block_attitude,
-    discretize_windows,
-    embed_nav,
-    noise_densities,
-)
+from insdesign.models.error_model.block import block_attitude
+from insdesign.models.error_model.engine import discretize_windows, embed_nav, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.pinson import nav_indices
 from insdesign.models.error_model.responses import fitted_slope

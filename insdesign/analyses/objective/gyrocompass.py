@@ -47,13 +47,13 @@ from types import SimpleNamespace
 import numpy as np
 
 from insdesign.kernels.gyrocompass import gyrocompass_filter
+from insdesign.models.error_model.block import block_state
 from insdesign.models.error_model.engine import (
     QUADRATURE_NODES,
     _gm_step_integrals,
     _in_block,
     _of_block,
     _step_integrals,
-    block_state,
     expm_steps,
     gauss_nodes,
     noise_densities,

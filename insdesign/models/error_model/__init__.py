@@ -11,8 +11,11 @@ The package is split by role, as python-control splits ``statesp`` / ``timeresp`
 :mod:`~insdesign.models.error_model.systems`       python-control face: :func:`error_model`,
                                             :func:`augmented_error_model`,
                                             :func:`error_system`
+:mod:`~insdesign.models.error_model.block`         the sensor block along a trajectory:
+                                            :func:`block_state`, :func:`block_attitude`
 :mod:`~insdesign.models.error_model.engine`        ``expm``, :func:`discretize` (exact step
-                                            matrices along a trajectory and a rotation law),
+                                            matrices along a trajectory and a rotation law)
+:mod:`~insdesign.models.error_model.propagation`   :func:`propagate`,
                                             :func:`propagate_states`
 :mod:`~insdesign.models.error_model.responses`     :func:`constant_error_response`,
                                             :func:`error_response`, :func:`fitted_slope`
@@ -55,10 +58,12 @@ _EXPORTS = {
     **dict.fromkeys(("TERMS", "ErrorStateLayout"), "layout"),
     **dict.fromkeys(("ErrorModelInfo", "error_model", "augmented_error_model",
                      "error_system"), "systems"),
+    **dict.fromkeys(("resolve_trajectory", "table_motion", "block_state",
+                     "block_attitude"), "block"),
     **dict.fromkeys(("QUADRATURE_NODES", "NAV_BLOCK", "Discretization", "discretize",
-                     "discretize_windows", "propagate_states", "noise_densities",
-                     "block_attitude", "block_state", "table_motion", "gauss_nodes",
-                     "resolve_trajectory", "expm_steps", "embed_nav", "propagate"), "engine"),
+                     "discretize_windows", "noise_densities", "gauss_nodes", "expm_steps",
+                     "embed_nav"), "engine"),
+    **dict.fromkeys(("propagate", "propagate_states"), "propagation"),
     **dict.fromkeys(("ConstantErrorResponse", "constant_error_response", "error_response",
                      "fitted_slope"), "responses"),
 }

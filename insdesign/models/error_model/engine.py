@@ -1,4 +1,4 @@
-"""The engine: exact discretisation of the time-varying error model, and propagation.
+"""The engine: exact discretisation of the time-varying error model (its step matrices).
 
 :func:`discretize` is the fast engine of the linear model (5)-(7) along a trajectory and a
 rotation law: per step ``Phi_nn = expm(F_n h)`` (``F_n`` frozen at mid-step; constant and
@@ -17,119 +17,31 @@ Along a flight, freezing ``F_n`` at mid-step is a second-order scheme: measured 
 python-control 2.2e-7 relative at a 1 s step in straight flight, and through a 30 s turn
 3.5e-4 at 1 s, 3.6e-5 at 0.5 s and 8.9e-6 at 0.25 s (``tests/test_error_model.py``, slow).
 
-:func:`propagate` is the one deterministic recursion ``x[k+1] = A x[k] + drive``;
-:func:`propagate_states` runs it on a :class:`Discretization`;
-:mod:`insdesign.analyses.covariance` propagates the covariance (8) and
-:mod:`insdesign.analyses.montecarlo`
-sampled errors on the same step matrices.
+The block's motion at the nodes comes from :mod:`insdesign.models.error_model.block`;
+:mod:`insdesign.models.error_model.propagation` propagates the states on the step
+matrices, :mod:`insdesign.analyses.covariance` the covariance (8) and
+:mod:`insdesign.analyses.montecarlo` sampled errors.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError
 from insdesign.kernels.discretization import NAV_BLOCK, expm_kernel, step_integrals_kernel
+from insdesign.models.error_model.block import block_attitude, block_state, resolve_trajectory
 from insdesign.models.error_model.layout import ErrorStateLayout
-from insdesign.models.error_model.pinson import check_latitude, nav_indices, nav_matrix
-from insdesign.models.rotation import angle_jacobian_s, table_rate_s
-from insdesign.models.trajectory import stationary_trajectory
+from insdesign.models.error_model.pinson import nav_indices, nav_matrix
 
-__all__ = ["QUADRATURE_NODES", "NAV_BLOCK", "Discretization", "discretize", "propagate_states",
-           "discretize_windows", "noise_densities", "block_attitude", "block_state",
-           "table_motion", "gauss_nodes",
-           "resolve_trajectory", "expm_steps", "embed_nav", "propagate"]
+__all__ = ["QUADRATURE_NODES", "NAV_BLOCK", "Discretization", "discretize",
+           "discretize_windows", "noise_densities", "gauss_nodes", "expm_steps", "embed_nav"]
 
 #: Gauss-Legendre nodes per step of the discretisation engine.
 QUADRATURE_NODES = 4
-
-
-def resolve_trajectory(trajectory, lat: float | None, alt: float = 0.0,
-                       duration: float = math.inf, heading: float = 0.0):
-    """``trajectory`` if given, else :func:`insdesign.models.trajectory.stationary_trajectory` at
-    ``lat`` [rad], ``alt`` [m] and ``heading`` [rad], lasting ``duration`` [s].
-
-    A trajectory is any object with the :class:`~insdesign.models.trajectory.Trajectory`
-    interface: ``sample(t)`` returning a :class:`~insdesign.models.trajectory.TrajectoryState`,
-    and a boolean ``stationary`` (the navigation state does not change: the engine then
-    computes ``F_n`` once).
-    """
-    if trajectory is not None:
-        return trajectory
-    if lat is None:
-        raise ArgumentError("give either a trajectory or the latitude (lat, rad) of a "
-                            "stationary IMU")
-    check_latitude(np.asarray(lat))
-    return stationary_trajectory(lat, alt, duration, heading)
-
-
-def table_motion(law, t: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    """The turntable's motion at times ``t`` [s] from one evaluation of the ``law``.
-
-    Returns
-    -------
-    omega_bs_s : ndarray (..., 3)
-        Table rate in block axes [rad/s] (:func:`insdesign.models.rotation.table_rate_s`).
-    J : ndarray (..., 3, 2)
-        Angle-error map (:func:`insdesign.models.rotation.angle_jacobian_s`).
-    inner : ndarray (...)
-        Inner-axis angle [rad].
-    """
-    ang, rate, _ = law.evaluate(t)
-    inner = ang[law.axes.index("z")] if "z" in law.axes else np.zeros(t.shape)
-    di = rate[law.axes.index("z")] if "z" in law.axes else np.zeros(t.shape)
-    do = rate[law.axes.index("x")] if "x" in law.axes else None
-    return table_rate_s(inner, di, do), angle_jacobian_s(inner), inner
-
-
-def block_state(law, trajectory, t: NDArray, fixed=None):
-    """Trajectory and sensor-block quantities at times ``t`` [s] (1-D), as a namespace:
-    ``ts`` (the trajectory state), ``C_ns`` (N, 3, 3) = ``C_nb C_bs`` (eq. 9),
-    ``omega_is_s`` (N, 3) the sensed rate [rad/s] ``C_bs^T omega_ib_b + omega_bs_s``,
-    ``f_s`` (N, 3) the specific force in ``s`` [m/s^2], and ``J`` (N, 3, 2).
-
-    ``fixed``: a one-instant trajectory state to use at every ``t`` (stationary case).
-    """
-    if fixed is not None:
-        n = t.size
-        ts = SimpleNamespace(C_nb=np.broadcast_to(fixed.C_nb[0], (n, 3, 3)),
-                             omega_ib_b=np.broadcast_to(fixed.omega_ib_b[0], (n, 3)),
-                             f_n=np.broadcast_to(fixed.f_n[0], (n, 3)))
-        C_bs = law.C_bs(t)
-        C_ns = fixed.C_nb[0] @ C_bs
-        w_bs_s, J, _ = table_motion(law, t)
-        omega_is_s = np.einsum("...ji,j->...i", C_bs, np.asarray(fixed.omega_ib_b[0])) + w_bs_s
-        f_s = np.einsum("...ji,j->...i", C_ns, np.asarray(fixed.f_n[0]))
-        return SimpleNamespace(ts=ts, C_ns=C_ns, omega_is_s=omega_is_s, f_s=f_s, J=J)
-    ts = trajectory.sample(t)
-    C_bs = law.C_bs(t)
-    C_ns = np.asarray(ts.C_nb) @ C_bs
-    w_bs_s, J, _ = table_motion(law, t)
-    omega_is_s = np.einsum("...ji,...j->...i", C_bs, np.asarray(ts.omega_ib_b)) + w_bs_s
-    f_s = np.einsum("...ji,...j->...i", C_ns, np.asarray(ts.f_n))
-    return SimpleNamespace(ts=ts, C_ns=C_ns, omega_is_s=omega_is_s, f_s=f_s, J=J)
-
-
-def block_attitude(law, trajectory, t: ArrayLike) -> tuple[NDArray, NDArray]:
-    """Block attitude and angle-error map at times ``t`` [s] (1-D).
-
-    Returns
-    -------
-    C_ns : ndarray (N, 3, 3)
-        ``C_nb(t) C_bs(t)``, the paper's A (eq. 3).
-    J : ndarray (N, 3, 2)
-        Map of the turntable angle-sensor errors (inner, outer) to the block-frame
-        rotation error ``eps_s`` (see the module docstring).
-    """
-    t = np.atleast_1d(np.asarray(t, float))
-    fixed = trajectory.sample(t[:1]) if trajectory.stationary else None
-    b = block_state(law, trajectory, t, fixed)
-    return b.C_ns, b.J
 
 
 def expm_steps(F: ArrayLike, svals: ArrayLike, tol: float = 1e-17, max_order: int = 24
@@ -571,78 +483,3 @@ def noise_densities(spec) -> dict:
             "gm_sigma_g": np.asarray(spec.gyro.bias_instability, float),
             "rrw_a": np.asarray(spec.accel.rate_random_walk, float),
             "rrw_g": np.asarray(spec.gyro.rate_random_walk, float)}
-
-
-def propagate(A: NDArray, drive: NDArray, x0: ArrayLike, index: ArrayLike,
-              record: ArrayLike | None = None) -> NDArray:
-    """The recursion ``x[k+1] = A[k] x[k] + drive[index[k]]`` over ``len(index)`` steps,
-    vectorised over the leading batch dimensions of ``x0``.
-
-    Parameters
-    ----------
-    A : ndarray (N or 1, nn, nn)
-        Transition matrices (one when it does not vary), e.g. :attr:`Discretization.A`.
-    drive : ndarray (P, ..., nn)
-        Input of each distinct step, in the units of ``x``; ``index`` maps step ``k`` to
-        its row (e.g. :attr:`Discretization.index` for a periodic problem).
-    x0 : array_like (..., nn)
-        Initial state.
-    index : array_like (N,) of int
-    record : array_like of int, optional
-        States to keep in the output (default: all), to save memory on long batches.
-
-    Returns
-    -------
-    ndarray (N+1, ..., nr)
-        The (recorded) states at the grid points, ``nr = len(record)``.
-    """
-    index = np.asarray(index)
-    N = index.size
-    x = np.array(x0, float)
-    sel = slice(None) if record is None else np.asarray(record)
-    first = x[..., sel]
-    out = np.empty((N + 1,) + first.shape)
-    out[0] = first
-    AT = np.swapaxes(A, -1, -2)
-    single = AT.shape[0] == 1
-    for k in range(N):
-        x = x @ (AT[0] if single else AT[k]) + drive[index[k]]
-        out[k + 1] = x[..., sel]
-    return out
-
-
-def propagate_states(disc: Discretization, x0: NDArray, z0: NDArray | None = None,
-                     u: NDArray | None = None) -> NDArray:
-    """Deterministic propagation on the grid, vectorised over leading batch dimensions.
-
-    ``x[k+1] = A[k] x[k] + Bz[k] z[k] + Gam[k] u`` and ``z[k+1] = d z[k]``
-    (:class:`Discretization`), by :func:`propagate`.
-
-    Parameters
-    ----------
-    x0 : ndarray (..., nn)
-        Initial navigation errors.
-    z0 : ndarray (..., nz), optional
-        Initial sensor states (constant biases etc.).
-    u : ndarray (6,) or (..., 6), optional
-        Constant additional sensor-frame errors.
-
-    Returns
-    -------
-    ndarray (N+1, ..., nn)
-    """
-    N = disc.t.size - 1
-    x = np.array(x0, float)
-    Gu = None if u is None else np.einsum("kab,...b->k...a", disc.Gam, np.asarray(u, float))
-    if z0 is None:
-        drive, index = (np.zeros((1,) + x.shape), np.zeros(N, int)) if Gu is None else \
-            (Gu, disc.index)
-        return propagate(disc.A, drive, x, index)
-    drive = np.zeros((N,) + x.shape)
-    zk = np.array(z0, float)
-    for k in range(N):  # sensor states: diagonal, cheap
-        drive[k] = zk @ disc.Bz[disc.index[k]].T
-        zk = zk * disc.d
-    if Gu is not None:
-        drive += Gu[disc.index]
-    return propagate(disc.A, drive, x, np.arange(N))

@@ -28,9 +28,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core.errors import ArgumentError
-from insdesign.models.error_model.engine import discretize, propagate, propagate_states
+from insdesign.models.error_model.engine import discretize
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.pinson import SENSOR_INPUTS
+from insdesign.models.error_model.propagation import propagate, propagate_states
 
 if TYPE_CHECKING:  # pragma: no cover - python-control is imported where it is used
     import control as ct

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from insdesign.core import earth
-from insdesign.models.error_model.engine import block_state, resolve_trajectory
+from insdesign.models.error_model.block import block_state, resolve_trajectory
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.pinson import (
     SENSOR_INPUTS,
