@@ -80,7 +80,8 @@ from insdesign.analyses.covariance import (
 )
 from insdesign.core.errors import ArgumentError
 from insdesign.core.files import Progress
-from insdesign.models.error_model.engine import block_attitude, discretize_windows
+from insdesign.models.error_model.block import block_attitude
+from insdesign.models.error_model.engine import discretize_windows
 
 __all__ = ["error_budget"]
 
