@@ -25,8 +25,8 @@ def _positive(text: str) -> int:
 
 def _runs(text: str) -> int:
     """``--runs``: 1 to the cap of ``analysis.monte_carlo_runs``."""
-    from insdesign.design import _ANALYSIS_REQUIREMENTS
-    hi = int(_ANALYSIS_REQUIREMENTS["analysis.monte_carlo_runs"].hi)
+    from insdesign.design import SCHEMA
+    hi = int(SCHEMA["analysis.monte_carlo_runs"].hi)
     n = _positive(text)
     if n > hi:
         raise argparse.ArgumentTypeError(

@@ -69,7 +69,7 @@ def test_lagged_reversing_law_leaves_the_papers_residual():
     ratio = r.final_horizontal_error / r0.final_horizontal_error
     # the paper's figure, "22 %", to its two digits (measured 0.22451)
     assert ratio == pytest.approx(0.22, abs=0.005)
-    from insdesign import modulation
+    from insdesign.analyses import modulation
     frac = modulation.analyze(law).horizontal_residual_fraction      # the product's, 0.22427
     assert ratio == pytest.approx(frac, rel=4e-3)                    # measured 1.08e-3
     # and the growth goes on: the error at the end is far above mid-run (measured 1.99 x)
