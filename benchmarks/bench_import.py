@@ -6,7 +6,7 @@ Prints the median of ``--repeats`` fresh processes of:
 design       ``import insdesign.design; insdesign.design.load_design()``: the ground
              floor (no numba, CasADi, python-control or matplotlib), and how many
              modules it loads
-simulate     ``import insdesign; insdesign.simulate(None, ...)`` on the default design
+simulate     ``import insdesign; insdesign.simulate(None)`` on the default design
              (its 3-h flight at 100 Hz: imports, compiled kernels from the cache, one run)
 
 ``--tree PATH`` measures another checkout (an earlier commit, for a before/after)::
