@@ -3,8 +3,10 @@
 A law reads its ``rotation.*`` keys from a design: :data:`LAW_KEYS` maps each law's design
 name (``rotation.law = "sinusoidal"``) to its :class:`LawKeys` (the
 :class:`~insdesign.design.schema.Field` of each key, the keys a design must set, and the
-checks that involve more than one key). The built-in laws' keys are declared here, so that
-a design can be read and checked without the laws themselves; the law classes
+checks that involve more than one key) and its :class:`Variant` list (the parametrisations
+the optimiser tunes, each a law family of ``insdesign optimize --family``). The built-in
+laws' keys are declared here, so that a design can be read and checked, and the families
+listed, without the laws themselves; the law classes
 (:mod:`insdesign.models.rotation`) take their ``fields`` from this table, and
 :func:`insdesign.models.rotation.register_law` adds the keys of a law a user registers.
 Keys that several laws read are declared once (:data:`AXIS`, :data:`PERIOD`, ...), so that
@@ -21,8 +23,8 @@ from insdesign.core.units import DEG
 from insdesign.design.schema import NONNEGATIVE, POSITIVE, Field, quantity
 from insdesign.design.schemes import SCHEMES
 
-__all__ = ["LawKeys", "LAW_KEYS", "DEFAULT_LAW", "AXES", "AXIS", "PERIOD", "RATE", "SWEEP",
-           "HEADING_ISOLATION", "PROFILES", "POSITION_FIELDS", "register_keys",
+__all__ = ["LawKeys", "Variant", "LAW_KEYS", "DEFAULT_LAW", "AXES", "AXIS", "PERIOD", "RATE",
+           "SWEEP", "HEADING_ISOLATION", "PROFILES", "POSITION_FIELDS", "register_keys",
            "design_fields", "check_law_keys"]
 
 #: The turntable axes: ``z`` the inner (vertical) one, ``x`` the outer one.
@@ -70,6 +72,27 @@ POSITION_FIELDS: dict[str, Field] = {
 
 
 @dataclass(frozen=True)
+class Variant:
+    """One parametrisation of a law that the optimiser tunes: a law family.
+
+    Attributes
+    ----------
+    name : str
+        The family's name (``insdesign optimize --family NAME``); the law's own name for
+        its first variant.
+    keys : tuple of str
+        The law's design keys (without ``rotation.``) whose values the family tunes, in
+        the order of the family's decision variables.
+    axes : tuple of str
+        The turntable axes its laws drive; empty for the design's ``rotation.axis``.
+    """
+
+    name: str
+    keys: tuple[str, ...]
+    axes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class LawKeys:
     """The design keys of one rotation law.
 
@@ -85,12 +108,16 @@ class LawKeys:
     check : callable or None
         ``check(design)``: the checks that involve more than one key, raising
         :class:`~insdesign.core.errors.DesignError` naming the key.
+    variants : tuple of Variant
+        The law's parametrisations that the optimiser tunes (none: it tunes no
+        parameter of the law).
     """
 
     name: str
     fields: dict[str, Field]
     required: tuple[str, ...] = ()
     check: Callable[[Any], None] | None = field(default=None, compare=False)
+    variants: tuple[Variant, ...] = ()
 
 
 def _check_sinusoidal(design) -> None:
@@ -117,7 +144,8 @@ def _check_tabulated(design) -> None:
 #: Design name -> :class:`LawKeys`, in the order of the ``rotation.law`` choices.
 LAW_KEYS: dict[str, LawKeys] = {k.name: k for k in (
     LawKeys("none", {"axis": AXIS}),
-    LawKeys("continuous", {"axis": AXIS, "rate": RATE}, ("rate",)),
+    LawKeys("continuous", {"axis": AXIS, "rate": RATE}, ("rate",),
+            variants=(Variant("continuous", ("rate",)),)),
     LawKeys("reversing", {"axis": AXIS, "rate": RATE, "sweep": SWEEP}, ("rate", "sweep")),
     LawKeys("lagged-reversing", {
         "axis": AXIS, "rate": RATE, "sweep": SWEEP,
@@ -132,13 +160,17 @@ LAW_KEYS: dict[str, LawKeys] = {k.name: k for k in (
         "axis": AXIS, "rate": RATE, "sweep": SWEEP,
         "acceleration": quantity("deg/s^2", **POSITIVE,
                                  doc="angular-acceleration limit of the trapezoidal law")},
-        ("rate", "sweep", "acceleration")),
+        ("rate", "sweep", "acceleration"),
+        variants=(Variant("trapezoidal-reversing", ("rate", "sweep", "acceleration")),)),
     LawKeys("sinusoidal", {
         "axis": AXIS,
         "amplitude": quantity("deg", "137.79 deg", lo=0.0, hi=3600 * DEG,
                               doc="amplitude phi_m of the sinusoidal law (12)"),
         "period": PERIOD, "outer_amplitude": OUTER_AMPLITUDE, "outer_period": OUTER_PERIOD},
-        ("amplitude", "period"), _check_sinusoidal),
+        ("amplitude", "period"), _check_sinusoidal, variants=(
+            Variant("sinusoidal", ("amplitude", "period")),
+            Variant("sinusoidal-dual", ("amplitude", "period", "outer_amplitude",
+                                        "outer_period"), ("z", "x")))),
     LawKeys("indexing", {
         "scheme": Field("choice", default="4-position", choices=tuple(SCHEMES),
                         doc="built-in indexing scheme (when no positions are given)"),
@@ -149,7 +181,9 @@ LAW_KEYS: dict[str, LawKeys] = {k.name: k for k in (
                           doc="indexing dwell per position"),
         "rotate_time": quantity("s", "20 s", **POSITIVE, hi=3600.0,
                                 doc="indexing time per turn")},
-        ("dwell", "rotate_time")),
+        ("dwell", "rotate_time"), variants=(
+            Variant("indexing", ("rotate_time", "dwell"), ("z",)),
+            Variant("indexing-dual", ("rotate_time", "dwell"), ("z", "x")))),
     LawKeys("tabulated", {
         "axis": AXIS,
         "sample_times": Field("quantity_list", "s",
@@ -164,8 +198,8 @@ def register_keys(keys: LawKeys) -> None:
     """Add (or confirm) the keys of a law.
 
     Called by :func:`insdesign.models.rotation.register_law` for every law it registers:
-    a built-in law must declare exactly its keys of :data:`LAW_KEYS`; a new law's keys
-    are added.
+    a built-in law must declare exactly its keys (and variants) of :data:`LAW_KEYS`; a
+    new law's keys are added.
 
     Parameters
     ----------
@@ -176,8 +210,9 @@ def register_keys(keys: LawKeys) -> None:
     ------
     ArgumentError
         If a field is not a :class:`~insdesign.design.schema.Field`, a required key has
-        no field, a key is declared unlike another law declares it, or the law's name is
-        taken by other keys.
+        no field, a key is declared unlike another law declares it, a variant tunes a key
+        the law does not read or takes another law's variant's name, or the law's name
+        is taken by other keys.
     """
     name = keys.name
     for key, f in keys.fields.items():
@@ -197,8 +232,18 @@ def register_keys(keys: LawKeys) -> None:
     if missing:
         raise ArgumentError(f"law {name!r}: required names keys without a field: "
                             f"{', '.join(missing)}")
+    for v in keys.variants:
+        if not isinstance(v, Variant) or any(k not in keys.fields for k in v.keys):
+            raise ArgumentError(f"law {name!r}: variant {v!r} must be an "
+                                f"insdesign.design.law_keys.Variant tuning keys of the "
+                                f"law's fields")
+        for other in LAW_KEYS.values():
+            if other.name != name and v.name in {w.name for w in other.variants}:
+                raise ArgumentError(f"law {name!r}: the variant name {v.name!r} is the "
+                                    f"{other.name} law's; choose another name")
     have = LAW_KEYS.get(name)
-    if have is not None and (have.fields != keys.fields or have.required != keys.required):
+    if have is not None and (have.fields != keys.fields or have.required != keys.required
+                             or have.variants != keys.variants):
         raise ArgumentError(f"the rotation law name {name!r} has other keys already; "
                             f"choose another name")
     LAW_KEYS[name] = keys

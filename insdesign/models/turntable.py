@@ -50,7 +50,8 @@ inertia independent of the inner angle.
 
 On a still vehicle and one axis these reduce to ``tau = J q'' + b q' + T_c sign(q')``;
 for the sinusoidal law (12), ``phi = phi_m sin(w t)``, the peaks then have closed forms
-(:func:`sinusoid_peaks`): rate ``phi_m w``, acceleration ``phi_m w^2`` and torque
+(:func:`sinusoid_load`, written once for numbers and the optimiser's CasADi expressions;
+:func:`sinusoid_peaks`): rate ``phi_m w``, acceleration ``phi_m w^2`` and torque
 ``phi_m w sqrt(b^2 + J^2 w^2) + T_c``.
 
 The loads of a law (:func:`turntable_load`) are sampled over one period on a still
@@ -68,6 +69,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -292,14 +294,62 @@ class Turntable:
         return tau_in, tau_out
 
 
+#: Phases ``w t`` at which :func:`sinusoid_load` samples the power: the half period where
+#: the rate is positive (the other half mirrors it), 33 points.
+POWER_PHASES = np.linspace(-math.pi / 2, math.pi / 2, 33)
+
+
+def sinusoid_load(amplitude, period, inertia: float, viscous_friction: float = 0.0,
+                  coulomb_friction: float = 0.0, sqrt: Callable = np.sqrt) -> dict:
+    """The closed-form loads of the sinusoidal law (12) on one turntable axis, for numbers
+    and for CasADi expressions alike.
+
+    With ``phi = phi_m sin(w t)``, ``w = 2 pi / T``, on a still vehicle: rate
+    ``phi_m w``, acceleration ``phi_m w^2``, torque ``tau = J phi'' + b phi' + T_c``
+    peaking at ``phi_m w sqrt(b^2 + J^2 w^2) + T_c``, and the power ``tau phi'``. Written
+    with arithmetic and ``sqrt`` alone, so that ``amplitude`` and ``period`` may be
+    optimisation variables (the optimiser's sinusoid families pass ``casadi.sqrt``).
+
+    Parameters
+    ----------
+    amplitude : float or casadi expression
+        ``phi_m`` [rad].
+    period : float or casadi expression
+        ``T`` [s].
+    inertia : float
+        ``J`` [kg*m^2] about the axis.
+    viscous_friction, coulomb_friction : float
+        ``b`` [N*m*s/rad] and ``T_c`` [N*m].
+    sqrt : callable
+        The square root of the arguments' kind (``numpy.sqrt`` for numbers).
+
+    Returns
+    -------
+    dict
+        ``rate`` [rad/s], ``acceleration`` [rad/s^2], ``torque`` [N*m], ``power`` (a list
+        of the power [W] at the phases :data:`POWER_PHASES`), ``swing`` (``2 phi_m``
+        [rad]) and ``mean_rate`` (mean of ``|phi'|``, ``4 phi_m / T`` [rad/s]).
+    """
+    A, J, b, Tc = amplitude, inertia, viscous_friction, coulomb_friction
+    w = 2 * math.pi / period
+    rate = A * w
+    return {"rate": rate, "acceleration": rate * w,
+            "torque": rate * sqrt(b ** 2 + (J * w) ** 2) + Tc,
+            "power": [(-J * A * w ** 2 * math.sin(s) + b * A * w * math.cos(s) + Tc) * A * w
+                      * math.cos(s) for s in POWER_PHASES],
+            "swing": 2 * A, "mean_rate": 4 * A / period}
+
+
 def sinusoid_peaks(amplitude: float, period: float, inertia: float,
                    viscous_friction: float = 0.0,
                    coulomb_friction: float = 0.0) -> dict[str, float]:
-    """Closed-form peaks of the sinusoidal law (12) on one turntable axis.
+    """Closed-form peaks of the sinusoidal law (12) on one turntable axis, and when the
+    torque peaks (:func:`sinusoid_load`'s formulas on numbers).
 
     With ``phi = phi_m sin(w t)``, ``w = 2 pi / T``: for ``cos(w t) > 0`` the torque is
     ``phi_m w R cos(w t + d) + T_c`` with ``R = sqrt(b^2 + J^2 w^2)`` and
-    ``d = atan2(J w, b)`` in ``(0, pi/2]``, so its peak is reached at ``w t = -d``.
+    ``d = atan2(J w, b)`` in ``(0, pi/2]``, so its peak is reached at ``w t = -d``. A
+    table that does not turn (``phi_m = 0``) needs no torque.
 
     Returns
     -------
@@ -308,13 +358,13 @@ def sinusoid_peaks(amplitude: float, period: float, inertia: float,
         (time of the torque peak in [0, T) [s]), ``mean_rate`` (mean of ``|phi'|``,
         ``4 phi_m / T`` [rad/s]) and ``swing`` (``2 phi_m`` [rad]).
     """
+    load = sinusoid_load(amplitude, period, inertia, viscous_friction,
+                         coulomb_friction if amplitude > 0 else 0.0)
     w = 2.0 * math.pi / period
-    r = math.hypot(viscous_friction, inertia * w)
     d = math.atan2(inertia * w, viscous_friction)
-    return {"rate": amplitude * w, "acceleration": amplitude * w * w,
-            "torque": amplitude * w * r + (coulomb_friction if amplitude > 0 else 0.0),
-            "torque_time": ((-d) % (2 * math.pi)) / w,
-            "mean_rate": 4.0 * amplitude / period, "swing": 2.0 * amplitude}
+    return {"rate": load["rate"], "acceleration": load["acceleration"],
+            "torque": load["torque"], "torque_time": ((-d) % (2 * math.pi)) / w,
+            "mean_rate": load["mean_rate"], "swing": load["swing"]}
 
 
 #: SI unit of each :class:`Margin`'s peak and limit, by its name.

@@ -30,7 +30,8 @@ An objective that does not depend on the law (every error source of the IMU zero
 not handed to IPOPT: every feasible law is optimal, and the result says so with status
 :data:`LAW_INDEPENDENT`.
 
-Modules: :mod:`~insdesign.optimization.families` (the parametrisations),
+Modules: :mod:`~insdesign.optimization.registry` (the families: the variants of the
+rotation laws), :mod:`~insdesign.optimization.families` (the parametrisations),
 :mod:`~insdesign.optimization.problem` (:class:`RotationProblem`, :func:`optimize_rotation`),
 :mod:`~insdesign.optimization.trade` (:func:`trade_table`),
 :mod:`~insdesign.optimization.pareto` (:func:`pareto_curve`, :func:`pareto_curves`),
@@ -48,8 +49,8 @@ _EXPORTS = {
     **dict.fromkeys(("J0_ZERO", "design_family", "family_options", "make_family"),
                     "families"),
     **dict.fromkeys(("table_axes", "design_x"), "design_law"),
-    **dict.fromkeys(("FAMILIES", "FREEFORM", "REGISTRY", "family_axes", "family_name"),
-                    "registry"),
+    **dict.fromkeys(("FAMILIES", "FREEFORM", "FAMILY_MODULES", "family_axes",
+                     "family_name"), "registry"),
     **dict.fromkeys(("FreeformResult", "freeform_law", "freeform_optimum"), "freeform"),
     **dict.fromkeys(("PARAMETERS", "ParetoCurve", "pareto_curve", "pareto_curves"),
                     "pareto"),

@@ -31,8 +31,9 @@ def table_axes(design) -> int:
 
 def design_x(family, design) -> np.ndarray | None:
     """The design's own law as decision variables of ``family`` (SI), or None when the
-    design's law is not a law of this family and option."""
-    from insdesign.optimization.families import INDEXING_SCHEMES, design_family
+    design's law is not a law of this family and option (or leaves one of the keys the
+    family tunes unset)."""
+    from insdesign.optimization.families import design_family
     try:
         name, option = design_family(design)
     except AnalysisUnavailableError:
@@ -41,19 +42,7 @@ def design_x(family, design) -> np.ndarray | None:
             or family.isolated != (getattr(design.rotation, "heading_isolation", "off")
                                    == "on"):
         return None
-    r = design.rotation
-    if name == "sinusoidal":
-        x = [r.amplitude, r.period]
-    elif name == "sinusoidal-dual":
-        x = [r.amplitude, r.period, r.outer_amplitude, r.outer_period]
-    elif name == "continuous":
-        x = [r.rate]
-    elif name == "trapezoidal-reversing":
-        x = [r.rate, min(1.0, r.rate ** 2 / (r.acceleration * r.sweep)), r.sweep]
-    elif name in INDEXING_SCHEMES:
-        x = [r.rotate_time, r.dwell]
-    else:
+    values = {k: getattr(design.rotation, k) for k in family.variant.keys}
+    if any(v is None for v in values.values()):
         return None
-    if any(v is None for v in x):
-        return None
-    return np.array(x, float)
+    return family.x_of_keys(values)

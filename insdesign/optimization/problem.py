@@ -43,15 +43,9 @@ from insdesign.models.turntable import (
 from insdesign.optimization import result as st
 from insdesign.optimization.callback import FD_STEP, _Objective  # noqa: F401 (FD_STEP re-exported)
 from insdesign.optimization.design_law import design_x, table_axes
-from insdesign.optimization.families import (
-    J0_ZERO,
-    Family,
-    design_family,
-    family_name,
-    family_options,
-    make_family,
-    num_max,
-)
+from insdesign.optimization.families import J0_ZERO, design_family, family_options, make_family
+from insdesign.optimization.families.base import Family, num_max
+from insdesign.optimization.registry import family_name
 from insdesign.optimization.result import Infeasibility, RotationOptimum
 from insdesign.optimization.scan import (
     _basins,
@@ -206,7 +200,7 @@ class RotationProblem:
         of the horizontal biases (eq. 11): the J0-zero amplitude (or the widest swing the
         cable allows) at the longest admissible period, for the sinusoid; the slowest
         admissible reversal or turn, for the others
-        (:meth:`~insdesign.optimization.families.Family.least_demanding`). The error carries
+        (:meth:`~insdesign.optimization.families.base.Family.least_demanding`). The error carries
         the numbers as an :class:`~insdesign.optimization.Infeasibility` (its
         ``infeasibility`` attribute).
         """

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from insdesign.optimization.families import Family
+from insdesign.optimization.families.base import Family
 
 #: Zoom levels of the global stage: around its best basins, local grids of half the
 #: previous cell (5 points a variable for up to two variables, else 3).
@@ -21,7 +21,7 @@ TRUST_CELLS = 1.5
 
 
 def _cells(fam: Family, lo, hi) -> list:
-    """The family's cells (:meth:`~insdesign.optimization.families.Family.cells`)."""
+    """The family's cells (:meth:`~insdesign.optimization.families.base.Family.cells`)."""
     return fam.cells()
 
 
@@ -96,7 +96,7 @@ def _spacing(fam: Family, shape, fraction: float = 1.0) -> list[dict]:
 
 def _trust_box(fam: Family, x0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     """The global box cut to :data:`TRUST_CELLS` trust cells around ``x0``
-    (:meth:`~insdesign.optimization.families.Family.trust_cells`: log cells for the family's
+    (:meth:`~insdesign.optimization.families.base.Family.trust_cells`: log cells for the family's
     log-scaled variables)."""
     a, b = lo.copy(), hi.copy()
     for i, c in enumerate(fam.trust_cells()):

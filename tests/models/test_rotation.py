@@ -592,7 +592,8 @@ def test_registry_holds_every_law_and_the_schema_derives_from_it():
     assert set(rot) == {"rotation.law", "rotation.heading_isolation"} | {
         f"rotation.{k}" for c in LAWS.values() for k in c.fields}
     for name, cls in LAWS.items():
-        assert LAW_KEYS[name] == cls.required
+        assert LAW_KEYS[name].required == cls.required
+        assert LAW_KEYS[name].variants == cls.variants
         for k, f in cls.fields.items():
             assert SCHEMA[f"rotation.{k}"] is f            # one Field per key
     assert optimizable_laws() == ("sinusoidal", "continuous", "trapezoidal-reversing",

@@ -31,7 +31,7 @@ from insdesign.optimization import (
     relaxed_solve,
     trade_table,
 )
-from insdesign.optimization.families import num_max
+from insdesign.optimization.families.base import num_max
 from insdesign.presentation.limits import load_verdict
 from insdesign.presentation.optimum import (
     constraint_rows,
@@ -411,7 +411,7 @@ def test_torque_no_sinusoid_can_meet_names_the_limit_and_the_excess():
         optimize_rotation(d, "sinusoidal", objective=ob)
     # the required torque is the closed form at the smallest amplitude and the longest
     # period of the box (every peak grows with both): a true lower bound
-    from insdesign.optimization.families import MIN_AMPLITUDE as A
+    from insdesign.optimization.families.sinusoidal import MIN_AMPLITUDE as A
     need = sinusoid_peaks(A, 900.0, 1000.0, 0.002, 0.01)["torque"]
     why = exc.value.infeasibility
     assert (why.kind, why.family, why.limit) == ("limit", "sinusoidal", "torque")

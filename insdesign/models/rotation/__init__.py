@@ -33,8 +33,11 @@ The registry
 :data:`LAWS` maps each design name to its class; each class declares its design keys
 and its ``from_design`` (see :mod:`insdesign.models.rotation.base`). :func:`law_from_design`
 builds a design's law, and the design schema, the ``rotation.law`` choices and the
-optimiser's families derive from the registry. To add a law, write one class and
-decorate it with :func:`register_law`.
+optimiser's families derive from the registry: a law's ``variants`` (:class:`Variant`:
+a family's name, the design keys it tunes, its axes) are the families of
+:mod:`insdesign.optimization`, :meth:`RotationLaw.variant` says which one a design's law
+is, ``untuned`` why a law has none. To add a law, write one class and decorate it with
+:func:`register_law`.
 
 Modules
 -------
@@ -47,7 +50,7 @@ The piecewise laws are evaluated by compiled kernels made with
 :func:`insdesign.kernels.jit`, one implementation per law.
 """
 
-from insdesign.design.law_keys import DEFAULT_LAW
+from insdesign.design.law_keys import DEFAULT_LAW, Variant
 from insdesign.design.schemes import SCHEME_SOURCES, SCHEME_TIMINGS, SCHEMES
 from insdesign.models.rotation.base import (
                                             LAWS,
@@ -79,4 +82,4 @@ __all__ = ["C_bs_from_angles", "angle_jacobian_s", "table_rate_s", "RotationLaw"
            "TrapezoidalReversing", "Sinusoidal", "Indexing", "Tabulated", "SCHEMES",
            "scheme_positions", "scheme_axes", "SCHEME_SOURCES", "SCHEME_TIMINGS", "scheme_law",
            "isolate_heading", "check_resolution", "MIN_STEPS", "MIN_SAMPLES",
-           "HeadingHistory", "HeadingIsolated"]
+           "HeadingHistory", "HeadingIsolated", "Variant"]

@@ -13,8 +13,11 @@ rest of the package needs to know about it:
     default, bounds, one-line doc), keyed by the part after ``rotation.``;
 ``required``
     the keys a design must set for it;
-``optimizable``
-    whether :mod:`insdesign.optimization` can tune its parameters;
+``variants``
+    the parametrisations :mod:`insdesign.optimization` tunes (its law families: the
+    design keys each frees, the axes it drives; :class:`~insdesign.design.law_keys.Variant`),
+    :meth:`RotationLaw.variant` (which one a design's law is) and ``untuned`` (why a law
+    without one is not tuned);
 :meth:`RotationLaw.from_design`
     how it is built from a design's ``[rotation]`` section (and
     :meth:`RotationLaw.check_design` for checks that involve more than one key).
@@ -35,7 +38,14 @@ from numpy.typing import ArrayLike, NDArray
 from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.units import DEG
 from insdesign.design.law_keys import AXES as _AXES
-from insdesign.design.law_keys import DEFAULT_LAW, LawKeys, design_fields, register_keys
+from insdesign.design.law_keys import (
+    DEFAULT_LAW,
+    LAW_KEYS,
+    LawKeys,
+    Variant,
+    design_fields,
+    register_keys,
+)
 from insdesign.design.schema import Field
 from insdesign.models.rotation.geometry import C_bs_from_angles, table_rate_s
 
@@ -129,8 +139,13 @@ class RotationLaw:
         ``insdesign check`` shows them.
     required : tuple of str
         The keys of :attr:`fields` that a design must set (named when missing).
-    optimizable : bool
-        Whether :mod:`insdesign.optimization` has a family that tunes this law.
+    variants : tuple of Variant
+        The parametrisations of the law that :mod:`insdesign.optimization` tunes, each a
+        law family (:class:`~insdesign.design.law_keys.Variant`: its name, the design keys
+        it frees, the axes it drives); empty for a law the optimiser does not tune.
+    untuned : str
+        Why the optimiser does not tune a design's law of this class (when it has no
+        variants, or :meth:`variant` gives None), in words.
     impulsive : bool
         True for an ideal law whose rate jumps (infinite acceleration at an instant);
         its :meth:`accelerations` are then zero between the jumps.
@@ -145,7 +160,8 @@ class RotationLaw:
     key = "rotation.law"
     fields: dict[str, Field] = {}
     required: tuple[str, ...] = ()
-    optimizable = False
+    variants: tuple[Variant, ...] = ()
+    untuned = "it has no family"
 
     @classmethod
     def from_design(cls, design: "Design") -> "RotationLaw":
@@ -166,6 +182,15 @@ class RotationLaw:
         before the mission checks; :meth:`from_design` checks each parameter later.
         The base implementation checks nothing.
         """
+
+    @classmethod
+    def variant(cls, design: "Design") -> tuple[str, str | None] | None:
+        """The variant (law family) of a design's law of this class, and its discrete
+        option (an indexing scheme, else None); None when the optimiser cannot tune it
+        (:attr:`untuned` says why). The base implementation gives the first of
+        :attr:`variants`.
+        """
+        return (cls.variants[0].name, None) if cls.variants else None
 
     def _evaluate(self, t: NDArray) -> tuple[NDArray, NDArray, NDArray]:
         """Angle, rate and acceleration, each of shape (len(axes), len(t))."""
@@ -301,8 +326,9 @@ class RotationLaw:
 
 # ------------------------------------------------------------------ the registry
 
-#: Design name -> law class, in registration order (the order of the ``rotation.law``
-#: choices). Add a law with :func:`register_law`.
+#: Design name -> law class, in the order of the ``rotation.law`` choices (the built-in
+#: laws' in :data:`~insdesign.design.law_keys.LAW_KEYS`, then the others as registered).
+#: Add a law with :func:`register_law`.
 LAWS: dict[str, type[RotationLaw]] = {}
 
 
@@ -312,7 +338,9 @@ def register_law(cls: type[RotationLaw]) -> type[RotationLaw]:
     The class must derive from :class:`RotationLaw`, implement
     :meth:`~RotationLaw.from_design`, and declare its design keys in
     :attr:`~RotationLaw.fields`. A key that another registered law also reads must be
-    declared with the same :class:`~insdesign.design.schema.Field` (share the object).
+    declared with the same :class:`~insdesign.design.schema.Field` (share the object). A
+    law with :attr:`~RotationLaw.variants` is tuned by the optimiser when
+    :mod:`insdesign.optimization.registry` has a family for each of them.
 
     Examples
     --------
@@ -337,8 +365,9 @@ def register_law(cls: type[RotationLaw]) -> type[RotationLaw]:
     ------
     ArgumentError
         If the class is not a law, its name is taken by another class, a field is not a
-        :class:`~insdesign.design.schema.Field`, a required key has no field, or a shared key
-        is declared differently.
+        :class:`~insdesign.design.schema.Field`, a required key has no field, a shared key
+        is declared differently, or a variant is not a
+        :class:`~insdesign.design.law_keys.Variant` of the law's keys.
     """
     if not (isinstance(cls, type) and issubclass(cls, RotationLaw)):
         raise ArgumentError(f"register_law takes a RotationLaw subclass, got {cls!r}")
@@ -353,8 +382,13 @@ def register_law(cls: type[RotationLaw]) -> type[RotationLaw]:
         raise ArgumentError(f"{cls.__name__} must implement the classmethod from_design")
     register_keys(LawKeys(name, cls.fields, tuple(cls.required),
                           None if cls.check_design.__func__ is RotationLaw.check_design.__func__
-                          else cls.check_design))
+                          else cls.check_design, tuple(cls.variants)))
     LAWS[name] = cls
+    # the registry's order is that of the keys (the rotation.law choices), whatever the
+    # order the law modules are imported in
+    order = list(LAW_KEYS)
+    for n in sorted(LAWS, key=order.index):
+        LAWS[n] = LAWS.pop(n)
     return cls
 
 
@@ -366,4 +400,4 @@ def _default_first() -> list[type[RotationLaw]]:
 
 def optimizable_laws() -> tuple[str, ...]:
     """Names of the registered laws that the optimiser can tune, the default law first."""
-    return tuple(c.name for c in _default_first() if c.optimizable)
+    return tuple(c.name for c in _default_first() if c.variants)

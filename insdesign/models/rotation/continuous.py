@@ -23,6 +23,7 @@ class NoRotation(RotationLaw):
 
     name = "none"
     fields = LAW_KEYS["none"].fields
+    untuned = "the design does not rotate"
 
     def __init__(self, axis: str = "z"):
         self.axes = (_axis(axis),)
@@ -62,7 +63,7 @@ class Continuous(RotationLaw):
     key = "rotation.law"
     fields = LAW_KEYS["continuous"].fields
     required = LAW_KEYS["continuous"].required
-    optimizable = True
+    variants = LAW_KEYS["continuous"].variants
 
     def __init__(self, rate: float, axis: str = "z"):
         rate = _finite("rotation.rate", rate, "deg/s", _DEG)

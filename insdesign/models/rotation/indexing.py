@@ -221,7 +221,9 @@ class Indexing(RotationLaw):
     key = "rotation.positions"
     fields = LAW_KEYS["indexing"].fields
     required = LAW_KEYS["indexing"].required
-    optimizable = True
+    variants = LAW_KEYS["indexing"].variants
+    untuned = ("an indexing table given row by row (rotation.positions) is not one of the "
+               "built-in schemes")
 
     def __init__(self, positions: Sequence[dict], scheme: str | None = None,
                  profile: str = "cycloidal", smoothing: float = 1.0, lead: float = 0.0):
@@ -312,6 +314,17 @@ class Indexing(RotationLaw):
         law.key = "rotation.scheme"
         law.row_keys = [keys] * len(law.positions)
         return law
+
+    @classmethod
+    def variant(cls, design: "Design") -> tuple[str, str] | None:
+        """The variant that turns the axes of the design's built-in scheme (``indexing``
+        on z, ``indexing-dual`` on z and x), the scheme its option; None for a table given
+        row by row (``rotation.positions``)."""
+        r = design.rotation
+        if r.positions:
+            return None
+        axes = scheme_axes(r.scheme)
+        return next(v.name for v in cls.variants if v.axes == axes), r.scheme
 
     def _evaluate(self, t):
         if self.lead:

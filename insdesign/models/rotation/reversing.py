@@ -88,6 +88,7 @@ class Reversing(RotationLaw):
     """
 
     name = "reversing"
+    untuned = "the ideal reversing law needs an infinite torque at each reversal"
     impulsive = True
     key = "rotation.sweep"
     fields = LAW_KEYS["reversing"].fields
@@ -165,6 +166,7 @@ class LaggedReversing(RotationLaw):
     """
 
     name = "lagged-reversing"
+    untuned = "the lagged reversing law is the paper's fixed real law"
     key = "rotation.sweep"
     fields = LAW_KEYS["lagged-reversing"].fields
     required = LAW_KEYS["lagged-reversing"].required
@@ -256,7 +258,7 @@ class TrapezoidalReversing(RotationLaw):
     key = "rotation.sweep"
     fields = LAW_KEYS["trapezoidal-reversing"].fields
     required = LAW_KEYS["trapezoidal-reversing"].required
-    optimizable = True
+    variants = LAW_KEYS["trapezoidal-reversing"].variants
 
     def __init__(self, rate: float, sweep: float, acceleration: float, axis: str = "z"):
         self.rate = _positive("rotation.rate", rate, "deg/s", _DEG)

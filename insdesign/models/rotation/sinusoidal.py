@@ -65,7 +65,7 @@ class Sinusoidal(RotationLaw):
     key = "rotation.amplitude"
     fields = LAW_KEYS["sinusoidal"].fields
     required = LAW_KEYS["sinusoidal"].required
-    optimizable = True
+    variants = LAW_KEYS["sinusoidal"].variants
 
     def __init__(self, amplitude: float, period: float, axis: str = "z",
                  outer_amplitude: float = 0.0, outer_period: float | None = None):
@@ -93,6 +93,13 @@ class Sinusoidal(RotationLaw):
     def from_design(cls, design: "Design") -> "Sinusoidal":
         r = design.rotation
         return cls(r.amplitude, r.period, r.axis, r.outer_amplitude or 0.0, r.outer_period)
+
+    @classmethod
+    def variant(cls, design: "Design") -> tuple[str, None]:
+        """``sinusoidal-dual`` for a design with an outer sinusoid
+        (``rotation.outer_amplitude > 0``), else ``sinusoidal``."""
+        single, dual = (v.name for v in cls.variants)
+        return (dual if (design.rotation.outer_amplitude or 0.0) > 0 else single), None
 
     @staticmethod
     def _one(a, T, t):

@@ -88,6 +88,7 @@ class Tabulated(RotationLaw):
     """
 
     name = "tabulated"
+    untuned = "a tabulated law has no parameters to tune"
     key = "rotation.sample_angles"
     fields = LAW_KEYS["tabulated"].fields
     required = LAW_KEYS["tabulated"].required
