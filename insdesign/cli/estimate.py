@@ -290,7 +290,7 @@ def _option_evaluations(fam, lim: dict, steps: int, ipopt_runs: int) -> tuple[in
     count and the feasible coarse points."""
     import numpy as np
 
-    from insdesign.optimization.problem import IPOPT_EVALUATIONS, IPOPT_WORK
+    from insdesign.optimization.nlp import IPOPT_EVALUATIONS, IPOPT_WORK
     from insdesign.optimization.scan import ZOOM_BASINS, ZOOM_LEVELS
     lo, hi = fam.bounds()
     pts = [p for p in (np.clip(p, lo, hi) for p in fam.coarse()) if fam.feasible(p, lim)]
@@ -300,7 +300,7 @@ def _option_evaluations(fam, lim: dict, steps: int, ipopt_runs: int) -> tuple[in
         * n ** free
     budget = int(np.clip(IPOPT_WORK / max(steps, 1), *IPOPT_EVALUATIONS))
     if not pts:               # the feasibility search of the whole box, then as above
-        from insdesign.optimization.problem import FEASIBILITY_BUDGET
+        from insdesign.optimization.scan import FEASIBILITY_BUDGET
         return FEASIBILITY_BUDGET, []
     return int(len(pts) + zoom + ipopt_runs * IPOPT_FILL * budget), pts
 

@@ -32,7 +32,9 @@ not handed to IPOPT: every feasible law is optimal, and the result says so with 
 
 Modules: :mod:`~insdesign.optimization.registry` (the families: the variants of the
 rotation laws), :mod:`~insdesign.optimization.families` (the parametrisations),
-:mod:`~insdesign.optimization.problem` (:class:`RotationProblem`, :func:`optimize_rotation`),
+:mod:`~insdesign.optimization.problem` (:class:`RotationProblem`, :func:`optimize_rotation`;
+its IPOPT runs in :mod:`~insdesign.optimization.nlp`, its grids in
+:mod:`~insdesign.optimization.scan`),
 :mod:`~insdesign.optimization.trade` (:func:`trade_table`),
 :mod:`~insdesign.optimization.pareto` (:func:`pareto_curve`, :func:`pareto_curves`),
 :mod:`~insdesign.optimization.freeform` (:func:`freeform_law`, the error-optimal free-form

@@ -1,6 +1,6 @@
 """The objective as a CasADi :class:`~casadi.Callback` for IPOPT: ``sigma(z) / sigma_ref``
 of the scaled variables, cached, with a batched central-difference gradient and an
-evaluation budget per run (:mod:`insdesign.optimization.problem`)."""
+evaluation budget per run (:mod:`insdesign.optimization.nlp`)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
-"""The global stage's grids: cells, local zoom grids, basins, IPOPT's trust box and the
-spacing records a result states (:mod:`insdesign.optimization.problem`)."""
+"""The global stage's grids: cells, local zoom grids, basins, the feasibility search of the
+whole box, IPOPT's trust box and the spacing records a result states
+(:mod:`insdesign.optimization.problem`)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ ZOOM_BASINS = (2, 1)
 #: stage picks the basin, IPOPT refines within it (the landscape is multimodal in the
 #: period: the table's phase at each manoeuvre and at the end).
 TRUST_CELLS = 1.5
+#: Points of the feasibility search over the whole box when no point of the coarse scan
+#: meets the limits (about this many in all, spread over the free variables).
+FEASIBILITY_BUDGET = 400
 
 
 def _cells(fam: Family, lo, hi) -> list:
@@ -136,3 +140,21 @@ def _basins(pts, vals, lo, hi, fam: Family, k: int) -> list[int]:
     return picked
 
 
+def feasible_points(fam: Family, lim: dict) -> list[np.ndarray]:
+    """Feasibility over the whole box: a grid of about :data:`FEASIBILITY_BUDGET` points
+    (log-spaced where the family's scale is), every one of its points kept that meets the
+    limits ``(limit, axis) -> value``."""
+    lo, hi = fam.bounds()
+    free = sum(h > l for l, h in zip(lo, hi))
+    n = max(3, int(round(FEASIBILITY_BUDGET ** (1.0 / max(free, 1)))))
+    axes = []
+    for i, v in enumerate(fam.variables):
+        if hi[i] <= lo[i]:
+            axes.append(np.array([lo[i]]))
+        elif lo[i] > 0 and (v in fam.log_scale or hi[i] / lo[i] > 10):
+            axes.append(np.geomspace(lo[i], hi[i], n))
+        else:
+            axes.append(np.linspace(lo[i], hi[i], n))
+    mesh = np.meshgrid(*axes, indexing="ij")
+    pts = [np.array(p) for p in np.stack([m.ravel() for m in mesh], 1)]
+    return [p for p in pts if fam.feasible(p, lim)]

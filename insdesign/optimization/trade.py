@@ -20,7 +20,7 @@ import numpy as np
 from insdesign.analyses.objective import NavigationObjective
 from insdesign.core.errors import AnalysisUnavailableError, DesignError, InfeasibleDesignError
 from insdesign.models.turntable import design_motion
-from insdesign.optimization.design_law import table_axes
+from insdesign.optimization.design_law import own_law, table_axes
 from insdesign.optimization.families import FAMILIES, design_family
 from insdesign.optimization.problem import RotationProblem
 from insdesign.optimization.registry import family_axes
@@ -81,7 +81,8 @@ class TradeTable:
     time : float
         Wall time [s].
     design_law : dict
-        The design's own law (:meth:`RotationProblem.own_law`): objective, feasible, why.
+        The design's own law (:func:`~insdesign.optimization.design_law.own_law`):
+        objective, feasible, why.
     axes : int
         The turntable's axes (``turntable.axes``, or the design's law's).
     """
@@ -218,8 +219,8 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
                 r.budget = budget(design, r.result.law)
     if freeform:
         rows.append(_freeform_row(design, ob, _motion(design), rows, budget))
-    own = RotationProblem(design, None if _own_family(design) else FAMILIES[0], ob,
-                          motion=_motion(design)).own_law()
+    own = own_law(RotationProblem(design, None if _own_family(design) else FAMILIES[0], ob,
+                                  motion=_motion(design)))
     own.pop("x_vector", None)
     return TradeTable(rows, ob.kind, ob.window, own["objective"]
                       if math.isfinite(own["objective"]) else None,

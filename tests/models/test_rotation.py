@@ -602,6 +602,46 @@ def test_registry_holds_every_law_and_the_schema_derives_from_it():
                                  "trapezoidal-reversing", "indexing", "indexing-dual")
 
 
+def test_the_optimisers_families_are_the_laws_variants():
+    """A law declares the variants the optimiser tunes (the design keys each frees, its
+    axes) and which one a design's law is; a law with none says why."""
+    from insdesign.models.rotation import LAWS, Variant
+    assert LAWS["sinusoidal"].variants == (
+        Variant("sinusoidal", ("amplitude", "period")),
+        Variant("sinusoidal-dual", ("amplitude", "period", "outer_amplitude",
+                                    "outer_period"), ("z", "x")))
+    d = load_design()
+    assert LAWS["sinusoidal"].variant(d) == ("sinusoidal", None)
+    dual = load_design(None, ["rotation.outer_amplitude=30 deg", "rotation.outer_period=300 s"])
+    assert LAWS["sinusoidal"].variant(dual) == ("sinusoidal-dual", None)
+    four = load_design(None, ["rotation.law=indexing", "rotation.scheme=4-position"],
+                       law_swing=False)
+    assert LAWS["indexing"].variant(four) == ("indexing", "4-position")
+    sixteen = load_design(None, ["rotation.law=indexing", "rotation.scheme=16-position"],
+                          law_swing=False)
+    assert LAWS["indexing"].variant(sixteen) == ("indexing-dual", "16-position")
+    rows = load_design(None, ["rotation.law=indexing", "rotation.positions=[{axis='z', "
+                              "angle='90 deg'}, {axis='z', angle='-90 deg'}]"])
+    assert LAWS["indexing"].variant(rows) is None and "row by row" in LAWS["indexing"].untuned
+    assert LAWS["continuous"].variant(d) == ("continuous", None)
+    assert LAWS["none"].variants == () and LAWS["none"].variant(d) is None
+    assert LAWS["none"].untuned == "the design does not rotate"
+
+
+def test_a_variant_tunes_keys_of_its_own_law():
+    from insdesign.core.errors import ArgumentError
+    from insdesign.design import LAW_KEYS
+    from insdesign.models.rotation import LAWS, Variant
+
+    class Bad(_Wobble):
+        name = "bad-wobble"
+        variants = (Variant("bad-wobble", ("amplitude",)),)
+
+    with pytest.raises(ArgumentError, match="variant"):
+        register_law(Bad)
+    assert "bad-wobble" not in LAWS and "bad-wobble" not in LAW_KEYS
+
+
 class _Wobble(RotationLaw):
     """A toy law: phi = A (1 - cos(2 pi t / T)) / 2, so mean cos(phi) = cos(A/2) J0(A/2)."""
 
@@ -629,10 +669,11 @@ class _Wobble(RotationLaw):
 
 @pytest.fixture
 def wobble():
+    from insdesign.design import LAW_KEYS
     from insdesign.models.rotation import LAWS
     register_law(_Wobble)
     yield _Wobble
-    del LAWS["wobble"]
+    del LAWS["wobble"], LAW_KEYS["wobble"]
 
 
 def test_a_new_law_is_one_registered_class(wobble, tmp_path):
@@ -642,7 +683,7 @@ def test_a_new_law_is_one_registered_class(wobble, tmp_path):
 
     from insdesign.analyses.modulation import analyze
     from insdesign.design import LAW_KEYS, SCHEMA
-    assert "wobble" in SCHEMA["rotation.law"].choices and LAW_KEYS["wobble"] == (
+    assert "wobble" in SCHEMA["rotation.law"].choices and LAW_KEYS["wobble"].required == (
         "wobble_angle",)
     d = load_design(None, ["rotation.law=wobble", "rotation.wobble_angle=100 deg",
                            "rotation.period=30 s"])

@@ -14,7 +14,7 @@ from insdesign.models.rotation import (
     TrapezoidalReversing,
     scheme_positions,
 )
-from insdesign.models.turntable import Turntable, sinusoid_peaks, turntable_load
+from insdesign.models.turntable import Turntable, sinusoid_load, sinusoid_peaks, turntable_load
 from insdesign.presentation.limits import LIMITS, load_summary, load_verdict, margin_text
 
 DEG = math.pi / 180
@@ -54,6 +54,25 @@ def test_sinusoid_closed_forms_match_the_sampled_torque(A_deg, T, J, b, Tc):
     assert abs(tq[0, 0]) == pytest.approx(cf["torque"], rel=1e-9)
     # mean |rate| = 4 A / T
     assert np.mean(np.abs(load.rate["z"])) == pytest.approx(cf["mean_rate"], rel=1e-6)
+
+
+def test_the_sinusoid_loads_are_one_formula_on_numbers_and_casadi_symbols():
+    """The optimiser's constraints (CasADi expressions of amplitude and period) and the
+    numbers are the same formula: equal to the last bit at a point."""
+    ca = pytest.importorskip("casadi")
+    x = ca.MX.sym("x", 2)
+    sym = sinusoid_load(x[0], x[1], 0.05, 0.002, 0.01, ca.sqrt)
+    f = ca.Function("f", [x], [sym["torque"], sym["rate"], sym["acceleration"],
+                               ca.vertcat(*sym["power"])])
+    num = sinusoid_load(2.4, 120.0, 0.05, 0.002, 0.01)
+    tq, rate, acc, power = (np.asarray(v, float).ravel() for v in f([2.4, 120.0]))
+    assert tq[0] == num["torque"] and rate[0] == num["rate"]
+    assert acc[0] == num["acceleration"] and power.tolist() == num["power"]
+    assert sinusoid_peaks(2.4, 120.0, 0.05, 0.002, 0.01)["torque"] == num["torque"]
+    assert max(num["power"]) == pytest.approx(turntable_load(
+        Sinusoidal(2.4, 120.0), table(inertia=0.05, viscous_friction=0.002,
+                                      coulomb_friction=0.01, angle_range=math.inf),
+        samples=200_000).margin("power").peak, rel=1e-3)
 
 
 def test_power_of_a_frictionless_sinusoid():
