@@ -386,8 +386,8 @@ def register_law(cls: type[RotationLaw]) -> type[RotationLaw]:
     LAWS[name] = cls
     # the registry's order is that of the keys (the rotation.law choices), whatever the
     # order the law modules are imported in
-    order = list(LAW_KEYS)
-    for n in sorted(LAWS, key=order.index):
+    order = {n: i for i, n in enumerate(LAW_KEYS)}
+    for n in sorted(LAWS, key=lambda n: order.get(n, len(order))):
         LAWS[n] = LAWS.pop(n)
     return cls
 
