@@ -145,7 +145,7 @@ def law_problem(design: Design) -> InfeasibleDesignError | None:
         Its message names each exceeded limit (``turntable.max_torque`` ...), the peak the
         law needs, the limit, and when in the period it is exceeded.
     """
-    from insdesign.models.turntable import check_feasible
+    from insdesign.models.turntable_load import check_feasible
     try:
         check_feasible(design)
     except InfeasibleDesignError as exc:

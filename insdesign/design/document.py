@@ -16,7 +16,7 @@ of one value are :mod:`insdesign.design.schema`'s. This module imports no physic
 law built from its parameters and its swing on the cable are checked by
 :func:`insdesign.models.check.check_design` (which :func:`insdesign.load_design` and the
 command line run); whether the turntable can carry the law is
-:func:`insdesign.models.turntable.check_feasible`'s question.
+:func:`insdesign.models.turntable_load.check_feasible`'s question.
 
 Examples
 --------

@@ -1,7 +1,7 @@
 """The turntable's limits: the one table of them, and the words of the errors they raise.
 
 :data:`LIMITS` maps each limit's name (the name of a
-:class:`~insdesign.models.turntable.Margin` and of an optimiser constraint) to its turntable
+:class:`~insdesign.models.turntable_load.Margin` and of an optimiser constraint) to its turntable
 attribute, design key, display unit and the step that "what relaxing buys" quotes: the
 physics of the constraint set, which the optimiser (:mod:`insdesign.optimization`) and the
 turntable model read, and :mod:`insdesign.presentation` renders.
@@ -10,7 +10,7 @@ The words of the turntable's errors (from numbers, never stored in a result):
 
 * :func:`margin_text` - one margin, ``"peak torque 1.19 N*m > limit 0.4 N*m at t = 0.3 s
   (axis z)"``;
-* :func:`load_verdict` - the verdict on a :class:`~insdesign.models.turntable.TurntableLoad`;
+* :func:`load_verdict` - the verdict on a :class:`~insdesign.models.turntable_load.TurntableLoad`;
 * :func:`infeasible_law_message` - the error of a design whose own law the turntable
   cannot carry (``check_feasible``).
 
@@ -84,7 +84,7 @@ def margin_text(m: Any) -> str:
 
     Parameters
     ----------
-    m : insdesign.models.turntable.Margin
+    m : insdesign.models.turntable_load.Margin
         (any object with ``name``, ``axis``, ``peak``, ``limit`` [SI], ``time`` [s],
         ``ok``).
     """
@@ -118,7 +118,7 @@ def infeasible_law_message(margins: Iterable[Any], impulsive: bool = False) -> s
 
     Parameters
     ----------
-    margins : list of insdesign.models.turntable.Margin
+    margins : list of insdesign.models.turntable_load.Margin
     impulsive : bool
         The law is an ideal one whose rate jumps (``RotationLaw.impulsive``).
     """

@@ -73,7 +73,7 @@ def own_law(problem, tt: Turntable | None = None) -> dict:
         family, else the sampled load) and ``why`` (why not, in words).
     """
     from insdesign.models.rotation.from_design import isolate_heading
-    from insdesign.models.turntable import turntable_load
+    from insdesign.models.turntable_load import turntable_load
     from insdesign.optimization.families import design_family, make_family
     tt = problem.tt if tt is None else tt
     d = problem.design

@@ -58,12 +58,8 @@ from scipy.optimize import OptimizeResult
 from insdesign.analyses.objective import NavigationObjective
 from insdesign.core.errors import ArgumentError
 from insdesign.models.rotation import Sinusoidal, Tabulated
-from insdesign.models.turntable import (
-    Turntable,
-    design_motion,
-    turntable_load,
-    vehicle_torque_bounds,
-)
+from insdesign.models.turntable import Turntable, design_motion, vehicle_torque_bounds
+from insdesign.models.turntable_load import turntable_load
 from insdesign.optimization import result as st
 from insdesign.optimization.freeform_ocp import FreeformObjective, InitialState, spline_basis
 from insdesign.optimization.result import Infeasibility
@@ -82,7 +78,7 @@ _IPOPT = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
 #: Constraint points per knot interval.
 CONSTRAINT_POINTS = 8
 #: Samples over the period of the turntable check: those of ``insdesign check --strict``
-#: (:func:`insdesign.models.turntable.check_feasible`), and four times as many for the refined
+#: (:func:`insdesign.models.turntable_load.check_feasible`), and four times as many for the refined
 #: check in ``mesh``.
 CHECK_SAMPLES = 4000
 #: Default knots of the spline.
@@ -135,7 +131,7 @@ class FreeformResult(OptimizeResult):
         [N*m] (the turntable check on ``check_samples`` samples over the period and the
         manoeuvres, the one ``insdesign check --strict`` runs), ``peak_torque_refined``
         and ``feasible_refined`` (the same on four times as many samples).
-    load : insdesign.models.turntable.TurntableLoad
+    load : insdesign.models.turntable_load.TurntableLoad
         The turntable check of the law (margins with the vehicle's manoeuvres).
     peaks : dict
         ``torque`` [N*m], ``rate`` [rad/s], ``power`` [W], ``swing`` [rad], ``margin`` (1).

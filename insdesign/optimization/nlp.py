@@ -21,7 +21,8 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from insdesign.models.turntable import Turntable, turntable_load
+from insdesign.models.turntable import Turntable
+from insdesign.models.turntable_load import turntable_load
 from insdesign.optimization import result as st
 from insdesign.optimization.callback import _Objective
 from insdesign.optimization.families import J0_ZERO
@@ -198,7 +199,7 @@ def optimum(fam: Family, tt: Turntable, lim: dict, objective, motion, x, sigma, 
     """The result at ``x`` (objective ``sigma`` [m], against ``sref``): the active
     constraints, their multipliers and sensitivities (from ``getv`` and the constraints
     ``cons`` of ``opti``, None for a point no NLP solved), the closed-form and the sampled
-    peaks (:func:`~insdesign.models.turntable.turntable_load` with ``motion``)."""
+    peaks (:func:`~insdesign.models.turntable_load.turntable_load` with ``motion``)."""
     names = {key: key[0] if len(fam.axes) == 1 else f"{key[0]}:{key[1]}" for key in lim}
     mult, sens, active = {}, {}, []
     pk_num = {names[k]: num_max(v) for k, v in fam.peaks(np.asarray(x, float)).items()

@@ -152,7 +152,7 @@ class RotationOptimum(OptimizeResult, Tabular):
         constraint name [SI].
     law : insdesign.models.rotation.RotationLaw or None
         The optimal law (None for :data:`INVALID_LAW`).
-    load : insdesign.models.turntable.TurntableLoad or None
+    load : insdesign.models.turntable_load.TurntableLoad or None
         Its load on the turntable, with the vehicle's manoeuvres.
     search : dict
         What the search evaluated, all it claims: ``evaluations`` (objective

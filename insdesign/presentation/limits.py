@@ -10,14 +10,14 @@ from __future__ import annotations
 from typing import Any
 
 from insdesign.models.limits import load_verdict
-from insdesign.models.turntable import MARGIN_UNITS
+from insdesign.models.turntable_load import MARGIN_UNITS
 
 __all__ = ["load_summary"]
 
 
 def load_summary(load: Any) -> dict:
     """JSON-ready peaks and margins (SI) of a
-    :class:`~insdesign.models.turntable.TurntableLoad`, with units; ``message`` is the
+    :class:`~insdesign.models.turntable_load.TurntableLoad`, with units; ``message`` is the
     verdict in words (:func:`~insdesign.models.limits.load_verdict`).
 
     Parameters

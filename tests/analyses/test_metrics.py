@@ -13,7 +13,8 @@ from insdesign.core.errors import ArgumentError, DesignError
 from insdesign.core.frames import euler_from_dcm
 from insdesign.models.rotation import Indexing, NoRotation, law_from_design, scheme_positions
 from insdesign.models.trajectory import build_trajectory
-from insdesign.models.turntable import Turntable, design_motion, turntable_load
+from insdesign.models.turntable import Turntable, design_motion
+from insdesign.models.turntable_load import turntable_load
 
 DEG = math.pi / 180
 LAT = 55 * DEG

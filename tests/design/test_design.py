@@ -224,7 +224,7 @@ def test_cli_check_prints_default_and_rejects_bad(tmp_path):
 ], ids=["weak-motor", "too-fast", "ideal-reversal"])
 def test_law_the_turntable_cannot_carry(overrides, key, peak):
     from insdesign.core.errors import InfeasibleDesignError
-    from insdesign.models.turntable import check_feasible
+    from insdesign.models.turntable_load import check_feasible
     d = load_design(None, overrides)          # well formed ...
     with pytest.raises(InfeasibleDesignError, match=f"{key}.*{peak}"):
         check_feasible(d)                     # ... but not realisable

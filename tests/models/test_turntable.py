@@ -15,7 +15,8 @@ from insdesign.models.rotation import (
     TrapezoidalReversing,
     scheme_positions,
 )
-from insdesign.models.turntable import Turntable, sinusoid_load, sinusoid_peaks, turntable_load
+from insdesign.models.turntable import Turntable, sinusoid_load, sinusoid_peaks
+from insdesign.models.turntable_load import turntable_load
 from insdesign.presentation.limits import load_summary
 
 DEG = math.pi / 180
@@ -178,7 +179,7 @@ def test_bad_axis_and_samples():
 def test_margin_words_name_the_limit_its_unit_and_an_impulsive_peak():
     """The one table of limits: each margin is worded with its display unit, an
     unlimited limit says so, and an instant rate reversal needs an infinite torque."""
-    from insdesign.models.turntable import Margin
+    from insdesign.models.turntable_load import Margin
     assert margin_text(Margin("power", "x", 2.5, math.inf, 1.25)) == (
         "peak power 2.5 W <= limit no limit at t = 1.2 s (axis x)")
     assert margin_text(Margin("torque", "z", math.inf, 0.4, 30.0)) == (

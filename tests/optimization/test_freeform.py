@@ -15,7 +15,8 @@ from insdesign.api import load_design
 from insdesign.cli import main
 from insdesign.core.errors import AnalysisUnavailableError, ArgumentError
 from insdesign.models.rotation import Sinusoidal, Tabulated, law_from_design
-from insdesign.models.turntable import Turntable, check_feasible, turntable_load
+from insdesign.models.turntable import Turntable
+from insdesign.models.turntable_load import check_feasible, turntable_load
 from insdesign.optimization import RotationProblem, make_family
 from insdesign.optimization.export import optimum_overrides, write_design
 from insdesign.optimization.freeform import freeform_law, freeform_optimum

@@ -20,7 +20,8 @@ from insdesign.core.errors import (
 )
 from insdesign.models.limits import load_verdict
 from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
-from insdesign.models.turntable import Turntable, design_motion, sinusoid_peaks, turntable_load
+from insdesign.models.turntable import Turntable, design_motion, sinusoid_peaks
+from insdesign.models.turntable_load import turntable_load
 from insdesign.optimization import (
     FAMILIES,
     J0_ZERO,
@@ -604,7 +605,7 @@ def test_cli_finds_a_feasible_law_where_the_design_law_does_not_fit(override, ca
     """Searching is optimize's job: a design whose own law does not fit the table (the
     cable, the rate, the power) gets a small, slow sinusoid that does, exit 0. Referee:
     the sampled load of the returned law on the changed table
-    (:func:`insdesign.models.turntable.turntable_load`, apart from the closed forms)."""
+    (:func:`insdesign.models.turntable_load.turntable_load`, apart from the closed forms)."""
     import json
 
     from insdesign.cli import main

@@ -132,7 +132,8 @@ def _check_against_the_analyses(data, design):
     from insdesign.analyses.montecarlo import monte_carlo
     from insdesign.analyses.simulation import simulate
     from insdesign.models.rotation import NoRotation, Sinusoidal, law_from_design
-    from insdesign.models.turntable import Turntable, design_motion, turntable_load
+    from insdesign.models.turntable import Turntable, design_motion
+    from insdesign.models.turntable_load import turntable_load
     from insdesign.presentation.optimum import constraint_rows
     secs = {k: s["numbers"] for k, s in data["sections"].items()}
     # a complete report: every section shows all it has, nothing failed
@@ -316,7 +317,8 @@ def test_figures_are_vector_and_numbered(short_report):
 def test_comparison_shows_infeasible_laws_with_the_reason(short_report):
     from insdesign.models.limits import margin_text
     from insdesign.models.rotation import Reversing
-    from insdesign.models.turntable import Turntable, turntable_load
+    from insdesign.models.turntable import Turntable
+    from insdesign.models.turntable_load import turntable_load
     res, pages, data, design = short_report
     laws = data["sections"]["comparison"]["numbers"]["laws"]
     names = [r["name"] for r in laws]
@@ -362,7 +364,8 @@ def test_a_law_over_the_torque_limit_alone_is_named_by_its_margin(monkeypatch):
     the turntable's margins (the analysis holds the margins, not words)."""
     from insdesign.models.limits import margin_text
     from insdesign.models.rotation import Sinusoidal
-    from insdesign.models.turntable import Turntable, turntable_load
+    from insdesign.models.turntable import Turntable
+    from insdesign.models.turntable_load import turntable_load
     from insdesign.reporting import analyses
     from insdesign.reporting.sections.comparison import infeasibility
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])
@@ -552,7 +555,8 @@ def test_the_heavy_block_law_figure_shows_the_torque_limit_binding():
     limit line drawn on it."""
     from matplotlib.figure import Figure
 
-    from insdesign.models.turntable import Turntable, turntable_load
+    from insdesign.models.turntable import Turntable
+    from insdesign.models.turntable_load import turntable_load
     from insdesign.reporting import analyses
     from insdesign.reporting.document import FigureBlock
     from insdesign.reporting.sections.optimization import optimization_section
@@ -866,7 +870,8 @@ def test_summary_says_failed_when_the_law_is_infeasible_on_the_turntable(tmp_pat
     """
     from insdesign import reporting as rep
     from insdesign.cli.report import report as report_command
-    from insdesign.models.turntable import Turntable, turntable_load
+    from insdesign.models.turntable import Turntable
+    from insdesign.models.turntable_load import turntable_load
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])
     from insdesign.models.rotation import law_from_design
     load = turntable_load(law_from_design(design), Turntable.from_design(design))

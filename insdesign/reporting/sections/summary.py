@@ -202,7 +202,7 @@ def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
 def law_infeasibility(ctx) -> str | None:
     """Why the turntable cannot carry out the design's own law, or None if it can.
 
-    From :func:`insdesign.models.turntable.turntable_load` (torque, rate, power and swing
+    From :func:`insdesign.models.turntable_load.turntable_load` (torque, rate, power and swing
     margins); None also when that analysis gave no result (its section says why).
     """
     tt, _ = ctx.try_get("turntable")
