@@ -34,12 +34,8 @@ from insdesign.core.interrupt import check as check_interrupt
 from insdesign.core.interrupt import worker_init
 from insdesign.models.rotation import Sinusoidal, law_from_design
 from insdesign.models.trajectory import build_trajectory
-from insdesign.models.turntable import (
-    Turntable,
-    design_motion,
-    turntable_load,
-    vehicle_torque_bounds,
-)
+from insdesign.models.turntable import Turntable, design_motion, vehicle_torque_bounds
+from insdesign.models.turntable_load import turntable_load
 from insdesign.optimization import pareto_curve
 from insdesign.reporting.context import (
     NOT_REQUESTED,
