@@ -5,6 +5,7 @@ from __future__ import annotations
 from insdesign.core.conventions import frames_text
 from insdesign.core.format import fmt
 from insdesign.design import SCHEMA
+from insdesign.design.imu_keys import grade_source
 from insdesign.models.error_model.pinson import BARO_DAMPING, BARO_NATURAL_FREQUENCY
 from insdesign.models.imu import spec as sensors
 from insdesign.presentation.covariance import alignment_text
@@ -108,10 +109,10 @@ def design_section(design, ctx) -> Section:
                                   + ". This isolates the free-inertial growth that the "
                                     "rotation is meant to bound.", size=8))
     s.blocks.append(Paragraph(f"IMU grade '{design.imu.grade}': "
-                              f"{sensors.grade_source(design.imu.grade)}.", size=8))
+                              f"{grade_source(design.imu.grade)}.", size=8))
     s.numbers["assumptions"] = {"frames": frames, "vertical_channel": vc,
                                 "reversal_rule": rule,
-                                "imu_grade_source": sensors.grade_source(design.imu.grade)}
+                                "imu_grade_source": grade_source(design.imu.grade)}
     return s
 
 
