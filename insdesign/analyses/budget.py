@@ -72,16 +72,14 @@ from numpy.typing import NDArray
 
 from insdesign.analyses.alignment import WHITE_TERMS, alignment_sources, split_prior
 from insdesign.analyses.covariance import (
-    WINDOW_STEPS,
-    alignment_settings,
     angle_sensor_attitude,
-    cep_from_covariance,
     linear_validity,
-    mission_setup,
     propagate_covariance,
 )
+from insdesign.analyses.mission import alignment_settings, mission_setup
 from insdesign.core.errors import ArgumentError
 from insdesign.core.files import Progress
+from insdesign.core.statistics import cep_from_covariance
 from insdesign.core.tables import Tabular
 from insdesign.models.error_model.engine import block_attitude, discretize_windows
 
@@ -522,7 +520,7 @@ def error_budget(design, trajectory=None, quiet: bool = True, *, law=None, terms
         return runs, const
 
     with Progress(1.0, "error budget", quiet) as prog:
-        for a, b, disc in discretize_windows(t, su.law, su.traj, window=WINDOW_STEPS,
+        for a, b, disc in discretize_windows(t, su.law, su.traj, window=su.window,
                                              layout=layout, noise=su.noise,
                                              attitude=False, split_noise=True):
             sel = (idx >= a) & (idx <= b)

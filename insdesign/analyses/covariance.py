@@ -23,11 +23,9 @@ The assumptions, stated once and recorded in :attr:`CovarianceResult.settings`:
   or an independent attitude sigma (``initial_attitude_sigma``).
 * Horizontal sigma ``sigma_h = sqrt(P_EE + P_NN)`` [m].
 * **CEP** (circular error probable) is computed *exactly* for the 2x2 horizontal
-  covariance (not by the ``0.59 (s1 + s2)`` rule): ``P(r <= R) = 1/2`` with
-  ``P(r <= R) = int_{-pi/2}^{pi/2} phi(R sin v / s1) / s1 erf(R cos v / (s2 sqrt 2))
-  R cos v dv`` (s1 >= s2 the principal sigmas), by 64-point Gauss-Legendre quadrature
-  and bisection, tabulated once against ``s2/s1`` and interpolated (1e-6 relative);
-  see :func:`cep_from_covariance`.
+  covariance (not by the ``0.59 (s1 + s2)`` rule), by quadrature and bisection, tabulated
+  once against ``s2/s1`` and interpolated (1e-6 relative): see
+  :func:`insdesign.core.statistics.cep_from_covariance`.
 * **Growth of the position sigma** ``horizontal_sigma_growth`` [m/s]: the least-squares
   slope of a straight line fitted to ``sigma_h(t)`` over the whole mission (the quantity of
   the paper's figures 1-2, applied to the sigma).
@@ -43,17 +41,16 @@ Examples
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import erf
 
-from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.analyses.mission import alignment_settings, mission_setup
+from insdesign.core.errors import ArgumentError
 from insdesign.core.files import Progress
+from insdesign.core.statistics import cep_from_covariance
 from insdesign.core.tables import TimeSeries
 from insdesign.core.units import to_unit
 from insdesign.kernels import jit
@@ -62,123 +59,12 @@ from insdesign.models.error_model.engine import (
     block_attitude,
     discretize_windows,
     embed_nav,
-    noise_densities,
 )
-from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.error_model.pinson import nav_indices
 from insdesign.models.error_model.responses import fitted_slope
-from insdesign.models.imu.spec import ImuSpec
-from insdesign.models.trajectory import build_trajectory
 
-__all__ = ["CovarianceResult", "covariance_analysis", "cep_from_covariance",
-           "propagate_covariance", "mission_setup", "SMALL_ANGLE_LIMIT", "linear_validity",
-           "angle_sensor_attitude", "radius_of_probability"]
-
-
-# ============================================================== CEP
-
-def cep_from_covariance(P2: ArrayLike, exact: bool = False) -> NDArray:
-    """Circular error probable [m] of zero-mean 2-D Gaussians.
-
-    ``CEP = s1 c(s2 / s1)`` with ``s1 >= s2`` the principal sigmas; ``c`` is computed exactly
-    (:func:`_cep_exact`) on a grid of 2001 ratios once and interpolated (relative error below
-    1e-6; ``exact=True`` solves every case directly).
-
-    Parameters
-    ----------
-    P2 : array_like (..., 2, 2)
-        Horizontal covariances [m^2].
-
-    Returns
-    -------
-    ndarray (...)
-        The radius ``R`` with ``P(|r| <= R) = 0.5``. Limits: ``1.17741 sigma`` for a
-        circular distribution, ``0.67449 sigma_1`` for a degenerate (1-D) one.
-    """
-    P2 = np.asarray(P2, float)
-    ev = np.linalg.eigvalsh(0.5 * (P2 + np.swapaxes(P2, -1, -2)))
-    s1 = np.sqrt(np.maximum(ev[..., 1], 0.0))
-    s2 = np.sqrt(np.maximum(ev[..., 0], 0.0))
-    if exact:
-        return _cep_exact(s1, s2)
-    rho_grid, c_grid = _cep_table()
-    rho = np.where(s1 > 0, s2 / np.where(s1 > 0, s1, 1.0), 0.0)
-    return s1 * np.interp(rho, rho_grid, c_grid)
-
-
-@functools.lru_cache(maxsize=1)
-def _cep_table() -> tuple[NDArray, NDArray]:
-    rho = np.linspace(0.0, 1.0, 2001)
-    return rho, _cep_exact(np.ones_like(rho), rho, tol=1e-12)
-
-
-def radius_of_probability(P2: ArrayLike, p: float) -> NDArray:
-    """The radius [m] that holds probability ``p`` of zero-mean 2-D Gaussians (``p = 0.5``:
-    the CEP; ``0.95``: the 95 % circle), exactly (:func:`_cep_exact`).
-
-    Parameters
-    ----------
-    P2 : array_like (..., 2, 2)
-        Horizontal covariances [m^2].
-    p : float
-        Probability, in (0, 1).
-    """
-    if not 0.0 < p < 1.0:
-        raise ArgumentError(f"p must be a probability in (0, 1), got {p!r}")
-    P2 = np.asarray(P2, float)
-    ev = np.linalg.eigvalsh(0.5 * (P2 + np.swapaxes(P2, -1, -2)))
-    return _cep_exact(np.sqrt(np.maximum(ev[..., 1], 0.0)),
-                      np.sqrt(np.maximum(ev[..., 0], 0.0)), p=p)
-
-
-def _cep_exact(s1: NDArray, s2: NDArray, nodes: int = 64, tol: float = 1e-10,
-               p: float = 0.5) -> NDArray:
-    """CEP by quadrature and bisection for principal sigmas ``s1 >= s2 >= 0``.
-
-    Parameters
-    ----------
-    s1, s2 : ndarray
-        Principal sigmas [m].
-    p : float
-        The probability the radius holds (0.5 for the CEP).
-
-    Returns
-    -------
-    ndarray (...)
-        The radius ``R`` with ``P(|r| <= R) = p``. Limits (``p = 0.5``): ``1.17741 sigma``
-        for a circular distribution, ``0.67449 sigma_1`` for a degenerate (1-D) one; in
-        general ``sigma sqrt(-2 ln(1 - p))`` and ``sigma_1 Phi^-1((1 + p) / 2)``, which
-        bracket the bisection.
-    """
-    s1 = np.asarray(s1, float)
-    s2 = np.asarray(s2, float)
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    v = 0.5 * math.pi * x
-    w = 0.5 * math.pi * w
-    sv, cv = np.sin(v), np.cos(v)
-    safe1 = np.where(s1 > 0, s1, 1.0)[..., None]
-    safe2 = np.where(s2 > 0, s2, 1.0)[..., None]
-
-    def prob(R):
-        Rr = R[..., None]
-        g = np.exp(-0.5 * (Rr * sv / safe1) ** 2) / (math.sqrt(2 * math.pi) * safe1)
-        e = np.where(s2[..., None] > 0, erf(Rr * cv / (safe2 * math.sqrt(2))), 1.0)
-        return np.sum(w * g * e * Rr * cv, axis=-1)
-
-    if p == 0.5:
-        lo, hi = 0.67 * s1, 1.18 * s1 + 1e-300
-    else:
-        from scipy.special import ndtri
-        lo = 0.999 * float(ndtri(0.5 * (1.0 + p))) * s1
-        hi = 1.001 * math.sqrt(-2.0 * math.log1p(-p)) * s1 + 1e-300
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        below = prob(mid) < p
-        lo = np.where(below, mid, lo)
-        hi = np.where(below, hi, mid)
-        if np.all(hi - lo <= tol * np.maximum(hi, 1e-300)):
-            break
-    return np.where(s1 > 0, 0.5 * (lo + hi), 0.0)
+__all__ = ["CovarianceResult", "covariance_analysis", "propagate_covariance",
+           "SMALL_ANGLE_LIMIT", "linear_validity", "angle_sensor_attitude"]
 
 
 # ============================================================== propagation kernel
@@ -322,17 +208,8 @@ def propagate_covariance(disc, P0_nav: NDArray, sigma_z0: NDArray,
     return out, np.sqrt(pz)
 
 
-#: Steps per window when a long mission is discretised piecewise
-#: (:func:`insdesign.models.error_model.discretize_windows`).
-WINDOW_STEPS = 4096
 #: Output samples post-processed at once (sigmas, CEP, body attitude).
 OUTPUT_CHUNK = 1 << 15
-#: Most output instants of a covariance whose ``analysis.output_step`` the design does not set:
-#: beyond it the default output step grows to ``duration / MAX_DEFAULT_OUTPUTS``, so that the
-#: stored covariances stay bounded (50 000 x 9 x 9 floats is 32 MB) on missions of weeks.
-MAX_DEFAULT_OUTPUTS = 50_000
-
-
 #: Largest attitude sigma [rad] for which the small-angle error model (5)-(7) is trusted
 #: (3 deg: the neglected second-order terms are then below about 0.2 % of the first
 #: order ones, and below V phi^2 / 2 = 0.3 m/s at 220 m/s). A covariance beyond it is
@@ -466,75 +343,6 @@ class CovarianceResult(TimeSeries):
 
 # ============================================================== analysis
 
-def mission_setup(design, trajectory=None, *, law=None, terms=None,
-                  step: float | None = None, output_step: float | None = None,
-                  initial_attitude_sigma: ArrayLike = 0.0, duration: float | None = None,
-                  alignment=None) -> SimpleNamespace:
-    """What a covariance analysis of the design's mission starts from (shared with
-    :func:`insdesign.analyses.budget.error_budget`).
-
-    Returns a namespace: ``spec``, ``law``, ``traj``, ``t`` (the step grid [s]),
-    ``idx`` (output indices into ``t``), ``bounds`` (window limits: one window when
-    stationary, :data:`WINDOW_STEPS` steps along a flight), ``layout``, ``noise`` (the
-    densities of :func:`~insdesign.models.error_model.engine.noise_densities`), ``P0``,
-    ``Pnz0``, ``sz0`` (initial navigation covariance, its cross covariance with the
-    sensor states, and their sigma), ``alignment`` (an
-    :class:`~insdesign.analyses.alignment.AlignmentResult` or None), ``attitude`` (the
-    ``initial_attitude_sigma`` [rad], E, N, U), ``vertical``, ``step``,
-    ``output_step``, ``stationary``. The arguments are those of
-    :func:`covariance_analysis`.
-    """
-    from insdesign.analyses.alignment import align
-    from insdesign.models.rotation import law_from_design
-    spec = ImuSpec.from_design(design)
-    law = law_from_design(design) if law is None else law
-    traj = build_trajectory(design) if trajectory is None else trajectory
-    duration = float(design.mission.duration if duration is None else duration)
-    step = float(design.analysis.covariance_step if step is None else step)
-    auto = output_step is None and "analysis.output_step" not in design.explicit
-    output_step = float(design.analysis.output_step if output_step is None else output_step)
-    if not (step > 0 and math.isfinite(step)):
-        raise DesignError(f"must be positive, got {step!r} s", "analysis.covariance_step")
-    n_steps = max(1, int(round(duration / step)))
-    t = np.arange(n_steps + 1) * step
-    vertical = design.analysis.vertical_channel or "baro-damped"
-    layout = ErrorStateLayout.from_spec(spec, terms, vertical,
-                                        angle_axes=2 if "x" in law.axes else 1)
-    nn = layout.n_nav
-    att = np.broadcast_to(np.asarray(initial_attitude_sigma, float), (3,))
-    sz0 = layout.initial_sigma(spec)
-    if np.any(att):
-        P0 = np.zeros((nn, nn))
-        k = layout.names.index("phiE")
-        P0[k:k + 3, k:k + 3] = np.diag(att ** 2)
-        Pnz0, alignment = None, None
-    else:
-        if alignment is None:
-            alignment = align(design, layout=layout, law=law, spec=spec, step=step)
-        elif tuple(alignment.sensor_names) != tuple(layout.names[nn:]) or \
-                tuple(alignment.state_names) != tuple(layout.names[:nn]):
-            raise ArgumentError("alignment was computed for other error states than this "
-                                "analysis; compute it with "
-                                "insdesign.analyses.alignment.align(design, layout=...) on "
-                                "the same layout")
-        P0 = np.array(alignment.P_nav, float)
-        Pnz0 = np.array(alignment.P_nz, float) if np.any(alignment.P_nz) else None
-        sz0 = np.asarray(alignment.sensor_sigma, float)   # rate random walks: K sqrt(T)
-    every = max(1, int(round(output_step / step)))
-    if auto:       # a long mission's default outputs are bounded (MAX_DEFAULT_OUTPUTS)
-        every = max(every, math.ceil(n_steps / MAX_DEFAULT_OUTPUTS))
-    idx = np.unique(np.r_[np.arange(0, n_steps + 1, every), n_steps])
-    # a stationary mission compacts to one law period; a flight is discretised and
-    # propagated in windows, so that memory stays bounded for long missions
-    stationary = bool(getattr(traj, "stationary", False))
-    bounds = [0, n_steps] if stationary else \
-        list(range(0, n_steps, WINDOW_STEPS)) + [n_steps]
-    return SimpleNamespace(spec=spec, law=law, traj=traj, t=t, idx=idx, bounds=bounds,
-                           layout=layout, noise=noise_densities(spec), P0=P0, Pnz0=Pnz0,
-                           sz0=sz0, alignment=alignment, attitude=att, vertical=vertical,
-                           step=step, output_step=every * step, stationary=stationary)
-
-
 def angle_sensor_attitude(layout, spec, C_ns: NDArray, J: NDArray,
                           axis: int | None = None) -> NDArray:
     """Covariance (M, 3, 3) that the turntable angle sensor adds to the body attitude
@@ -558,19 +366,6 @@ def linear_validity(P_att: NDArray) -> dict:
     s = float(np.sqrt(np.max(np.diagonal(P_att, axis1=-2, axis2=-1), initial=0.0)))
     return {"max_attitude_sigma": s, "limit": SMALL_ANGLE_LIMIT,
             "small_angle": bool(s <= SMALL_ANGLE_LIMIT)}
-
-
-def alignment_settings(setup) -> dict:
-    """The settings entries that record where the mission started (codes and numbers)."""
-    al = setup.alignment
-    nn = setup.layout.n_nav
-    init = {n: float(math.sqrt(max(setup.P0[i, i], 0.0)))
-            for i, n in enumerate(setup.layout.names[:nn])}
-    if al is None:
-        return {"initial_alignment": "attitude",
-                "initial_attitude_sigma": setup.attitude.tolist(), "initial_sigma": init}
-    return {"initial_alignment": al.mode, "initial_attitude_sigma": [0.0, 0.0, 0.0],
-            "alignment": dict(al.settings), "initial_sigma": init}
 
 
 def covariance_analysis(design, trajectory=None, quiet: bool = True, *, law=None,
@@ -598,9 +393,10 @@ def covariance_analysis(design, trajectory=None, quiet: bool = True, *, law=None
         Covariance step [s]; default ``analysis.covariance_step``.
     output_step : float, optional
         Output interval [s]; default ``analysis.output_step``. When the design does not set
-        it either, a mission longer than :data:`MAX_DEFAULT_OUTPUTS` outputs (about 5.8 days
-        at 10 s) gets the output step ``duration / MAX_DEFAULT_OUTPUTS`` instead, rounded
-        to the covariance step; the step used is ``settings["output_step_s"]``.
+        it either, a mission longer than
+        :data:`insdesign.analyses.mission.MAX_DEFAULT_OUTPUTS` outputs (about 5.8 days at
+        10 s) gets the output step ``duration / MAX_DEFAULT_OUTPUTS`` instead, rounded to
+        the covariance step; the step used is ``settings["output_step_s"]``.
     initial_attitude_sigma : float or array_like (3,)
         Initial attitude error sigma (E, N, U) [rad], independent of everything else,
         with zero position and velocity error; default 0: the design's ``[alignment]``.
@@ -631,7 +427,7 @@ def covariance_analysis(design, trajectory=None, quiet: bool = True, *, law=None
         # the mission in windows (a stationary IMU with a periodic law: one period of step
         # matrices for all of them), keeping P only at the output steps: memory is
         # O(outputs), whatever the mission's length
-        for a, b, disc in discretize_windows(t, su.law, su.traj, window=WINDOW_STEPS,
+        for a, b, disc in discretize_windows(t, su.law, su.traj, window=su.window,
                                              layout=layout, noise=su.noise, attitude=False):
             sel = np.flatnonzero((idx > a) & (idx <= b))
             P, _, state = propagate_covariance(disc, state[0], state[2], Pnz0=state[1],

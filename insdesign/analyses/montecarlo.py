@@ -17,11 +17,13 @@ The statistics are distribution-free: the percentiles of the final and of the ma
 horizontal error (CEP50 and CEP95: the radii that hold 50 % and 95 % of the runs), each
 with the order-statistic confidence interval ``[x_(r), x_(s)]``, ``P(r <= K < s) >=
 confidence`` for ``K ~ Binomial(n, p)`` the number of runs below the true percentile (no
-assumption on the distribution). The covariance analysis predicts the final ones exactly
-for a Gaussian linear model (:func:`insdesign.analyses.covariance.radius_of_probability` of its
-horizontal covariance); it **agrees** with the ensemble when its radius lies in the
-interval. The RMS horizontal error is compared with the covariance's ``sigma_h`` through
-a normal-approximation interval of the mean of ``r^2`` (its sample standard error).
+assumption on the distribution; :func:`insdesign.core.statistics.percentile_interval`).
+The covariance analysis predicts the final ones exactly for a Gaussian linear model
+(:func:`insdesign.core.statistics.radius_of_probability` of its horizontal covariance);
+it **agrees** with the ensemble when its radius lies in the interval. The RMS horizontal
+error is compared with the covariance's ``sigma_h`` through a normal-approximation
+interval of the mean of ``r^2`` (its sample standard error;
+:func:`insdesign.core.statistics.rms_interval`).
 
 Linear Monte Carlo
 ------------------
@@ -57,8 +59,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from insdesign.analyses.covariance import WINDOW_STEPS, mission_setup, radius_of_probability
+from insdesign.analyses.mission import mission_setup
 from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.core.statistics import (
+    CONFIDENCE,
+    percentile_interval,
+    radius_of_probability,
+    rms_interval,
+)
 from insdesign.core.tables import Tabular
 from insdesign.kernels import jit
 from insdesign.models.error_model.engine import discretize_windows, noise_densities
@@ -67,43 +75,10 @@ from insdesign.models.imu.spec import ImuSpec
 from insdesign.models.trajectory import build_trajectory
 
 __all__ = ["MonteCarloResult", "monte_carlo", "NonlinearMonteCarloResult",
-           "nonlinear_monte_carlo", "percentile_interval", "CONFIDENCE", "PERCENTILES"]
+           "nonlinear_monte_carlo", "PERCENTILES"]
 
-#: Confidence of the intervals of the nonlinear Monte Carlo's statistics.
-CONFIDENCE = 0.95
 #: The percentiles of the horizontal error it reports (CEP50, CEP95).
 PERCENTILES = (0.5, 0.95)
-
-
-def percentile_interval(x: ArrayLike, p: float, confidence: float = CONFIDENCE
-                        ) -> dict:
-    """The ``p``-percentile of a sample and its distribution-free confidence interval.
-
-    The interval is ``[x_(r), x_(s)]`` (order statistics, 1-based) with ``r`` the largest
-    and ``s`` the smallest index such that ``P(r <= K <= s - 1) >= confidence`` for
-    ``K ~ Binomial(n, p)``, split evenly between the tails; an end that the sample cannot
-    reach is infinite (too few runs).
-
-    Returns
-    -------
-    dict
-        ``value`` (the sample percentile, linear interpolation), ``low``, ``high``,
-        ``coverage`` (the interval's exact coverage), ``p``, ``n``, ``confidence``.
-    """
-    from scipy.stats import binom
-    x = np.sort(np.asarray(x, float).ravel())
-    n = x.size
-    if n < 1:
-        raise ArgumentError("percentile_interval needs at least one sample")
-    a = 1.0 - confidence
-    r = int(binom.ppf(a / 2, n, p))              # F(r - 1) < a/2
-    s = int(binom.ppf(1 - a / 2, n, p)) + 1      # F(s - 1) >= 1 - a/2
-    low = x[r - 1] if r >= 1 else -math.inf
-    high = x[s - 1] if s <= n else math.inf
-    cover = float(binom.cdf(min(s, n + 1) - 1, n, p) - binom.cdf(max(r, 1) - 1, n, p)) \
-        if r >= 1 else float(binom.cdf(min(s, n + 1) - 1, n, p))
-    return {"value": float(np.quantile(x, p)), "low": float(low), "high": float(high),
-            "coverage": cover, "p": p, "n": n, "confidence": confidence}
 
 
 @dataclass
@@ -210,7 +185,7 @@ def monte_carlo(design, runs: int | None = None, seed: int | None = None, *,
     items = [dict(design=design, law=law, trajectory=trajectory, terms=terms, step=step,
                   n_steps=n_steps, rec=rec, att=np.array(su.attitude, float),
                   alignment=su.alignment, runs=r, seed=seed, chunk=int(chunk),
-                  window=WINDOW_STEPS) for r in split(runs, ex.workers)]
+                  window=su.window) for r in split(runs, ex.workers)]
     parts = ex.map(_run_batch, items, label="monte carlo", quiet=quiet)
     out = np.concatenate(parts, axis=0)
     traj = su.traj
@@ -290,9 +265,10 @@ class NonlinearMonteCarloResult(Tabular):
         -------
         dict
             ``final`` and ``max``: ``{"cep50": ..., "cep95": ...}``, each from
-            :func:`percentile_interval` [m]; ``final`` also ``rms`` (``value``, ``low``,
-            ``high`` [m]: the root of the mean of r^2 and of its normal-approximation
-            interval). With a covariance: ``covariance`` ``{"cep50", "cep95",
+            :func:`insdesign.core.statistics.percentile_interval` [m]; ``final`` also
+            ``rms`` (``value``, ``low``, ``high`` [m]: the root of the mean of r^2 and of
+            its normal-approximation interval, :func:`insdesign.core.statistics.
+            rms_interval`). With a covariance: ``covariance`` ``{"cep50", "cep95",
             "sigma_h"}`` [m] at the mission end, and ``agrees`` ``{"cep50", "cep95",
             "sigma_h"}``: whether each lies in the ensemble's interval.
         """
@@ -300,13 +276,7 @@ class NonlinearMonteCarloResult(Tabular):
         for key, x in (("final", self.final_horizontal), ("max", self.max_horizontal)):
             out[key] = {f"cep{round(100 * p)}": percentile_interval(x, p, confidence)
                         for p in PERCENTILES}
-        from scipy.special import ndtri
-        r2 = self.final_horizontal ** 2
-        z = float(ndtri(0.5 + confidence / 2))
-        m, se = float(r2.mean()), float(r2.std(ddof=1) / math.sqrt(r2.size)) \
-            if r2.size > 1 else math.inf
-        out["final"]["rms"] = {"value": math.sqrt(m), "low": math.sqrt(max(m - z * se, 0.0)),
-                               "high": math.sqrt(m + z * se), "confidence": confidence}
+        out["final"]["rms"] = rms_interval(self.final_horizontal, confidence)
         if self.covariance_P2 is not None:
             P2 = self.covariance_P2[-1]
             cov = {f"cep{round(100 * p)}": float(radius_of_probability(P2, p))

@@ -266,7 +266,7 @@ def plot_error_cloud(east: ArrayLike, north: ArrayLike, P2: ArrayLike | None = N
         The covariance analysis' horizontal covariance at the same time [m^2] (None: no
         ellipses, as in the nominal scenario).
     covariance_cep : float, optional
-        The covariance's CEP [m] (:func:`insdesign.analyses.covariance.radius_of_probability`).
+        The covariance's CEP [m] (:func:`insdesign.core.statistics.radius_of_probability`).
     ax : matplotlib Axes, optional
     title : str, optional
 

@@ -12,11 +12,12 @@ import pytest
 
 from insdesign import cli
 from insdesign.analyses.budget import SOURCES, BudgetResult, error_budget
-from insdesign.analyses.covariance import cep_from_covariance, covariance_analysis
+from insdesign.analyses.covariance import covariance_analysis
 from insdesign.api import load_design
 from insdesign.core import earth
 from insdesign.core.errors import ArgumentError
 from insdesign.core.format import fmt, fmt_pct
+from insdesign.core.statistics import cep_from_covariance
 from insdesign.models.error_model.engine import discretize, noise_densities
 from insdesign.models.error_model.layout import ErrorStateLayout
 from insdesign.models.imu.spec import ImuSpec
@@ -375,7 +376,7 @@ def _one_at_a_time(d, keys_on, sources):
     """The final horizontal variance [m^2] with only ``keys_on`` (IMU keys) non-zero in
     truth, through a frozen-gain alignment and a covariance analysis of the mission."""
     from insdesign.analyses.alignment import AlignmentResult
-    from insdesign.analyses.covariance import mission_setup
+    from insdesign.analyses.mission import mission_setup
     su = mission_setup(d)
     truth = load_design(None, list(d.overrides) + only(**keys_on))
     Pn, Pnz, vz, _ = _frozen_gain_alignment(d, su.layout, su.law,

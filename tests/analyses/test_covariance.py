@@ -6,11 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from insdesign.analyses.covariance import (
-    cep_from_covariance,
-    covariance_analysis,
-    propagate_covariance,
-)
+from insdesign.analyses.covariance import covariance_analysis, propagate_covariance
 from insdesign.api import load_design
 from insdesign.cli.commands import covariance as cli_command
 from insdesign.core.errors import DesignError
@@ -30,33 +26,6 @@ BIAS_ONLY = STATIONARY + [
     "imu.gyro.scale_factor_asymmetry=0 ppm", "imu.gyro.misalignment=0 arcsec",
     "imu.accel.misalignment=0 arcsec", "imu.angle_sensor.bias=0 arcsec",
     "imu.angle_sensor.noise=0 arcsec"]
-
-
-# ------------------------------------------------------------------ CEP
-def test_cep_closed_forms():
-    s = 3.0
-    assert cep_from_covariance(np.diag([s * s, s * s])) == pytest.approx(
-        s * math.sqrt(2 * math.log(2)), rel=1e-12)               # measured 9.9e-14
-    assert cep_from_covariance(np.diag([s * s, 0.0])) == pytest.approx(
-        s * 0.6744897501960817, rel=1e-12)                       # measured 2.2e-13
-    assert cep_from_covariance(np.zeros((2, 2))) == 0.0
-    # rotation invariance and exact vs tabulated
-    R = np.array([[math.cos(0.3), -math.sin(0.3)], [math.sin(0.3), math.cos(0.3)]])
-    P = R @ np.diag([9.0, 1.0]) @ R.T
-    assert cep_from_covariance(P) == pytest.approx(cep_from_covariance(np.diag([9.0, 1.0])),
-                                                   rel=1e-12)
-    # the tabulated CEP against the exact one: measured 3.5e-8
-    assert cep_from_covariance(P) == pytest.approx(cep_from_covariance(P, exact=True), rel=2e-7)
-
-
-@pytest.mark.parametrize("ratio", [1.0, 0.5, 0.1])
-def test_cep_contains_half_of_samples(ratio):
-    rng = np.random.default_rng(5)
-    P = np.array([[4.0, 0.0], [0.0, 4.0 * ratio ** 2]])
-    cep = cep_from_covariance(P)
-    x = rng.multivariate_normal([0, 0], P, size=400_000)
-    frac = np.mean(np.hypot(x[:, 0], x[:, 1]) <= cep)
-    assert abs(frac - 0.5) < 0.003      # 4 sigma of the binomial sampling error
 
 
 # ------------------------------------------------------------------ propagation
@@ -241,11 +210,11 @@ def test_stationary_shortcuts_match_the_general_path(arw):
 
 def test_windowed_flight_equals_one_window(monkeypatch):
     """A flight is discretised in windows; chaining them changes nothing."""
-    import insdesign.analyses.covariance as cv
+    import insdesign.analyses.mission as mission
     d = load_design()
-    monkeypatch.setattr(cv, "WINDOW_STEPS", 700)
-    a = cv.covariance_analysis(d, duration=2400.0)
-    monkeypatch.setattr(cv, "WINDOW_STEPS", 10 ** 7)
-    b = cv.covariance_analysis(d, duration=2400.0)
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 700)
+    a = covariance_analysis(d, duration=2400.0)
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 10 ** 7)
+    b = covariance_analysis(d, duration=2400.0)
     np.testing.assert_allclose(a.P_nav, b.P_nav, rtol=1e-12, atol=0)
     np.testing.assert_allclose(a.body_attitude_sigma, b.body_attitude_sigma, rtol=1e-12)

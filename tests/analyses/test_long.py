@@ -115,12 +115,12 @@ def test_a_law_that_does_not_repeat_is_not_compacted(stationary_disc):
 def test_windowed_stationary_covariance_equals_one_window(monkeypatch):
     """Windows of 700 steps (reusing the period's matrices) give the covariance of one
     window of the whole mission, to rounding (the sensor sigma chains through a sqrt)."""
-    import insdesign.analyses.covariance as cv
+    import insdesign.analyses.mission as mission
     d = load_design(None, STATIONARY)
-    monkeypatch.setattr(cv, "WINDOW_STEPS", 700)
-    a = cv.covariance_analysis(d, duration=7200.0)
-    monkeypatch.setattr(cv, "WINDOW_STEPS", 10 ** 7)
-    b = cv.covariance_analysis(d, duration=7200.0)
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 700)
+    a = covariance_analysis(d, duration=7200.0)
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 10 ** 7)
+    b = covariance_analysis(d, duration=7200.0)
     np.testing.assert_allclose(a.P_nav, b.P_nav, rtol=1e-12, atol=0)
     np.testing.assert_allclose(a.cep, b.cep, rtol=1e-12)
 
@@ -213,11 +213,11 @@ def test_a_long_covariance_coarsens_its_default_output_step(monkeypatch):
     MAX_DEFAULT_OUTPUTS outputs gets the coarser step duration / MAX_DEFAULT_OUTPUTS; the
     values at the kept instants are those of the fine run, and a step the design sets is
     kept as it is."""
-    import insdesign.analyses.covariance as cov
+    import insdesign.analyses.mission as mission
     over = ["mission.profile=stationary", 'mission.duration="2 h"']
     fine = covariance_analysis(load_design(None, over))
     assert fine.settings["output_step_s"] == 10.0 and fine.t.size == 721
-    monkeypatch.setattr(cov, "MAX_DEFAULT_OUTPUTS", 100)
+    monkeypatch.setattr(mission, "MAX_DEFAULT_OUTPUTS", 100)
     coarse = covariance_analysis(load_design(None, over))
     assert coarse.settings["output_step_s"] == 72.0          # ceil(7200 s / 100)
     assert coarse.t.size == 101 and coarse.t[-1] == 7200.0

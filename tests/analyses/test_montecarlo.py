@@ -60,11 +60,11 @@ def test_bad_inputs():
 
 
 def test_windowed_flight_monte_carlo_is_window_independent(monkeypatch):
-    import insdesign.analyses.montecarlo as mcm
+    import insdesign.analyses.mission as mission
     d = load_design()
-    monkeypatch.setattr(mcm, "WINDOW_STEPS", 600)     # windows of 512 steps
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 600)     # windows of 512 steps
     a = monte_carlo(d, runs=8, seed=5, duration=1500.0)
-    monkeypatch.setattr(mcm, "WINDOW_STEPS", 10 ** 7)
+    monkeypatch.setattr(mission, "WINDOW_STEPS", 10 ** 7)
     b = monte_carlo(d, runs=8, seed=5, duration=1500.0)
     np.testing.assert_allclose(a.errors, b.errors, rtol=1e-12, atol=1e-300)
 
@@ -73,11 +73,10 @@ def test_windowed_flight_monte_carlo_is_window_independent(monkeypatch):
 
 import io  # noqa: E402
 import json  # noqa: E402
-import math  # noqa: E402
 from contextlib import redirect_stderr, redirect_stdout  # noqa: E402
 
 from insdesign import cli  # noqa: E402
-from insdesign.analyses.montecarlo import nonlinear_monte_carlo, percentile_interval  # noqa: E402
+from insdesign.analyses.montecarlo import nonlinear_monte_carlo  # noqa: E402
 from insdesign.runtime.executor import run_seed  # noqa: E402
 
 #: a short flight at a low IMU rate: the nonlinear runs take about 0.02 s each
@@ -151,40 +150,6 @@ def test_200_nonlinear_runs_of_the_default_flight_agree_with_the_covariance():
     r = nonlinear_monte_carlo(d, runs=200, workers=2)
     assert r.statistics(confidence=0.999)["agrees"] == {"cep50": True, "cep95": True,
                                                         "sigma_h": True}
-
-
-def _coverage(n, p, r, s):
-    """P(r <= K <= s - 1), K ~ Binomial(n, p), summed term by term."""
-    return sum(math.comb(n, k) * p ** k * (1 - p) ** (n - k) for k in range(r, s))
-
-
-@pytest.mark.parametrize("n, p", [(200, 0.5), (200, 0.95), (60, 0.5), (25, 0.9)])
-def test_percentile_interval_is_the_order_statistic_interval(n, p):
-    x = np.arange(1.0, n + 1.0)            # x_(k) = k: the interval ends are the indices
-    ci = percentile_interval(x, p)
-    r = int(ci["low"]) if math.isfinite(ci["low"]) else 0
-    s = int(ci["high"]) if math.isfinite(ci["high"]) else n + 1
-    assert ci["coverage"] == pytest.approx(_coverage(n, p, max(r, 1), min(s, n + 1)),
-                                           rel=1e-9)
-    assert ci["coverage"] >= 0.95
-    # neither end can move inwards with the coverage kept (the tails split evenly)
-    if r >= 1:
-        assert _coverage(n, p, 0, r) < 0.025 <= _coverage(n, p, 0, r + 1)
-    if s <= n:
-        assert _coverage(n, p, s, n + 1) <= 0.025
-
-
-def test_percentile_interval_covers_the_true_percentile():
-    """Distribution-free: for samples of a known distribution (exponential) the 95 %
-    interval of the 95th percentile covers the true one in at least 95 % of 2000
-    samples of 200 (within the binomial sampling error of that rate)."""
-    rng = np.random.default_rng(5)
-    true = -math.log(0.05)
-    hits = 0
-    for _ in range(2000):
-        ci = percentile_interval(rng.exponential(size=200), 0.95)
-        hits += ci["low"] <= true <= ci["high"]
-    assert hits / 2000 >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / 2000)
 
 
 def test_cli_montecarlo_json_and_text():

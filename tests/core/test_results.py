@@ -133,7 +133,7 @@ def test_the_cloud_ellipses_hold_their_probabilities_of_independent_draws():
         assert abs(inside.mean() - p) < tol, (p, inside.mean())
     cep = next(v for k, v in lines.items() if k.startswith("covariance CEP"))
     r = np.hypot(*cep.get_data())
-    from insdesign.analyses.covariance import radius_of_probability
+    from insdesign.core.statistics import radius_of_probability
     assert np.allclose(r, radius_of_probability(P2, 0.5) / 1852.0)
     assert abs(np.mean(np.hypot(*en.T) <= r[0] * 1852.0) - 0.5) < 0.025   # 1.8 sigma
     assert len(ax.collections[0].get_offsets()) == 4000           # every run's point

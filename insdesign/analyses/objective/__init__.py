@@ -22,7 +22,7 @@ Which statistic (design key ``analysis.objective``, :data:`OBJECTIVES`)
     ``sqrt(mean sigma_h^2)`` over the whole mission.
 ``"final-cep"``
     The CEP at the mission end, exactly, from the 2 x 2 horizontal covariance (the
-    CEP ``insdesign covariance`` prints, :func:`insdesign.analyses.covariance.
+    CEP ``insdesign covariance`` prints, :func:`insdesign.core.statistics.
     cep_from_covariance`).
 ``"peak"``
     ``max sigma_h`` over the end times of ``"mission-rms"`` (about every 3 min on a 3-h

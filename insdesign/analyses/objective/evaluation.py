@@ -32,6 +32,7 @@ from insdesign.analyses.objective.path import (
 )
 from insdesign.analyses.objective.phases import check_phases, phase_offsets, shifted
 from insdesign.core.errors import ArgumentError, DesignError
+from insdesign.core.statistics import cep_from_covariance
 from insdesign.models.imu.spec import ImuSpec
 
 __all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "Sums", "BATCH",
@@ -467,7 +468,6 @@ class NavigationObjective:
         tr = {k: np.trace(v, axis1=-2, axis2=-1) for k, v in cov.items()}   # (N, M)
         total_tr = sum(tr.values())
         if self.kind == "final-cep":
-            from insdesign.analyses.covariance import cep_from_covariance
             total = sum(cov.values())[:, -1]
             var = cep_from_covariance(total) ** 2
             return var, {k: v[:, -1] for k, v in tr.items()}
