@@ -7,7 +7,7 @@ machine). Prints each wall time, the median, and the per-analysis times of the l
 from its JSON. Target: 60 s or less on the 2-core machine.
 
 Usage: ``python benchmarks/bench_report.py [--repeats N] [--serial]``
-(``--serial``: no worker process, ``INSDESIGN_REPORT_SERIAL=1``).
+(``--serial``: no worker process, ``insdesign report --workers 1``).
 """
 
 from __future__ import annotations
@@ -29,15 +29,14 @@ def main(argv=None) -> int:
     p.add_argument("--serial", action="store_true", help="no worker process")
     args = p.parse_args(argv)
     env = dict(os.environ, MPLBACKEND="Agg")
-    if args.serial:
-        env["INSDESIGN_REPORT_SERIAL"] = "1"
+    serial = ["--workers", "1"] if args.serial else []
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         pdf = Path(tmp) / "paper-default.pdf"
         for i in range(args.repeats):
             t0 = time.perf_counter()
-            r = subprocess.run([sys.executable, "-m", "insdesign", "report", "-q", "-o",
-                                str(pdf)], capture_output=True, text=True, env=env)
+            r = subprocess.run([sys.executable, "-m", "insdesign", "report", "-q", *serial,
+                                "-o", str(pdf)], capture_output=True, text=True, env=env)
             dt = time.perf_counter() - t0
             if r.returncode not in (0, 1):
                 print(r.stderr, file=sys.stderr)

@@ -21,8 +21,10 @@ assumptions behind an analysis' codes) comes from :mod:`insdesign.presentation`;
 report reads numbers and never parses text.
 
 Modules: :mod:`~insdesign.reporting.context` (memoised analyses, reasons for a missing
-result), :mod:`~insdesign.reporting.analyses` (adapters to the analysis modules, and the
-worker process), :mod:`~insdesign.reporting.sections` (a package, one module per section),
+result), :mod:`~insdesign.reporting.providers` (adapters to the analysis modules, one
+module per family of analyses), :mod:`~insdesign.reporting.background` (the analyses that
+run in worker processes while the optimiser runs), :mod:`~insdesign.reporting.sections`
+(a package, one module per section),
 :mod:`~insdesign.reporting.requirements` (verdicts),
 :mod:`~insdesign.reporting.document` (page layout), :mod:`~insdesign.reporting.figures`,
 :mod:`~insdesign.reporting.provenance`, :mod:`~insdesign.reporting.writer`.

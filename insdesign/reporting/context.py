@@ -11,7 +11,7 @@ when the failure was unexpected, :class:`AnalysisFailed`, the report exits non-z
 optimisation that no law can satisfy says "infeasible on this turntable".
 :meth:`ReportContext.try_get` returns the reason as a :class:`Reason`, a string that
 knows which of these it is. The analysis modules themselves are imported directly
-(:mod:`insdesign.reporting.analyses`): an import error is a bug and stops the report.
+(:mod:`insdesign.reporting.providers`): an import error is a bug and stops the report.
 
 A :class:`~insdesign.core.errors.DesignError` raised by an analysis is about the design itself
 (a route that reaches a pole, a segment that cannot be flown): it is never turned into a
@@ -119,8 +119,10 @@ class ReportContext:
     failures : dict
         Analysis name -> message of an unexpected failure.
     background : dict
-        Analysis name -> its job in the worker process (``claim()``, ``result()``; see
-        :func:`insdesign.reporting.analyses.start_background`).
+        Analysis name -> its :class:`~insdesign.runtime.executor.Job` on the executor
+        (``claim()``, ``result()``; see :func:`insdesign.reporting.background.start`).
+    executor : Executor or None
+        The executor those jobs run on, while they run.
     """
 
     design: Any
@@ -129,7 +131,7 @@ class ReportContext:
     where: dict[str, str] = field(default_factory=dict)
     failures: dict[str, str] = field(default_factory=dict)
     background: dict[str, Any] = field(default_factory=dict)
-    pool: Any = None
+    executor: Any = None
     _cache: dict[str, Any] = field(default_factory=dict)
     _providers: dict[str, Callable] = field(default_factory=dict)
 

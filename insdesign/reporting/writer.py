@@ -15,7 +15,7 @@ from insdesign.core.errors import DesignError
 from insdesign.core.files import Progress, atomic_path, check_writable, dumps
 from insdesign.core.format import fmt
 from insdesign.core.interrupt import check as check_interrupt
-from insdesign.reporting import analyses
+from insdesign.reporting import background, providers
 from insdesign.reporting import sections as S
 from insdesign.reporting.context import ReportContext, reason_phrase
 from insdesign.reporting.document import (
@@ -198,8 +198,8 @@ def write_report(design, path: str | Path | None = None, quiet: bool = False,
     report at the same path stays as it was), nor a folder made for them. So it is with
     ``KeyboardInterrupt`` (Ctrl-C) until both are complete; from then on SIGINT is held
     off until this returns, so that a complete report is never called interrupted. The
-    worker process of the analyses (:func:`insdesign.reporting.analyses.start_background`)
-    is gone when this returns or raises.
+    worker processes of the analyses (:func:`insdesign.reporting.background.start`) are
+    gone when this returns or raises.
     """
     pdf_path = Path(path) if path is not None else default_path(design)
     if pdf_path.suffix.lower() != ".pdf":
@@ -208,15 +208,15 @@ def write_report(design, path: str | Path | None = None, quiet: bool = False,
     check_output(pdf_path)
     json_path = pdf_path.with_suffix(".json")
     ctx = ReportContext(design)
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     ctx.seeds["analysis.seed"] = int(design.analysis.seed)
     prov = provenance(design, command)
     with _InterruptsHeld() as held:
         try:
-            analyses.start_background(ctx)
+            background.start(ctx)
             return _write(design, ctx, prov, pdf_path, json_path, quiet, held)
         finally:
-            analyses.stop_background(ctx)
+            background.stop(ctx)
 
 
 class _InterruptsHeld:
@@ -259,16 +259,16 @@ def _write(design, ctx, prov, pdf_path, json_path, quiet, held) -> ReportResult:
 
     secs: dict[str, S.Section] = {}
     # a clock keeps the bar's time moving while a section waits for the worker, which
-    # start_background has forked already (a bar's clock thread must not outlive a fork)
-    with Progress(len(S.SECTIONS) + 3 + len(analyses.FOREGROUND_FIRST), "report",
+    # background.start has forked already (a bar's clock thread must not outlive a fork)
+    with Progress(len(S.SECTIONS) + 3 + len(background.FOREGROUND_FIRST), "report",
                   quiet, refresh=0.5) as bar:
         if ctx.background:   # keep the main process busy while the worker runs
-            for name in analyses.FOREGROUND_FIRST:
+            for name in background.FOREGROUND_FIRST:
                 bar.stage(name.replace("_", " "))
                 ctx.try_get(name)
                 bar.update()
         else:
-            bar.update(len(analyses.FOREGROUND_FIRST))
+            bar.update(len(background.FOREGROUND_FIRST))
         for fn in S.SECTIONS:
             bar.stage(fn.__name__.removesuffix("_section").replace("_", " "))
             sec = fn(design, ctx)

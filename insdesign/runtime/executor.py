@@ -19,6 +19,25 @@ run gives the same numbers bit for bit serially, on the local pool and on a clus
 ``fn`` and the items must be picklable (a module-level function and plain data) for the
 process pool and for dask.
 
+Work that overlaps with the caller's own
+----------------------------------------
+:meth:`Executor.submit` starts one call and returns its :class:`Job` at once, for work the
+caller does not wait for yet (the report's analyses run on the workers while its main
+process runs the optimiser). Two things serve such work on the local pool:
+
+* **Jobs taken back.** :meth:`Job.claim` takes back a job that no worker has started: the
+  worker will skip it (its result is None), and the caller computes it itself, rather
+  than wait behind the workers' queue. The pool's processes never see a cancelled future
+  (on Python 3.11 a pool whose worker is terminated with one pending dies of an
+  ``InvalidStateError``): a claim is a flag in memory shared with the workers.
+* **State the workers inherit.** ``LocalExecutor(inherit=obj)`` forks its workers (POSIX
+  ``fork``), and each finds ``obj`` as :func:`insdesign.runtime.processes.inherited`
+  without pickling it: a large read-only value, or one that cannot be pickled (the report's
+  context, with its providers), computed once before the fork.
+
+Serial work is ``workers=1`` (:class:`SerialExecutor`; ``--workers 1`` or
+``analysis.workers = 1`` on the command line): every call runs in this process.
+
 Pointing it at a real cluster
 -----------------------------
 On one machine start a scheduler, ``dask scheduler`` (it prints its address, e.g.
@@ -45,21 +64,19 @@ True
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
-import signal
 import threading
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterable
 
 import numpy as np
 
 from insdesign.core.errors import ArgumentError, ClusterError
 from insdesign.core.files import Progress
-from insdesign.core.interrupt import worker_init
+from insdesign.runtime import processes
 
-__all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "get_executor",
-           "executor_for", "run_seed", "split"]
+__all__ = ["Executor", "SerialExecutor", "LocalExecutor", "DaskExecutor", "Job",
+           "get_executor", "executor_for", "run_seed", "split"]
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -87,6 +104,51 @@ def run_seed(seed: int, index: int) -> int:
                             f"index={index!r}")
     state = np.random.SeedSequence([int(seed), int(index)]).generate_state(2, np.uint32)
     return int((int(state[0]) << 31) ^ int(state[1])) & (2 ** 63 - 1)
+
+
+class Job:
+    """A call started by :meth:`Executor.submit`, with its result on its way.
+
+    Attributes
+    ----------
+    future : Future
+        The underlying future (``concurrent.futures`` or ``distributed``).
+    """
+
+    def __init__(self, future: Any, claim: Callable[[], bool] | None = None):
+        self.future = future
+        self._claim = claim
+        self.claimed = False
+
+    def claim(self) -> bool:
+        """Take the job back if no worker has started it.
+
+        Returns
+        -------
+        bool
+            True: the workers will skip it (its :meth:`result` is None) and the caller
+            computes it itself. False: it runs or has run (wait for :meth:`result`); always
+            so on the serial executor (the call ran at once) and on a cluster. A job
+            claimed in the instant a worker takes it may run there too; its result is
+            then not wanted.
+        """
+        if self._claim is None or self.claimed:
+            return self.claimed
+        self.claimed = bool(self._claim())
+        return self.claimed
+
+    def result(self, timeout: float | None = None) -> Any:
+        """The call's value (None for a job taken back); re-raises its exception."""
+        return self.future.result(timeout)
+
+    def done(self) -> bool:
+        """Whether the call has finished (or was cancelled)."""
+        return bool(self.future.done())
+
+    def running(self) -> bool:
+        """Whether a worker has it (or it is queued to the worker's process)."""
+        running = getattr(self.future, "running", None)
+        return bool(running()) if running is not None else False
 
 
 class Executor:
@@ -125,15 +187,27 @@ class Executor:
         """
         raise NotImplementedError
 
-    def submit(self, fn: Callable, *args: Any):
-        """Start ``fn(*args)`` and return its future at once (``result()``, ``done()``),
-        for work that overlaps with the caller's own (the report's analyses)."""
+    def submit(self, fn: Callable, *args: Any) -> Job:
+        """Start ``fn(*args)`` and return its :class:`Job` at once, for work that overlaps
+        with the caller's own (the report's analyses).
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable function (on a pool or a cluster).
+        *args
+            Its arguments (picklable).
+
+        Returns
+        -------
+        Job
+        """
         raise NotImplementedError
 
-    def cancel(self, futures: Iterable[Any]) -> None:
-        """Cancel futures of :meth:`submit` that have not started."""
-        for f in futures:
-            f.cancel()
+    def cancel(self, jobs: Iterable[Job]) -> None:
+        """Take back the jobs of :meth:`submit` that have not started (:meth:`Job.claim`)."""
+        for job in jobs:
+            job.claim()
 
     def describe(self) -> dict:
         """``{"kind": ..., "workers": ...}`` for results and reports."""
@@ -164,55 +238,12 @@ class SerialExecutor(Executor):
         return out
 
     def submit(self, fn, *args):
-        from concurrent.futures import Future
         f: Future = Future()
         try:
             f.set_result(fn(*args))
         except Exception as exc:  # noqa: BLE001 - the future carries it
             f.set_exception(exc)
-        return f
-
-
-_SIGNALS = {signal.SIGINT, signal.SIGTERM}
-
-
-class _sigint_blocked:
-    """Block SIGINT and SIGTERM in this thread while workers are started (they inherit
-    the mask, and unblock both in :func:`insdesign.core.interrupt.worker_init` once SIGINT is
-    ignored and SIGTERM is at its default): no signal reaches a worker in between."""
-
-    def __enter__(self):
-        self._ok = hasattr(signal, "pthread_sigmask") and \
-            threading.current_thread() is threading.main_thread()
-        if self._ok:
-            self._old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-
-    def __exit__(self, *exc):
-        if self._ok:
-            signal.pthread_sigmask(signal.SIG_SETMASK, self._old)
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel what has not started, end the running workers (SIGTERM,
-    then SIGKILL for one still alive after 0.5 s) and reap them."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-    for p in procs:
-        p.join(0.5)
-        if p.is_alive():
-            p.kill()
-            p.join(1.0)
-    pool.shutdown(wait=True)
-
-
-def _context():
-    """``fork`` where it is safe (POSIX, no other thread alive), else ``spawn``."""
-    if "fork" in mp.get_all_start_methods() and threading.active_count() == 1:
-        return mp.get_context("fork")
-    return mp.get_context("spawn")
+        return Job(f)
 
 
 class LocalExecutor(Executor):
@@ -223,15 +254,32 @@ class LocalExecutor(Executor):
     workers : int, optional
         Pool size; default one per core (``os.cpu_count()``). The pool starts at the first
         :meth:`map` with at most as many processes as there are items.
+    inherit : object, optional
+        State the workers inherit (:func:`insdesign.runtime.processes.inherited` in a
+        worker): they are forked, and see it as it was at the first :meth:`submit` (or
+        :meth:`map`), without pickling. Needs ``fork``
+        (:func:`insdesign.runtime.processes.can_fork`).
+
+    Notes
+    -----
+    :meth:`submit` starts a pool of ``workers`` processes that stays up until
+    :meth:`close`; its jobs can be taken back (:meth:`Job.claim`, :meth:`cancel`). How
+    the workers start and stop: :mod:`insdesign.runtime.processes`.
     """
 
     kind = "processes"
 
-    def __init__(self, workers: int | None = None):
+    def __init__(self, workers: int | None = None, *, inherit: Any = None):
         n = (os.cpu_count() or 1) if workers is None else workers
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ArgumentError(f"workers must be a whole number >= 1, got {workers!r}")
+        if inherit is not None and not processes.can_fork():
+            raise ArgumentError("workers that inherit state need the 'fork' start method, "
+                                "which this platform does not have")
         self.workers = int(n)
+        self.inherit = inherit
+        self._pool: ProcessPoolExecutor | None = None
+        self._jobs: list[Job] = []
 
     def map(self, fn, items, *, label="work", quiet=True):
         items = list(items)
@@ -239,11 +287,10 @@ class LocalExecutor(Executor):
             return []
         n = min(self.workers, len(items))
         out: list = [None] * len(items)
-        pool = ProcessPoolExecutor(max_workers=n, mp_context=_context(),
-                                   initializer=worker_init)
+        pool = processes.new_pool(n, self.inherit)
         try:
             with Progress(len(items), label, quiet) as prog:
-                with _sigint_blocked():   # the workers start at the submits
+                with processes.signals_blocked():   # the workers start at the submits
                     futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
                 pending = set(futures)
                 while pending:
@@ -253,22 +300,55 @@ class LocalExecutor(Executor):
                         out[futures[f]] = f.result()   # re-raises an item's exception
                         prog.update()
         except BaseException:        # an item's error, or Ctrl-C: stop at once
-            _stop(pool)
+            processes.stop(pool)
             raise
         pool.shutdown(wait=True)
         return out
 
+    def start(self) -> "LocalExecutor":
+        """Create the pool of :meth:`submit` now (else its first call does); its workers
+        start at the first :meth:`submit`.
+
+        Raises
+        ------
+        OSError
+            Where processes cannot share memory or semaphores (e.g. no ``/dev/shm``).
+        """
+        if self._pool is None:
+            self._claimed = processes.claim_flags(self.inherit)   # zeros: none taken back
+            self._pool = processes.new_pool(self.workers, self.inherit, self._claimed)
+            self._jobs = []
+        return self
+
     def submit(self, fn, *args):
-        if getattr(self, "_pool", None) is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(),
-                                             initializer=worker_init)
-        with _sigint_blocked():
-            return self._pool.submit(fn, *args)
+        self.start()
+        index = len(self._jobs)
+        with processes.signals_blocked():   # the workers start at the first submit
+            future = self._pool.submit(processes.run_unless_claimed, index, fn, *args)
+        job = Job(future, lambda: self._claim(future, index))
+        self._jobs.append(job)
+        return job
+
+    def _claim(self, future, index: int) -> bool:
+        if index >= processes.CLAIMABLE or future.running() or future.done():
+            return False
+        self._claimed[index] = 1
+        return True
 
     def close(self) -> None:
-        pool, self._pool = getattr(self, "_pool", None), None
-        if pool is not None:
-            _stop(pool)
+        """Release the workers: at once when a job is still wanted and unfinished (its
+        workers are terminated: :func:`insdesign.runtime.processes.stop`), else after they
+        have skipped the jobs taken back. The pool and its manager thread are gone when
+        this returns (a manager thread that outlived it could write to its closed wake-up
+        pipe at interpreter exit, before CPython 3.12.8: gh-125451)."""
+        pool, self._pool = self._pool, None
+        jobs, self._jobs = self._jobs, []
+        if pool is None:
+            return
+        if all(job.done() or job.claimed for job in jobs):
+            pool.shutdown(wait=True)
+        else:
+            processes.stop(pool)
 
 
 class DaskExecutor(Executor):
@@ -366,10 +446,10 @@ class DaskExecutor(Executor):
         t.join(1.0)
 
     def submit(self, fn, *args):
-        return self.client.submit(fn, *args, pure=False)
+        return Job(self.client.submit(fn, *args, pure=False))
 
-    def cancel(self, futures):
-        futures = list(futures)
+    def cancel(self, jobs):
+        futures = [job.future for job in jobs]
         if futures:
             self._cancel_soon(futures)
 

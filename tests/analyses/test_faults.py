@@ -25,7 +25,6 @@ ROOT = Path(__file__).resolve().parents[2]
 def _env(**extra) -> dict:
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg",
                OPENBLAS_NUM_THREADS="1")
-    env.pop("INSDESIGN_REPORT_SERIAL", None)
     env.update(extra)
     return env
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from insdesign.core.errors import ArgumentError, InsDesignError
+from insdesign.runtime import processes
 from insdesign.runtime.executor import (
     DaskExecutor,
     LocalExecutor,
@@ -115,6 +116,7 @@ def test_an_error_stops_running_items_at_once():
     with pytest.raises(ZeroDivisionError):
         LocalExecutor(2).map(_fail_fast_or_sleep, [0, 1, 2, 3])
     assert time.perf_counter() - t0 < 20.0       # the 60 s sleeps were ended, not awaited
+    assert _manager_threads() == []
 
 
 def _fail_fast_or_sleep(i):
@@ -156,6 +158,80 @@ def test_ctrl_c_in_the_parent_leaves_no_worker_traceback(tmp_path):
     assert p.returncode == 130 and out.splitlines() == ["interrupted"]
     assert time.perf_counter() - t0 < 15.0
     assert "Traceback" not in err, err
+
+
+# ---------------------------------------------------------------- submit: jobs, claims, state
+
+def _nap_then(x):
+    import time
+    time.sleep(x[0])
+    return x[1]
+
+
+def _apply_inherited(x):
+    from insdesign.runtime.processes import inherited
+    return inherited()(x)
+
+
+def test_serial_submit_runs_at_once_and_is_never_taken_back():
+    job = SerialExecutor().submit(abs, -4)
+    assert job.done() and job.result() == 4 and job.claim() is False
+    failed = SerialExecutor().submit(_fail_on_three, 3)
+    with pytest.raises(ZeroDivisionError):
+        failed.result()
+
+
+@pytest.mark.skipif(not processes.can_fork(), reason="no fork here")
+def test_jobs_not_started_are_taken_back_and_skipped_by_the_workers():
+    """One worker busy for 1 s: the jobs queued behind it (at most two in the pool's
+    pipe) are taken back; the worker skips them (result None), the others run."""
+    import multiprocessing as mp
+    ex = LocalExecutor(1)
+    try:
+        busy = ex.submit(_nap_then, (1.0, "busy"))
+        later = [ex.submit(_nap_then, (0.0, i)) for i in range(6)]
+        claimed = [i for i, job in enumerate(later) if job.claim()]
+        assert len(claimed) >= 4 and all(later[i].claimed for i in claimed)
+        assert busy.claim() is False and busy.result() == "busy"
+        for i, job in enumerate(later):
+            assert job.result() == (None if i in claimed else i), i
+    finally:
+        ex.close()
+    assert mp.active_children() == []
+
+
+@pytest.mark.skipif(not processes.can_fork(), reason="no fork here")
+def test_workers_inherit_state_that_cannot_be_pickled():
+    """``inherit``: the forked workers see the object (a lambda, which pickle refuses)."""
+    with LocalExecutor(2, inherit=lambda x: x + 1) as ex:
+        assert ex.submit(_apply_inherited, 41).result() == 42
+        assert ex.map(_apply_inherited, [1, 2, 3]) == [2, 3, 4]
+    assert processes.inherited() is None           # only in the workers
+
+
+@pytest.mark.skipif(not processes.can_fork(), reason="no fork here")
+def test_close_stops_a_busy_pool_at_once():
+    """A job still running when the executor is closed is not waited for."""
+    import multiprocessing as mp
+    import time
+    ex = LocalExecutor(1)
+    job = ex.submit(_nap_then, (60.0, "never"))
+    ex.submit(_nap_then, (0.0, "queued"))
+    deadline = time.monotonic() + 30
+    while not job.running():
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    t0 = time.monotonic()
+    ex.close()
+    assert time.monotonic() - t0 < 10 and mp.active_children() == []
+    assert _manager_threads() == []      # joined, not left to the interpreter's exit
+
+
+def _manager_threads() -> list:
+    import threading
+    from concurrent.futures.process import _ExecutorManagerThread
+    return [t for t in threading.enumerate()
+            if isinstance(t, _ExecutorManagerThread) and t.is_alive()]
 
 
 # ---------------------------------------------------------------- the analyses on it

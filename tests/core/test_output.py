@@ -106,11 +106,11 @@ def test_a_pool_under_a_visible_bar_still_forks(monkeypatch):
     bar (fork, unless another test left a thread running)."""
     import sys
 
-    from insdesign.runtime import executor
-    without_bar = executor._context().get_start_method()
+    from insdesign.runtime import executor, processes
+    without_bar = processes._context().get_start_method()
     chosen = []
-    real = executor._context
-    monkeypatch.setattr(executor, "_context",
+    real = processes._context
+    monkeypatch.setattr(processes, "_context",
                         lambda: chosen.append(real().get_start_method()) or real())
     term = _Terminal()
     monkeypatch.setattr(sys, "stderr", term)

@@ -284,9 +284,9 @@ def test_the_report_optimisation_section_of_a_tabulated_design_is_the_freeform_l
     """A design whose law is tabulated (as --write-design writes a free-form optimum):
     the report's optimisation section solves the free-form law, states its gain over
     the best sinusoid and plots the law, its rate and torque against the limits."""
-    from insdesign.reporting.analyses import register_all
     from insdesign.reporting.context import ReportContext
     from insdesign.reporting.document import FigureBlock, Paragraph
+    from insdesign.reporting.providers import register_all
     from insdesign.reporting.sections import optimization_section
     d = load_design(overrides=['mission.duration=30 min', 'mission.segments=[]',
                                'alignment.mode=perfect', 'rotation.law=tabulated',

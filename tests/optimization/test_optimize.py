@@ -777,10 +777,10 @@ def test_infeasibility_includes_the_vehicles_own_angular_acceleration():
 
 
 def test_the_report_and_the_cli_give_the_same_optimum():
-    """One computation: the report's optimum (``reporting.analyses.optimum`` on its
+    """One computation: the report's optimum (``reporting.providers.optimum.optimum`` on its
     context) is the CLI's (``optimize_design``), at the same stated effort."""
     from insdesign.optimization import design_problem, optimize_design
-    from insdesign.reporting import analyses
+    from insdesign.reporting.providers import optimum
     d = load_design(overrides=['mission.duration=1 h', 'mission.segments=[]'])
 
     class Ctx:
@@ -789,7 +789,7 @@ def test_the_report_and_the_cli_give_the_same_optimum():
         def get(self, key):
             return {"rotation_problem": design_problem(d),
                     "motion": design_motion(d)}[key]
-    rep = analyses.optimum(Ctx())
+    rep = optimum.optimum(Ctx())
     cli = optimize_design(d).result
     assert rep["x"] == cli.x and rep["objective"] == cli.objective
     assert rep["result"].design_law["objective"] == cli.design_law["objective"]

@@ -57,8 +57,8 @@ def quick_analyses(monkeypatch):
     They are shown as 'not available' then, which these tests do not look at; the
     module fixture runs the full set.
     """
-    from insdesign.reporting import analyses
-    real = analyses.register_all
+    from insdesign.reporting import background, providers
+    real = providers.register_all
 
     def register(ctx):
         real(ctx)
@@ -68,8 +68,8 @@ def quick_analyses(monkeypatch):
                 raise Unavailable(f"{name} is left out in this test")
             ctx.register(name, skip)
 
-    monkeypatch.setattr(analyses, "register_all", register)
-    monkeypatch.setattr(analyses, "start_background", lambda ctx: None)
+    monkeypatch.setattr(providers, "register_all", register)
+    monkeypatch.setattr(background, "start", lambda ctx: None)
 
 
 #: analyses left out in the tests of the worker process (as Unavailable)

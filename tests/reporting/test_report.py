@@ -363,13 +363,14 @@ def test_a_law_over_the_torque_limit_alone_is_named_by_its_margin(monkeypatch):
     from insdesign.models.rotation import Sinusoidal
     from insdesign.models.turntable import Turntable, turntable_load
     from insdesign.presentation.limits import margin_text
-    from insdesign.reporting import analyses
+    from insdesign.reporting import providers
+    from insdesign.reporting.providers import comparison
     from insdesign.reporting.sections.comparison import infeasibility
     design = load_design(None, SHORT + ['turntable.max_torque="0.005 N*m"'])
     ctx = ReportContext(design)
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     ctx.register("optimum", lambda c: (_ for _ in ()).throw(Unavailable("left out")))
-    monkeypatch.setattr(analyses, "variant_covariance", lambda design, overrides, *a, **k: None)
+    monkeypatch.setattr(comparison, "variant_covariance", lambda design, overrides, *a, **k: None)
     by = {r["name"]: r for r in ctx.get("comparison")}
     row = by["sinusoidal at the J0 zero"]
     zero = float(row["swing"]) / 2
@@ -553,14 +554,14 @@ def test_the_heavy_block_law_figure_shows_the_torque_limit_binding():
     from matplotlib.figure import Figure
 
     from insdesign.models.turntable import Turntable, turntable_load
-    from insdesign.reporting import analyses
+    from insdesign.reporting import providers
     from insdesign.reporting.document import FigureBlock
     from insdesign.reporting.sections.optimization import optimization_section
     # from a perfect alignment: from its held gyrocompass the objective's optimum does not
     # turn fast enough to bind the torque (rotating undoes the alignment's cancellation)
     d = load_design("heavy-block", ["alignment.mode=perfect"])
     ctx = ReportContext(d)
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     for name in ("pareto", "comparison", "covariance"):
         ctx.register(name, lambda c: (_ for _ in ()).throw(Unavailable("left out")))
     opt = ctx.get("optimum")
@@ -595,12 +596,12 @@ def test_the_heavy_block_law_figure_shows_the_torque_limit_binding():
 @pytest.fixture
 def no_analysis(monkeypatch):
     """Fail the test if any analysis starts (the output path is checked before)."""
-    from insdesign.reporting import analyses
+    from insdesign.reporting import providers
 
     def register(ctx):
         raise AssertionError("an analysis was set up before the output path was checked")
 
-    monkeypatch.setattr(analyses, "register_all", register)
+    monkeypatch.setattr(providers, "register_all", register)
 
 
 @pytest.mark.parametrize("case", ["proc", "parent-is-a-file", "under-a-file", "is-a-dir"])
@@ -665,8 +666,8 @@ def test_route_to_the_pole_never_produces_a_report(tmp_path, monkeypatch, capsys
     nothing is written.
     """
     from insdesign.cli import main
-    from insdesign.reporting import analyses
-    real = analyses.register_all
+    from insdesign.reporting import background, providers
+    real = providers.register_all
 
     def register(ctx):   # only the covariance analysis, the one that meets the pole
         real(ctx)
@@ -675,8 +676,8 @@ def test_route_to_the_pole_never_produces_a_report(tmp_path, monkeypatch, capsys
             ctx.register(name, lambda c, name=name: (_ for _ in ()).throw(
                 Unavailable(f"{name} is left out in this test")))
 
-    monkeypatch.setattr(analyses, "register_all", register)
-    monkeypatch.setattr(analyses, "start_background", lambda ctx: None)
+    monkeypatch.setattr(providers, "register_all", register)
+    monkeypatch.setattr(background, "start", lambda ctx: None)
     monkeypatch.chdir(tmp_path)
     args = ["report", "--set", 'mission.latitude="88.9 deg"', "--set",
             'mission.heading="0 deg"', "-o", "pole.pdf", "-q"]   # default segments
@@ -690,8 +691,8 @@ def test_route_to_the_pole_never_produces_a_report(tmp_path, monkeypatch, capsys
 def test_design_error_raised_by_any_analysis_aborts_and_writes_nothing(tmp_path, monkeypatch,
                                                                        quick_analyses):
     from insdesign.core.errors import DesignError
-    from insdesign.reporting import analyses
-    inner = analyses.register_all      # the quick set, from the fixture
+    from insdesign.reporting import providers
+    inner = providers.register_all      # the quick set, from the fixture
 
     def register(ctx):
         inner(ctx)
@@ -699,7 +700,7 @@ def test_design_error_raised_by_any_analysis_aborts_and_writes_nothing(tmp_path,
             DesignError("segment 2 cannot be flown: a 3 g turn at 250 m/s",
                         "mission.segments")))
 
-    monkeypatch.setattr(analyses, "register_all", register)
+    monkeypatch.setattr(providers, "register_all", register)
     with pytest.raises(DesignError, match="segment 2 cannot be flown"):
         write_report(load_design(None, SHORT), tmp_path / "r.pdf", quiet=True)
     assert list(tmp_path.iterdir()) == []
@@ -748,8 +749,9 @@ def test_failed_and_infeasible_analyses_are_not_called_unavailable(tmp_path, mon
                                                                   capsys, quick_analyses):
     from insdesign.cli import main
     from insdesign.core.errors import InfeasibleDesignError
-    from insdesign.reporting import analyses
-    inner = analyses.register_all
+    from insdesign.reporting import providers
+    from insdesign.reporting.providers import optimum
+    inner = providers.register_all
 
     def register(ctx):
         inner(ctx)
@@ -762,11 +764,11 @@ def test_failed_and_infeasible_analyses_are_not_called_unavailable(tmp_path, mon
             raise FloatingPointError("overflow in the Riccati step")
 
         ctx.register("rotation_problem", infeasible)   # the real optimum and Pareto
-        ctx.register("optimum", analyses.optimum)      # providers meet it
-        ctx.register("pareto", analyses.pareto)
+        ctx.register("optimum", optimum.optimum)      # providers meet it
+        ctx.register("pareto", optimum.pareto)
         ctx.register("modal", broken)
 
-    monkeypatch.setattr(analyses, "register_all", register)
+    monkeypatch.setattr(providers, "register_all", register)
     monkeypatch.chdir(tmp_path)
     args = ["report", *(x for o in SHORT for x in ("--set", o)), "-o", "w.pdf", "-q"]
     assert main(args) == 1                 # an analysis failed unexpectedly: exit 1

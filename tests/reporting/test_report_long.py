@@ -6,7 +6,7 @@ import pytest
 
 from insdesign.api import load_design
 from insdesign.presentation.report_command import effort_sentences
-from insdesign.reporting import analyses
+from insdesign.reporting import background, providers
 from insdesign.reporting import effort as eff_mod
 from insdesign.reporting.context import ReportContext
 from insdesign.reporting.effort import report_effort
@@ -70,7 +70,7 @@ def test_the_report_runs_the_simulation_at_its_bounded_rate(monkeypatch):
     monkeypatch.setattr(eff_mod, "OUTPUT_SAMPLES", 20)
     d = load_design(None, SHORT)
     ctx = ReportContext(d)
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     sim = ctx.get("simulation")
     assert sim["info"]["imu_rate"] == 10.0 and sim["info"]["steps"] == 6000
     np.testing.assert_allclose(np.diff(sim["t"]), 30.0)
@@ -89,24 +89,23 @@ def test_the_report_sends_its_independent_analyses_to_a_dask_cluster(monkeypatch
     Monte Carlo and the comparison's covariances are jobs on the cluster, with the same
     numbers as computed in this process."""
     distributed = pytest.importorskip("distributed")
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         d = load_design(None, SHORT).with_execution(scheduler=cluster.scheduler_address)
         ctx = ReportContext(d)
-        analyses.register_all(ctx)
+        providers.register_all(ctx)
         try:
-            analyses.start_background(ctx)
+            background.start(ctx)
             assert {"covariance", "simulation", "montecarlo"} <= set(ctx.background)
             remote = {n: ctx.get(n) for n in ("covariance", "simulation", "montecarlo")}
             rows = [k for k in ctx.background if k.startswith("comparison:")]
             assert len(rows) == 6       # five laws and this design's own
             comp = ctx.get("comparison")
         finally:
-            analyses.stop_background(ctx)
+            background.stop(ctx)
     assert all(ctx.where[n] == "worker process" for n in remote)
     local = ReportContext(load_design(None, SHORT))
-    analyses.register_all(local)
+    providers.register_all(local)
     np.testing.assert_array_equal(remote["covariance"]["horizontal_sigma"],
                                   local.get("covariance")["horizontal_sigma"])
     for name in ("simulation", "montecarlo"):
@@ -120,7 +119,7 @@ def test_a_part_that_runs_out_of_memory_is_said_and_the_rest_goes_on():
     could not be computed and why, and shows the covariance and the Monte Carlo."""
     d = load_design(None, SHORT)
     ctx = ReportContext(d)
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
 
     def out_of_memory(c):
         raise MemoryError("cannot allocate 2.9 GB")

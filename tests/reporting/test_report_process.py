@@ -3,7 +3,7 @@ leaves behind (files, their modes, matplotlib figures).
 
 The worker runs the covariance analysis, the simulation, the Monte Carlo runs and the
 comparison's covariances while the main process runs the optimiser
-(:func:`insdesign.reporting.analyses.start_background`). The Ctrl-C tests drive a real
+(:func:`insdesign.reporting.background.start`, on :mod:`insdesign.runtime.executor`). The Ctrl-C tests drive a real
 ``insdesign report`` process in its own process group.
 """
 
@@ -39,10 +39,9 @@ pytestmark = STRICT_WARNINGS
 @needs_fork
 def test_design_error_in_the_worker_process_aborts_the_report(tmp_path, monkeypatch):
     """The covariance analysis runs in a forked worker; its DesignError comes back whole."""
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
     from insdesign.core.errors import DesignError
-    from insdesign.reporting import analyses
-    real = analyses.register_all
+    from insdesign.reporting import background, providers
+    real = providers.register_all
     started = []
 
     def register(ctx):
@@ -61,9 +60,9 @@ def test_design_error_in_the_worker_process_aborts_the_report(tmp_path, monkeypa
         real_start(ctx)
         started.append(dict(ctx.background))
 
-    real_start = analyses.start_background
-    monkeypatch.setattr(analyses, "register_all", register)
-    monkeypatch.setattr(analyses, "start_background", start)
+    real_start = background.start
+    monkeypatch.setattr(providers, "register_all", register)
+    monkeypatch.setattr(background, "start", start)
     with pytest.raises(DesignError, match="passes latitude 90 deg"):
         write_report(load_design(None, SHORT), tmp_path / "r.pdf", quiet=True)
     assert started and "covariance" in started[0]     # it was sent to the worker
@@ -80,9 +79,8 @@ def test_the_worker_and_its_pool_thread_are_gone_when_the_report_returns(tmp_pat
     closed its wake-up pipe while the interpreter's exit hook wrote to it. Now the pool
     is shut down with wait=True: nothing of it is left when write_report returns, also
     with comparison covariances still queued or running in the worker (terminated)."""
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
-    from insdesign.reporting import analyses
-    real = analyses.register_all
+    from insdesign.reporting import background, providers
+    real = providers.register_all
     started = []
 
     def register(ctx):
@@ -95,9 +93,9 @@ def test_the_worker_and_its_pool_thread_are_gone_when_the_report_returns(tmp_pat
         real_start(ctx)
         started.append(set(ctx.background))
 
-    real_start = analyses.start_background
-    monkeypatch.setattr(analyses, "register_all", register)
-    monkeypatch.setattr(analyses, "start_background", start)
+    real_start = background.start
+    monkeypatch.setattr(providers, "register_all", register)
+    monkeypatch.setattr(background, "start", start)
     assert executor_threads() == [] and mp.active_children() == []
     res = write_report(load_design(None, SHORT), tmp_path / "r.pdf", quiet=True)
     assert started and "covariance" in started[0]
@@ -112,10 +110,9 @@ def test_the_worker_and_its_pool_thread_are_gone_when_the_report_returns(tmp_pat
 @needs_fork
 def test_a_busy_worker_is_stopped_when_the_report_aborts(tmp_path, monkeypatch):
     """A design error in the main process must not wait for the worker's long task."""
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
     from insdesign.core.errors import DesignError
-    from insdesign.reporting import analyses
-    real = analyses.register_all
+    from insdesign.reporting import providers
+    real = providers.register_all
 
     def register(ctx):
         real(ctx)
@@ -132,7 +129,7 @@ def test_a_busy_worker_is_stopped_when_the_report_aborts(tmp_path, monkeypatch):
             raise DesignError("the route passes latitude 90 deg", "mission.segments")
         ctx.register("modal", modal)                               # in the main process
 
-    monkeypatch.setattr(analyses, "register_all", register)
+    monkeypatch.setattr(providers, "register_all", register)
     t0 = time.monotonic()
     with pytest.raises(DesignError, match="latitude 90 deg"):
         write_report(load_design(None, SHORT), tmp_path / "r.pdf", quiet=True)
@@ -146,15 +143,14 @@ def test_a_job_the_worker_has_not_started_is_taken_back_and_skipped_there(monkey
     """``claim()`` takes back the jobs still queued for the worker (the main process
     then computes them); the worker skips them. Terminating a worker with such jobs
     left leaves no exception in the pool's thread (see the module's warning filter)."""
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
-    from insdesign.reporting import analyses
+    from insdesign.reporting import background, providers
     ctx = ReportContext(load_design(None, SHORT))
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     ctx.register("covariance", lambda c: time.sleep(1.0) or os.getpid())
     for name in ("simulation", "montecarlo"):
         ctx.register(name, lambda c: os.getpid())
     try:
-        analyses.start_background(ctx)
+        background.start(ctx)
         bg = dict(ctx.background)
         deadline = time.monotonic() + 30
         while not bg["covariance"].running():          # the worker is on it
@@ -170,22 +166,23 @@ def test_a_job_the_worker_has_not_started_is_taken_back_and_skipped_there(monkey
         assert worker != os.getpid() and ctx.where["covariance"] == "worker process"
         assert ctx.get("simulation") == worker
     finally:
-        analyses.stop_background(ctx)
+        background.stop(ctx)
     assert mp.active_children() == [] and executor_threads() == []
 
 
 @needs_fork
 def test_a_busy_worker_with_jobs_taken_back_is_terminated_cleanly(monkeypatch):
     """Python 3.11's pool thread dies of an InvalidStateError when the worker is
-    terminated with a cancelled future pending; jobs taken back are not cancelled."""
+    terminated with a future cancelled by the caller pending; jobs taken back are never
+    cancelled that way (the pool itself fails or cancels them when it stops)."""
     from concurrent.futures.process import BrokenProcessPool
-    monkeypatch.delenv("INSDESIGN_REPORT_SERIAL", raising=False)
-    from insdesign.reporting import analyses
+
+    from insdesign.reporting import background, providers
     ctx = ReportContext(load_design(None, SHORT))
-    analyses.register_all(ctx)
+    providers.register_all(ctx)
     ctx.register("covariance", lambda c: time.sleep(0.5) or os.getpid())
     ctx.register("simulation", lambda c: time.sleep(120))
-    analyses.start_background(ctx)
+    background.start(ctx)
     bg = dict(ctx.background)
     try:
         claimed = [k for k in bg if k.startswith("comparison:") and bg[k].claim()]
@@ -197,22 +194,23 @@ def test_a_busy_worker_with_jobs_taken_back_is_terminated_cleanly(monkeypatch):
             time.sleep(0.02)
     finally:
         t0 = time.monotonic()
-        analyses.stop_background(ctx)
+        background.stop(ctx)
     assert time.monotonic() - t0 < 20
     assert mp.active_children() == [] and executor_threads() == []
     for k in claimed:
-        assert isinstance(bg[k].future.exception(), BrokenProcessPool), k
+        f = bg[k].future
+        assert f.cancelled() or isinstance(f.exception(), BrokenProcessPool), k
 
 
 #: a driver of ``insdesign report`` that presses Ctrl-C at a chosen moment (argv[1])
 _CTRL_C_DRIVER = '''
 import multiprocessing, os, signal, sys, time
 from pathlib import Path
-from insdesign.reporting import analyses, document
+from insdesign.reporting import background, document, providers
 from insdesign.reporting.context import Unavailable
 
 MODE = sys.argv[1]
-real_register, real_stop, real_save = (analyses.register_all, analyses.stop_background,
+real_register, real_stop, real_save = (providers.register_all, background.stop,
                                        document.Document.save)
 
 
@@ -246,11 +244,11 @@ def stop(ctx):
     real_stop(ctx)
 
 
-analyses.register_all = register
+providers.register_all = register
 if MODE == "while-writing":
     document.Document.save = save
 if MODE == "after-writing":
-    analyses.stop_background = stop
+    background.stop = stop
 from insdesign.cli import main
 sys.exit(main(["report", "--set", 'mission.duration="30 min"', "--set",
                "mission.segments=[]", "-o", "out/sub/r.pdf", "-q"]))
@@ -259,9 +257,8 @@ sys.exit(main(["report", "--set", 'mission.duration="30 min"', "--set",
 
 def _ctrl_c(tmp_path, mode):
     (tmp_path / "driver.py").write_text(_CTRL_C_DRIVER)
-    env = {k: v for k, v in os.environ.items() if k != "INSDESIGN_REPORT_SERIAL"}
     return subprocess.run([sys.executable, "driver.py", mode], capture_output=True,
-                          text=True, cwd=tmp_path, env=env, timeout=300,
+                          text=True, cwd=tmp_path, timeout=300,
                           start_new_session=True)     # its own process group
 
 

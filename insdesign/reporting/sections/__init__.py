@@ -29,7 +29,7 @@ module                 section
 
 To add a section: write a module here with a function ``(design, ctx) -> Section`` that
 takes its analyses from ``ctx`` (register a new analysis in
-:func:`insdesign.reporting.analyses.register_all`), and add the function to
+:func:`insdesign.reporting.providers.register_all`), and add the function to
 :data:`SECTIONS` at the place it should have in the report.
 """
 
