@@ -25,7 +25,7 @@ def _positive(text: str) -> int:
 
 def _runs(text: str) -> int:
     """``--runs``: 1 to the cap of ``analysis.monte_carlo_runs``."""
-    from insdesign.design import _ANALYSIS_REQUIREMENTS
+    from insdesign.design.document import _ANALYSIS_REQUIREMENTS
     hi = int(_ANALYSIS_REQUIREMENTS["analysis.monte_carlo_runs"].hi)
     n = _positive(text)
     if n > hi:
