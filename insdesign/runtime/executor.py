@@ -27,9 +27,9 @@ process runs the optimiser). Two things serve such work on the local pool:
 
 * **Jobs taken back.** :meth:`Job.claim` takes back a job that no worker has started: the
   worker will skip it (its result is None), and the caller computes it itself, rather
-  than wait behind the workers' queue. The pool's processes never see a cancelled future
-  (on Python 3.11 a pool whose worker is terminated with one pending dies of an
-  ``InvalidStateError``): a claim is a flag in memory shared with the workers.
+  than wait behind the workers' queue. A claim is a flag in memory shared with the
+  workers, never a future cancelled by the caller (on Python 3.11 a pool whose worker is
+  terminated with one pending dies of an ``InvalidStateError``).
 * **State the workers inherit.** ``LocalExecutor(inherit=obj)`` forks its workers (POSIX
   ``fork``), and each finds ``obj`` as :func:`insdesign.runtime.processes.inherited`
   without pickling it: a large read-only value, or one that cannot be pickled (the report's
@@ -279,6 +279,7 @@ class LocalExecutor(Executor):
         self.workers = int(n)
         self.inherit = inherit
         self._pool: ProcessPoolExecutor | None = None
+        self._claimed = None           # the claim flags of the pool of submit()
         self._jobs: list[Job] = []
 
     def map(self, fn, items, *, label="work", quiet=True):
