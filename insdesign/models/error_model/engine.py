@@ -15,7 +15,7 @@ rate-coupled scale-factor, asymmetry and misalignment states; with a periodic la
 period is a whole number of steps only one period of step matrices is computed (exact).
 Along a flight, freezing ``F_n`` at mid-step is a second-order scheme: measured against
 python-control 2.2e-7 relative at a 1 s step in straight flight, and through a 30 s turn
-3.5e-4 at 1 s, 3.6e-5 at 0.5 s and 8.9e-6 at 0.25 s (``tests/test_error_model.py``, slow).
+3.5e-4 at 1 s, 3.6e-5 at 0.5 s and 8.9e-6 at 0.25 s (``tests/models/test_error_model.py``, slow).
 
 The block's motion at the nodes comes from :mod:`insdesign.models.error_model.block`;
 :mod:`insdesign.models.error_model.propagation` propagates the states on the step

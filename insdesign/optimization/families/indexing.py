@@ -82,7 +82,7 @@ class IndexingFamily(Family):
 
     def default_bounds(self):
         # a turn of at least 8 steps of the objective's grid (self.step), which resolves
-        # it at the step midpoints to 1e-4 (tests/test_objective.py)
+        # it at the step midpoints to 1e-4 (tests/analyses/test_objective.py)
         dur = float(self.design.mission.duration)
         n = len(self.turns)
         return np.array([max(0.5, 8 * self.step), 1.0]), np.array([300.0, dur / (4 * n)])

@@ -30,7 +30,7 @@ def optimum(ctx: ReportContext) -> dict:
     report and the CLI give the same optimum.
 
     ``result`` is the :class:`~insdesign.optimization.RotationOptimum` itself, whose
-    sensitivities the section words (:func:`insdesign.presentation.constraint_rows`);
+    sensitivities the section words (:func:`insdesign.presentation.optimum.constraint_rows`);
     ``status`` is IPOPT's status, ``code`` the optimiser's integer status, ``relaxed``
     the :func:`insdesign.optimization.relaxed_solve` records.
     """
