@@ -16,7 +16,18 @@ from insdesign.models.turntable import Turntable
 
 def table_axes(design) -> int:
     """How many axes the design's turntable has: ``turntable.axes``, or, unset, those
-    the design's own law turns (a dual-axis law implies 2)."""
+    the design's own law turns (a dual-axis law implies 2).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``turntable.axes``, else ``[rotation]`` law, is read.
+
+    Returns
+    -------
+    int
+        1 or 2 (1 also for a law that cannot be built).
+    """
     n = getattr(design.turntable, "axes", None)
     if n is not None:
         return int(n)
@@ -35,7 +46,20 @@ def table_axes(design) -> int:
 def design_x(family, design) -> np.ndarray | None:
     """The design's own law as decision variables of ``family`` (SI), or None when the
     design's law is not a law of this family and option (or leaves one of the keys the
-    family tunes unset)."""
+    family tunes unset).
+
+    Parameters
+    ----------
+    family : Family
+        The family (one option, isolated or not) whose variables are wanted.
+    design : insdesign.design.Design
+        The design whose ``[rotation]`` keys are read.
+
+    Returns
+    -------
+    ndarray or None
+        ``x`` in the order of ``family.variables`` [SI], or None.
+    """
     from insdesign.optimization.families import design_family
     try:
         name, option = design_family(design)

@@ -485,7 +485,34 @@ def freeform_optimum(design, objective: NavigationObjective | None = None,
     """:func:`freeform_law` as a :class:`~insdesign.optimization.RotationOptimum` (family
     ``"freeform"``), the result type of every family, for the CLI, the trade table and the
     report; the free-form details are its ``freeform`` dict (knots, the best sinusoid,
-    the gain, the mesh check, the candidates)."""
+    the gain, the mesh check, the candidates).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose mission, IMU, turntable and ``rotation.axis`` the law is for.
+    objective : NavigationObjective, optional
+        The referee of the final value (built from the design when omitted).
+    sinusoid : RotationOptimum, optional
+        The best sinusoid, when already solved (the start and the reference).
+    motion : VehicleMotion, optional
+        The vehicle's manoeuvres (default from the design).
+    **kw
+        Further keywords of :func:`freeform_law`: ``intervals``, ``evaluate``,
+        ``periods``, ``multiples``.
+
+    Returns
+    -------
+    RotationOptimum
+        Family ``"freeform"``, ``x`` its period [s] and knot count, ``x_vector`` the
+        period and the knot angles [rad], ``sigma_ref`` the best sinusoid's objective
+        [m].
+
+    Raises
+    ------
+    InfeasibleDesignError
+        When no sinusoid meets the limits (there is no start).
+    """
     from insdesign.optimization.families import J0_ZERO
     from insdesign.optimization.result import RotationOptimum
     ob = objective or NavigationObjective(design)

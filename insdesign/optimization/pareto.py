@@ -232,9 +232,24 @@ def pareto_curves(design, parameter: str = "max_torque", values=None,
 
     Parameters
     ----------
+    design : insdesign.design.Design
+        The design whose objective and turntable every curve shares.
+    parameter : str
+        The turntable parameter swept, a key of :data:`PARAMETERS` (default
+        ``"max_torque"`` [N*m]).
+    values : array_like, optional
+        Its values [SI, :data:`PARAMETERS`]; default, per family, 20 values from 0.05
+        to 4 times the design's value on the family's first axis.
     families : sequence of str, optional
         Default :data:`~insdesign.optimization.FAMILIES`; families the turntable cannot carry
         at any value give curves of NaN.
+    objective : NavigationObjective, optional
+        One objective for all the curves; default built from the design.
+
+    Returns
+    -------
+    dict of str to ParetoCurve
+        Family -> its curve.
     """
     from insdesign.optimization.families import FAMILIES
     ob = objective or NavigationObjective(design)

@@ -59,6 +59,10 @@ class RotationProblem:
     Parameters
     ----------
     design : insdesign.design.Design
+        The design whose mission, IMU and analysis keys make the objective, whose
+        ``[turntable]`` gives the limits (:meth:`Turntable.from_design
+        <insdesign.models.turntable.Turntable.from_design>`), and whose own law is a
+        candidate of every solve.
     family : str, optional
         One of :data:`~insdesign.optimization.FAMILIES`; default the design's own
         (:func:`~insdesign.optimization.families.design_family`).
@@ -74,6 +78,8 @@ class RotationProblem:
     motion : VehicleMotion, optional
         The vehicle's manoeuvres (default :func:`insdesign.models.turntable.design_motion`).
 
+    Notes
+    -----
     Turntable parameters can be changed per solve (:meth:`solve` keyword arguments,
     ``max_torque=0.3``; a scalar applies to every axis the family drives, a pair to the
     inner and outer axes): this is how :func:`~insdesign.optimization.pareto_curve` and the
@@ -136,7 +142,24 @@ class RotationProblem:
         return self.tt.replace(**vals)
 
     def limits(self, tt: Turntable, fam: Family) -> dict:
-        """``(limit, axis) -> value`` [SI] of the family's axes."""
+        """``(limit, axis) -> value`` [SI] of the family's axes.
+
+        Parameters
+        ----------
+        tt : Turntable
+            The turntable whose limits are read (the problem's, or one with changed
+            parameters).
+        fam : Family
+            The family whose axes (``"z"`` inner, ``"x"`` outer) are listed.
+
+        Returns
+        -------
+        dict
+            ``(name, axis) -> value`` for every limit of
+            :data:`~insdesign.models.limits.LIMITS`: ``"torque"`` [N*m], ``"rate"``
+            [rad/s], ``"power"`` [W] (``inf``: no limit), ``"angle_range"`` [rad]
+            (``inf``: slip rings).
+        """
         return {(name, ax): tt.axis(ax)[lim.attribute] for name, lim in LIMITS.items()
                 for ax in fam.axes}
 
@@ -158,6 +181,20 @@ class RotationProblem:
         (:meth:`~insdesign.optimization.families.base.Family.least_demanding`). The error carries
         the numbers as an :class:`~insdesign.optimization.Infeasibility` (its
         ``infeasibility`` attribute).
+
+        Parameters
+        ----------
+        fam : Family
+            The family (one option) to test, built on ``tt``.
+        tt : Turntable
+            The turntable whose limits apply.
+
+        Raises
+        ------
+        InfeasibleDesignError
+            When the Coulomb friction alone reaches the torque limit, the vehicle's own
+            motion at a still table needs more torque than the limit, or the least
+            demanding law exceeds a limit.
         """
         for ax in fam.axes:
             p = tt.axis(ax)
@@ -205,7 +242,22 @@ class RotationProblem:
             problem (:func:`pareto_curve` passes it). The result is never worse than a
             feasible start.
         tolerance : float
-            Relative gap above which a point of the dense grid is taken as better.
+            Relative gap above which a point of the dense grid is taken as better [1];
+            default :data:`CERTIFICATE_TOLERANCE` (0.5%).
+        **turntable_changes
+            Turntable parameters for this solve only (a
+            :class:`~insdesign.models.turntable.Turntable` field but ``block_inertia``,
+            SI: ``max_torque`` [N*m], ``max_rate`` [rad/s], ``max_power`` [W],
+            ``angle_range`` [rad], ``inertia`` [kg*m^2], ``viscous_friction``
+            [N*m*s/rad], ``coulomb_friction`` [N*m]); a scalar applies to every axis
+            the family drives, a pair to the inner and outer axes.
+
+        Returns
+        -------
+        RotationOptimum
+            The best option's result, with ``options`` (each option's), ``design_law``
+            (the design's own law on the same objective), ``improvement`` [m],
+            ``failures``, ``search`` and ``solve_time`` [s].
 
         Raises
         ------
@@ -288,7 +340,20 @@ class RotationProblem:
         return best
     def feasible_at(self, optimum: RotationOptimum, **turntable_changes) -> bool:
         """Whether the law of ``optimum`` (of this problem) meets the limits at changed
-        turntable parameters."""
+        turntable parameters.
+
+        Parameters
+        ----------
+        optimum : RotationOptimum
+            A result of this problem (its family, option, isolation and ``x_vector``).
+        **turntable_changes
+            Turntable parameters [SI], as for :meth:`solve`.
+
+        Returns
+        -------
+        bool
+            True when the family's closed-form peaks of the law meet every limit.
+        """
         tt = self._turntable(**turntable_changes)
         fam = self._family(optimum.option, tt) if optimum.family == self.family else \
             make_family(optimum.family, self.design, tt, self.motion, None,
@@ -298,7 +363,26 @@ class RotationProblem:
 
     def resolve(self, optimum: RotationOptimum, **turntable_changes) -> RotationOptimum:
         """IPOPT alone from ``optimum`` (of this problem) at changed turntable parameters:
-        the same basin, for a Pareto point or the check of a multiplier."""
+        the same basin, for a Pareto point or the check of a multiplier.
+
+        Parameters
+        ----------
+        optimum : RotationOptimum
+            A result of this problem: the start, which must meet the changed limits.
+        **turntable_changes
+            Turntable parameters [SI], as for :meth:`solve`.
+
+        Returns
+        -------
+        RotationOptimum
+            IPOPT's result from ``optimum`` (status
+            :data:`~insdesign.optimization.BEST_POINT` when IPOPT did not improve on it).
+
+        Raises
+        ------
+        InfeasibleDesignError
+            When no law of the family meets the changed limits, or ``optimum`` does not.
+        """
         tt = self._turntable(**turntable_changes)
         fam = self._family(optimum.option, tt)
         self.diagnose(fam, tt)
@@ -492,10 +576,15 @@ def relaxed_solve(problem: RotationProblem, optimum: RotationOptimum, limit: str
     problem : RotationProblem
         The problem ``optimum`` came from.
     optimum : RotationOptimum
+        A result of ``problem.solve``, whose ``sensitivity`` gives the first-order
+        prediction and whose law starts the re-solve.
     limit : str
         A constraint name of the optimum (``"torque"``, ``"rate:x"``, ...).
     step : float
         The relaxation [SI unit of the limit], added on the limit's axis.
+    local : bool, optional
+        Re-solve by IPOPT alone from the optimum (:meth:`RotationProblem.resolve`)
+        instead of the whole search (:meth:`RotationProblem.solve`, the default).
 
     Returns
     -------

@@ -78,7 +78,24 @@ FAMILIES = families()
 
 def family_name(name: str) -> str:
     """The family of ``name`` (one of :data:`FAMILIES`, :data:`FREEFORM`, or an alias),
-    else DesignError naming ``--family``."""
+    else DesignError naming ``--family``.
+
+    Parameters
+    ----------
+    name : str
+        A family name, :data:`FREEFORM`, or an alias of :data:`ALIASES`
+        (``"reversing"``).
+
+    Returns
+    -------
+    str
+        The family's own name (an alias resolved).
+
+    Raises
+    ------
+    DesignError
+        For an unknown name (key ``--family``).
+    """
     name = ALIASES.get(name, name)
     if name not in FAMILIES and name != FREEFORM:
         raise DesignError(f"unknown law family {name!r}; choose one of "
@@ -117,7 +134,25 @@ def family_class(name: str):
 
 def family_axes(name: str, design) -> int:
     """How many turntable axes the laws of family ``name`` need on ``design``: its
-    variant's axes, else one on ``rotation.axis`` (two when that is the outer axis x)."""
+    variant's axes, else one on ``rotation.axis`` (two when that is the outer axis x).
+
+    Parameters
+    ----------
+    name : str
+        A family name, :data:`FREEFORM`, or an alias.
+    design : insdesign.design.Design
+        The design whose ``rotation.axis`` places a single-axis family.
+
+    Returns
+    -------
+    int
+        1 or 2: the axes the turntable must have.
+
+    Raises
+    ------
+    DesignError
+        For an unknown family (key ``--family``).
+    """
     name = family_name(name)
     axes = family_variant(name)[1].axes if name != FREEFORM else ()
     if axes:

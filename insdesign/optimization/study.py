@@ -67,7 +67,20 @@ class SearchEffort:
 
 
 def search_effort(design) -> SearchEffort:
-    """The objective step of the optimisation of ``design`` (see the module docstring)."""
+    """The objective step of the optimisation of ``design`` (see the module docstring).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``mission.duration`` [s] and ``analysis.covariance_step`` [s]
+        set the step.
+
+    Returns
+    -------
+    SearchEffort
+        The design's step, or ``duration / OBJECTIVE_STEPS`` with the shortest period
+        searched when the mission would have more than :data:`OBJECTIVE_STEPS` steps.
+    """
     T = float(design.mission.duration)
     step = float(design.analysis.covariance_step)
     if T / step > OBJECTIVE_STEPS:
@@ -80,7 +93,30 @@ def design_problem(design, family: str | None = None, motion=None,
                    isolated: bool | None = None,
                    objective: "NavigationObjective | None" = None) -> "RotationProblem":
     """The :class:`RotationProblem` of ``family`` (default the design's own) at the
-    effort of :func:`search_effort`, for the CLI and the report alike."""
+    effort of :func:`search_effort`, for the CLI and the report alike.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design to optimise.
+    family : str, optional
+        One of :data:`~insdesign.optimization.FAMILIES`; default the design's own
+        (:func:`~insdesign.optimization.families.design_family`).
+    motion : VehicleMotion, optional
+        The vehicle's manoeuvres; default
+        :func:`insdesign.models.turntable.design_motion` of the design.
+    isolated : bool, optional
+        Heading isolation; default ``rotation.heading_isolation``.
+    objective : NavigationObjective, optional
+        A built objective to reuse; default one at the step of :func:`search_effort`.
+
+    Returns
+    -------
+    RotationProblem
+        On a coarsened objective its box keeps sinusoid periods of at least
+        ``SearchEffort.min_period`` [s] and rates of at most ``2 pi / min_period``
+        [rad/s].
+    """
     from insdesign.analyses.objective import NavigationObjective
     from insdesign.models.turntable import Turntable
     from insdesign.optimization.families import design_family, make_family
@@ -132,6 +168,28 @@ def optimize_design(design, family: str | None = None, check_grid: bool = False,
                     relax: bool = True) -> DesignOptimum:
     """The optimum of ``family`` (default the design's own) on the design, as the CLI
     and the report give it (see the module docstring).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design to optimise.
+    family : str, optional
+        One of :data:`~insdesign.optimization.FAMILIES`; default the design's own.
+    check_grid : bool, optional
+        Also scan the family's dense check grid (``RotationProblem.solve(certify=True)``;
+        a check, not a bound). Default off.
+    motion : VehicleMotion, optional
+        The vehicle's manoeuvres; default those of the design.
+    problem : RotationProblem, optional
+        A built problem to solve (then ``family`` and ``motion`` are not read); default
+        :func:`design_problem`.
+    relax : bool, optional
+        Re-solve each active limit relaxed by its presentation step (at most 10% of the
+        limit; :func:`~insdesign.optimization.relaxed_solve`). Default on.
+
+    Returns
+    -------
+    DesignOptimum
 
     Raises
     ------

@@ -100,6 +100,11 @@ class TradeTable:
         limits that bind, and the families with no optimum shown as such
         (:func:`insdesign.optimization.trade_plot.plot_trade`).
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Draw on it instead of a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -172,8 +177,17 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
                 freeform: bool = False) -> TradeTable:
     """The optimum of every family on ``design`` (``insdesign optimize --family all``).
 
+    A family the turntable cannot carry (it needs two axes and ``turntable.axes`` is
+    1, or the design's single-axis law implies 1) is listed as excluded, not ranked;
+    every row that is not a success says why in words
+    (:func:`insdesign.presentation.optimum.row_reason`).
+
     Parameters
     ----------
+    design : insdesign.design.Design
+        The design whose mission, IMU, turntable and own law every row shares; each
+        family is solved by :func:`~insdesign.optimization.design_problem` at the
+        effort of :func:`~insdesign.optimization.search_effort`.
     families : sequence of str
         Default every family of :data:`~insdesign.optimization.FAMILIES`.
     isolation : bool
@@ -189,15 +203,16 @@ def trade_table(design, families=FAMILIES, isolation: bool = True, certify: bool
         objective's breakdown.
     executor : insdesign.runtime.executor.Executor, optional
         Where the rows run (one item per family and variant); default serially here.
-
-    A family the turntable cannot carry (it needs two axes and ``turntable.axes`` is
-    1, or the design's single-axis law implies 1) is listed as excluded, not ranked;
-    every row that is not a success says why in words
-    (:func:`insdesign.presentation.optimum.row_reason`).
     freeform : bool
         Also the free-form law on the design's rotation axis
         (:func:`~insdesign.optimization.freeform.freeform_optimum`, started from the
         sinusoidal row's optimum; about 10-15 s more on the default design).
+
+    Returns
+    -------
+    TradeTable
+        One :class:`TradeRow` per family and variant (and the free-form law), with the
+        design's own law on the same objective.
     """
     t0 = time.perf_counter()
     if objective is not None:

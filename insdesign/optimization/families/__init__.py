@@ -44,7 +44,24 @@ __all__ = ["J0_ZERO", "FAMILIES", "Family", "family_options", "make_family",
 
 
 def family_options(name: str) -> tuple:
-    """The discrete options of a family (its indexing schemes), or ``(None,)``."""
+    """The discrete options of a family (its indexing schemes), or ``(None,)``.
+
+    Parameters
+    ----------
+    name : str
+        A family of :data:`FAMILIES`, an alias (``"reversing"``) or ``"freeform"``.
+
+    Returns
+    -------
+    tuple
+        The option names (e.g. ``("2-position", "4-position", "8-position")``), or
+        ``(None,)`` for a family without options.
+
+    Raises
+    ------
+    DesignError
+        For an unknown family (key ``--family``).
+    """
     name = family_name(name)
     return (None,) if name == FREEFORM else family_class(name).options()
 
@@ -55,6 +72,30 @@ def make_family(name: str, design, tt: Turntable, motion: VehicleMotion | None =
     """The :class:`Family` of ``name`` (one of :data:`FAMILIES`; ``"reversing"`` is
     accepted for ``"trapezoidal-reversing"``), for one of its options, on an objective
     of time step ``step`` (default ``analysis.covariance_step``).
+
+    Parameters
+    ----------
+    name : str
+        The family (one of :data:`FAMILIES`, or an alias).
+    design : insdesign.design.Design
+        The design whose mission and ``rotation.axis`` the family's box and axes follow.
+    tt : Turntable
+        The turntable whose inertia, friction and cable range enter the peaks and box.
+    motion : VehicleMotion, optional
+        The vehicle's manoeuvres, whose torques enter the torque constraint (None: a
+        still vehicle).
+    bounds : dict, optional
+        Variable -> (lo, hi) [SI], or a scalar to fix it (e.g. ``{"period": 60.0}``).
+    heading : HeadingHistory, optional
+        The vehicle's heading, for the heading-isolated family (None: not isolated).
+    option : str, optional
+        The family's discrete option (an indexing scheme, :func:`family_options`).
+    step : float, optional
+        The objective's time step [s]; turns and ramps last at least 8 of them.
+
+    Returns
+    -------
+    Family
 
     Raises
     ------
@@ -68,6 +109,17 @@ def design_family(design) -> tuple[str, str | None]:
     """The family of a design's own law and its option (the scheme), for ``insdesign
     optimize`` without ``--family``: the law's variant
     (:meth:`~insdesign.models.rotation.RotationLaw.variant`).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``[rotation]`` law is read.
+
+    Returns
+    -------
+    tuple of (str, str or None)
+        The family name (one of :data:`FAMILIES`) and its option (the indexing scheme,
+        else None).
 
     Raises
     ------

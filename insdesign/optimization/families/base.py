@@ -67,7 +67,11 @@ class Family:
     Parameters
     ----------
     design : insdesign.design.Design
+        The design whose mission duration sizes the box (e.g. periods up to a quarter
+        of it) and whose ``rotation.axis`` is the axis of a single-axis family.
     tt : Turntable
+        The turntable whose inertia and friction enter the peaks and whose cable range
+        bounds the amplitudes.
     motion : VehicleMotion or None
         The vehicle's manoeuvres (their torques enter the torque constraint).
     bounds : dict, optional
@@ -76,6 +80,10 @@ class Family:
         The vehicle's heading, for a heading-isolated family.
     option : str, optional
         The discrete choice (indexing scheme).
+    step : float, optional
+        The objective's time step [s]; default ``analysis.covariance_step``. Turns and
+        ramps of the family's laws last at least 8 steps, so that the objective resolves
+        them.
 
     Attributes
     ----------
@@ -185,11 +193,35 @@ class Family:
 
     def x_of_keys(self, values: dict) -> np.ndarray:
         """The decision variables of the law whose :attr:`variant` keys have ``values``
-        (key -> SI value; all set): by default the values of :attr:`variables`."""
+        (key -> SI value; all set): by default the values of :attr:`variables`.
+
+        Parameters
+        ----------
+        values : dict
+            ``[rotation]`` key of the variant -> its value [SI] (e.g. ``amplitude``
+            [rad], ``period`` [s], ``rate`` [rad/s]).
+
+        Returns
+        -------
+        ndarray
+            ``x`` in the order of :attr:`variables` [SI, :attr:`units`].
+        """
         return np.array([values[k] for k in self.variables], float)
 
     def report(self, x) -> dict:
-        """The law's parameters (SI) from the decision variables."""
+        """The law's parameters (SI) from the decision variables.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        dict
+            Variable -> value [SI], and ``scheme`` for a family with an option.
+        """
         out = {k: float(v) for k, v in zip(self.variables, x)}
         if self.option:
             out["scheme"] = self.option
@@ -197,22 +229,75 @@ class Family:
 
     # ------------------------------------------------------------------ the law
     def base_law(self, x):
+        """The :class:`~insdesign.models.rotation.RotationLaw` of ``x`` before heading
+        isolation (:meth:`law` adds it); each family implements it.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        RotationLaw
+            A law of :meth:`law_class`.
+        """
         raise NotImplementedError
 
     def law_keys(self, x) -> dict:
-        """The ``[rotation]`` keys (and values with units) of the law of ``x``."""
+        """The ``[rotation]`` keys (and values with units) of the law of ``x``.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        dict
+            Key -> its value as design-file text, e.g. ``{"period": '"60.0 s"'}``.
+        """
         raise NotImplementedError
 
     def overrides(self, x) -> list[str]:
         """``KEY=VALUE`` overrides that make a design's own law the law of ``x``
-        (``design.with_overrides(...)``; ``law_from_design`` then gives :meth:`law`)."""
+        (``design.with_overrides(...)``; ``law_from_design`` then gives :meth:`law`).
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        list of str
+            ``"rotation.KEY=VALUE"``, the keys of :meth:`law_keys` and
+            ``heading_isolation``.
+        """
         keys = dict(self.law_keys(np.asarray(x, float)))
         keys["heading_isolation"] = "on" if self.isolated else "off"
         return [f"rotation.{k}={v}" for k, v in keys.items()]
 
     def law(self, x):
         """The :class:`~insdesign.models.rotation.RotationLaw` of ``x`` (SI), heading-isolated
-        when the family is."""
+        when the family is.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        RotationLaw
+            :meth:`base_law`, wrapped in
+            :class:`~insdesign.models.rotation.isolation.HeadingIsolated` when the family
+            is heading-isolated.
+        """
         law = self.base_law(np.asarray(x, float))
         return HeadingIsolated(law, self.heading) if self.isolated else law
 
@@ -265,7 +350,20 @@ class Family:
 
     def grid(self, shape) -> list[np.ndarray]:
         """A tensor grid of the box, ``shape[i]`` points on variable ``i`` (log-spaced
-        for the variables in :attr:`log_scale`)."""
+        for the variables in :attr:`log_scale`).
+
+        Parameters
+        ----------
+        shape : sequence of int
+            Points per variable, in the order of :attr:`variables` (e.g.
+            :attr:`coarse_shape`, :attr:`dense_shape`). A fixed variable takes its
+            value; a free one with ``shape[i] <= 1`` its lower bound.
+
+        Returns
+        -------
+        list of ndarray
+            The grid's points ``x`` [SI], ``prod(shape)`` of them.
+        """
         lo, hi = self.bounds()
         axes = []
         for i, n in enumerate(shape):
@@ -282,14 +380,43 @@ class Family:
     # ------------------------------------------------------------------ peaks
     def law_peaks(self, x) -> dict:
         """The law's own peaks on a still vehicle: ``(limit, axis) -> expression``
-        (torque, rate, power, angle_range), and ``("rate_peak", axis)``."""
+        (torque, rate, power, angle_range), and, for a family that turns both axes at
+        once, ``("acceleration", "x")`` (the outer axis' peak acceleration [rad/s^2],
+        which :meth:`peaks` takes for the coupling of heading isolation); each family
+        implements it.
+
+        Parameters
+        ----------
+        x : array_like or casadi.MX
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`]: numbers, or the NLP's CasADi symbols.
+
+        Returns
+        -------
+        dict
+            ``(limit, axis) -> expression``: torque [N*m], rate [rad/s], power [W],
+            angle_range [rad] (numbers or CasADi expressions of ``x``).
+        """
         raise NotImplementedError
 
     def peaks(self, x) -> dict:
         """Peaks that the turntable limits bound, ``(limit, axis) -> expression`` (a
         number, a CasADi expression of ``x``, or a list of them): the law's own, plus the
         bounds of the vehicle's and the coupling terms, and the cost of heading
-        isolation."""
+        isolation.
+
+        Parameters
+        ----------
+        x : array_like or casadi.MX
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`]: numbers, or the NLP's CasADi symbols.
+
+        Returns
+        -------
+        dict
+            ``(limit, axis) -> expression``: torque [N*m], rate [rad/s], power [W],
+            angle_range [rad], each bounded by the turntable's limit of that name.
+        """
         pk = self.law_peaks(x)
         acc_x = pk.pop(("acceleration", "x"), 0.0)
         dual = "x" in self.axes
@@ -351,12 +478,41 @@ class Family:
 
     def shape(self, x) -> dict:
         """Constraints of the family's own (``name -> expression <= 1``), beyond its box
-        and the turntable's limits; none by default."""
+        and the turntable's limits; none by default.
+
+        Parameters
+        ----------
+        x : array_like or casadi.MX
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`]: numbers, or the NLP's CasADi symbols.
+
+        Returns
+        -------
+        dict
+            Constraint name -> expression [1], met when at most 1.
+        """
         return {}
 
     def feasible(self, x, limits: dict) -> bool:
         """Whether ``x`` meets every limit (``(limit, axis) -> value``) and the family's
-        shape constraints numerically."""
+        shape constraints numerically.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+        limits : dict
+            ``(limit, axis) -> value`` [SI] (:meth:`RotationProblem.limits
+            <insdesign.optimization.RotationProblem.limits>`); a missing or infinite
+            limit is not checked.
+
+        Returns
+        -------
+        bool
+            True when every peak (:meth:`peaks`) is within its limit and every
+            :meth:`shape` constraint at most 1, to a relative 1e-9.
+        """
         x = np.asarray(x, float)
         if any(num_max(e) > 1 + 1e-9 for e in self.shape(x).values()):
             return False
@@ -369,7 +525,20 @@ class Family:
         return True
 
     def mean_rate(self, x) -> float:
-        """Mean table rate [rad/s] (the largest over the axes), for the least-wear pick."""
+        """Mean table rate [rad/s] (the largest over the axes), for the least-wear pick;
+        each family implements it.
+
+        Parameters
+        ----------
+        x : array_like
+            The decision variables, in the order of :attr:`variables` [SI,
+            :attr:`units`].
+
+        Returns
+        -------
+        float
+            The mean of ``|rate|`` over a period [rad/s], the largest over the axes.
+        """
         raise NotImplementedError
 
     def least_demanding(self) -> tuple[dict, dict]:
