@@ -94,7 +94,20 @@ def check_output(pdf_path: Path) -> list[Path]:
 
 
 def default_path(design) -> Path:
-    """``reports/<design name>.pdf``, relative to the current directory."""
+    """``reports/<design name>.pdf``, relative to the current directory.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``name`` names the file (each run of characters other than
+        letters, digits, ``.``, ``_`` and ``-`` becomes ``_``, leading and trailing
+        ``.`` and ``_`` are dropped; ``design`` when nothing is left).
+
+    Returns
+    -------
+    pathlib.Path
+        The relative path of the PDF (the JSON goes beside it).
+    """
     name = re.sub(r"[^A-Za-z0-9._-]+", "_", design.name).strip("._") or "design"
     return Path("reports") / f"{name}.pdf"
 

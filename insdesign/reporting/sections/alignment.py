@@ -55,7 +55,26 @@ def closed_forms(design, al) -> dict:
 
 def alignment_section(design, ctx) -> Section:
     """The initial alignment: the assumption, the sigmas it leaves against the closed
-    forms, and the mission's CEP and verdict with it, perfect and turning meanwhile."""
+    forms, and the mission's CEP and verdict with it, perfect and turning meanwhile.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose IMU spec, ``mission.latitude`` [rad] and ``mission.altitude``
+        [m] give the gyrocompass's closed forms (:func:`closed_forms`), and whose
+        ``requirements.cep`` [m], when set, judges each alignment's CEP.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"alignment"`` (the
+        alignment and the mission's CEP with it, a perfect one, and the block held or
+        turning); when it gave no result the page says why.
+
+    Returns
+    -------
+    Section
+        Key ``"alignment"``: the sigmas the alignment leaves [rad] against the closed
+        forms, the CEP [m] of each alignment, and those numbers.
+    """
     s = Section("alignment", "The initial alignment")
     view, reason = ctx.try_get("alignment")
     if view is None:

@@ -44,7 +44,24 @@ def _table(budget, by: str) -> tuple[list, list]:
 
 def budget_section(design, ctx) -> Section:
     """The error budget of the design's law: tables by source and by sensor axis, the
-    stacked variances over time, and what dominates."""
+    stacked variances over time, and what dominates.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        Not read (the budget is computed on the design by the ``"budget"`` analysis):
+        the sections' common signature ``(design, ctx)``.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"budget"``; when it gave
+        no result the page says why.
+
+    Returns
+    -------
+    Section
+        Key ``"budget"``: the tables and the stacked-variance figure, and the numbers
+        (``dominant_source`` and its ``dominant_share`` [1], ...).
+    """
     s = Section("budget", "Error budget")
     view, reason = ctx.try_get("budget")
     if view is None:

@@ -43,7 +43,23 @@ class Section:
     not_computed: list[str] = field(default_factory=list)
 
     def put(self, name: str, value: Any, unit: str) -> Any:
-        """Record a number (SI) with its unit, and return it."""
+        """Record a number (SI) with its unit, and return it.
+
+        Parameters
+        ----------
+        name : str
+            Its key in :attr:`numbers` and :attr:`units` (the JSON's).
+        value : Any
+            The number [SI] (a float, an array, a list, or text for a label).
+        unit : str
+            Its SI unit (``"m"``, ``"rad/s"``, ``"N*m"``; ``"1"`` for a ratio, ``""``
+            for text).
+
+        Returns
+        -------
+        Any
+            ``value``, unchanged.
+        """
         self.numbers[name] = value
         self.units[name] = unit
         return value
@@ -56,6 +72,15 @@ class Section:
         only for an analysis that this version does not have, 'could not be computed',
         'infeasible on this turntable' or 'not computed' otherwise. A plain string
         counts as 'could not be computed'.
+
+        Parameters
+        ----------
+        what : str
+            What is not shown (``"the error budget"``).
+        reason : Reason or str
+            Why (from ``ctx.try_get``): a :class:`~insdesign.reporting.context.Reason`
+            goes to :attr:`unavailable` when its kind is ``"unavailable"``, else to
+            :attr:`not_computed`; the page's notice is red unless it was not requested.
         """
         msg = f"{what}: {reason_phrase(reason)}"
         if isinstance(reason, Reason) and reason.kind == UNAVAILABLE:

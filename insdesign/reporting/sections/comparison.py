@@ -28,7 +28,27 @@ def _json_row(row: dict) -> dict:
 
 
 def comparison_section(design, ctx) -> Section:
-    """The standard laws on this turntable and IMU: error, torque, rate, swing."""
+    """The standard laws on this turntable and IMU: error, torque, rate, swing.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        Not read (the compared laws are built on the design by the ``"comparison"``
+        analysis): the sections' common signature ``(design, ctx)``.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"comparison"`` (one row
+        per law) and, when no row has a horizontal sigma, ``"covariance"`` for the
+        reason; each missing one is said on the page.
+
+    Returns
+    -------
+    Section
+        Key ``"comparison"``: the table of laws (the horizontal sigma at mission end of
+        the covariance analysis (8) [m], the horizontal residual [1], peak torque [N*m],
+        mean rate [rad/s], swing [rad], feasible), each law's largest error sources,
+        and those numbers (``laws``, one dict per law).
+    """
     s = Section("comparison", "Comparison of rotation laws")
     s.blocks.append(Paragraph(
         "The same IMU, turntable and mission under each law. The reversing laws are the "

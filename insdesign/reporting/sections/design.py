@@ -20,7 +20,26 @@ _DESIGN_PARTS = (("mission", "Mission"), ("imu", "IMU (1 sigma per sensor axis)"
 
 
 def design_section(design, ctx) -> Section:
-    """Every parameter of the normalised design, with units, and the assumptions."""
+    """Every parameter of the normalised design, with units, and the assumptions.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose every key is listed as normalised (``design.normalized()``) and
+        in SI (``design.si()``), with its source, overrides, IMU noise and assumptions
+        (frames, vertical channel, reversal rule, IMU grade).
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"covariance"`` and
+        ``"simulation"`` give the initial alignment each assumed (left out when they
+        gave no result).
+
+    Returns
+    -------
+    Section
+        Key ``"design"``, titled "The design": its page blocks, and every number shown [SI]
+        with its unit.
+    """
     s = Section("design", "The design")
     norm = design.normalized()
     s.numbers["normalized"] = norm

@@ -14,7 +14,27 @@ from insdesign.reporting.sections.common import Section
 
 
 def error_model_section(design, ctx) -> Section:
-    """Modal table (Schuler, Foucault, Earth rate) and the frequency response."""
+    """Modal table (Schuler, Foucault, Earth rate) and the frequency response.
+
+    Of the linearised error model (5)-(7) at the mission's start, against the closed
+    forms ``2 pi sqrt(R/g)``, ``2 pi / (Omega sin L)`` and ``2 pi / Omega``.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``mission.latitude`` [rad] and ``mission.altitude`` [m] give
+        the closed-form periods, and whose heading and vertical channel are named.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"modal"`` (the model's
+        periods, poles and frequency response); when it gave no result the page says
+        why and shows the closed forms alone.
+
+    Returns
+    -------
+    Section
+        Key ``"error_model"``: the modal table and figures, and the periods [s].
+    """
     s = Section("error_model", "The error model")
     lat = float(design.mission.latitude)
     alt = float(design.mission.altitude)

@@ -15,7 +15,27 @@ from insdesign.reporting.sections.common import Section
 
 
 def rotation_law_section(design, ctx) -> Section:
-    """Angle, rate and required torque over two periods, with the turntable limits."""
+    """Angle, rate and required torque over two periods, with the turntable limits.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``[turntable]`` limits (half the ``angle_range`` [rad],
+        ``max_rate`` [rad/s], ``max_torque`` [N*m]) are drawn over the law, and whose
+        ``mission.duration`` [s] bounds the plot of a law without a period (at most
+        600 s).
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"law"``,
+        ``"turntable"`` (the required torque and its margins) and ``"metrics"`` (the
+        modulation metrics); each missing one is said on the page.
+
+    Returns
+    -------
+    Section
+        Key ``"rotation_law"``: the angle, rate and torque figure, the margins, and the
+        numbers (``period`` [s], ``peak_torque`` [N*m], ...).
+    """
     s = Section("rotation_law", "The rotation law")
     law, why = ctx.try_get("law")
     if law is None:

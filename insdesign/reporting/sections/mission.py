@@ -13,7 +13,28 @@ from insdesign.reporting.sections.common import Section
 
 
 def mission_section(design, ctx) -> Section:
-    """Position error over the mission: covariance envelopes, simulation, Monte Carlo."""
+    """Position error over the mission: covariance envelopes, simulation, Monte Carlo.
+
+    The covariance analysis (8), the nonlinear simulation (1)-(4) and the Monte Carlo
+    runs of the linear model.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose mission (``duration`` [s], ``profile``, ``latitude`` [rad]) the
+        page describes.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"effort"`` (a long
+        mission's coarser steps), ``"covariance"``, ``"simulation"`` and
+        ``"montecarlo"``; each missing one is said on the page.
+
+    Returns
+    -------
+    Section
+        Key ``"mission"``: the error figure and table, and the numbers (``cep``,
+        ``final_horizontal_sigma`` [m], ``horizontal_sigma_growth`` [m/s], ...).
+    """
     s = Section("mission", "The mission")
     eff, _ = ctx.try_get("effort")
     notes = []

@@ -15,7 +15,29 @@ from insdesign.reporting.sections.common import Section
 
 
 def modulation_section(design, ctx) -> Section:
-    """Residual fractions of constant sensor errors, and residual against amplitude."""
+    """Residual fractions of constant sensor errors, and residual against amplitude.
+
+    The residual fractions are the entries of the period mean of ``C_ns`` (eq. 11); the
+    sinusoidal law's against its amplitude is ``J0(phi_m)`` (eq. 13).
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose gyro scale factor, its asymmetry and the misalignment
+        (``imu.gyro``, the largest over the axes) scale the rectified drifts [rad/s]
+        the law leaves, and whose sinusoid amplitude (``rotation.amplitude`` [rad], when
+        ``rotation.law = "sinusoidal"``) is marked on the residual curve.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"modulation"`` and
+        ``"residual_sweep"``; each missing one is said on the page.
+
+    Returns
+    -------
+    Section
+        Key ``"modulation"``: the residual table and curve, and the numbers
+        (``horizontal_residual_fraction`` [1], ``mean_rate`` [rad/s], ...).
+    """
     s = Section("modulation", "Modulation of constant sensor errors")
     s.blocks.append(Paragraph(
         "A constant sensor error e_s enters the navigation frame as C_ns(t) e_s (eq. 7). "

@@ -39,7 +39,28 @@ def _limit_of(design, name: str, attr: str, axes) -> float:
 
 def optimization_section(design, ctx) -> Section:
     """The best law found beside the design's, its active constraints, and the error
-    against the torque limit."""
+    against the torque limit.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``[turntable]`` limits (``max_torque`` [N*m], ``max_rate``
+        [rad/s], ``angle_range`` [rad]) the optimum's peaks and curves are set against.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"optimum"``
+        (:func:`~insdesign.optimization.optimize_design`, as ``insdesign optimize``),
+        ``"effort"``, ``"comparison"`` (the optimum law's covariance check),
+        ``"pareto"`` (the error against the torque limit), ``"covariance"`` and, when
+        registered, ``"trade"`` (the trade chart); each missing one is said on the page.
+
+    Returns
+    -------
+    Section
+        Key ``"optimization"``: the optimum's table, its constraints and what relaxing
+        each is worth, the law and Pareto figures, and the numbers (``optimum_objective``
+        [m], ``pareto_torque_limit`` [N*m], ...).
+    """
     s = Section("optimization", "Optimisation of the rotation law")
     opt, reason = ctx.try_get("optimum")
     if opt is None:

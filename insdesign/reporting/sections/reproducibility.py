@@ -10,7 +10,28 @@ from insdesign.reporting.sections.common import Section
 
 
 def reproducibility_section(design, ctx, prov: dict) -> Section:
-    """Seeds, the exact command, package versions, timings."""
+    """Seeds, the exact command, package versions, timings.
+
+    Made last, after every other section, so that the seeds and timings are complete.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``analysis.seed`` is listed beside the analyses' own seeds.
+    ctx : ReportContext
+        The run's shared context (:class:`~insdesign.reporting.context.ReportContext`):
+        its ``seeds``, ``timings`` [s] and ``where`` (main or worker process) are shown.
+    prov : dict
+        The report's provenance (:func:`insdesign.reporting.provenance.provenance`):
+        digest, version, commit, date, design source, overrides, platform, command and
+        package versions.
+
+    Returns
+    -------
+    Section
+        Key ``"reproducibility"``: the provenance, seeds and timings tables, the founding
+        paper's reference, and those numbers (``timings`` [s]).
+    """
     s = Section("reproducibility", "Reproducibility")
     rows = [["design digest (SHA-256 of the normalised design)", prov["digest"]],
             ["insdesign version", prov["insdesign_version"]],

@@ -22,7 +22,25 @@ from insdesign.reporting.sections.common import Section
 def statistics_section(design, ctx) -> Section:
     """The nonlinear ensemble: CEP50/CEP95 of the final and the maximum horizontal error
     with order-statistic intervals, the covariance beside them, and the requirement
-    statistics."""
+    statistics.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``[requirements]`` set which statistics are listed as judged
+        on (:data:`insdesign.reporting.requirements.STATISTICS`).
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"nonlinear_montecarlo"``
+        (the nonlinear SINS runs); when it gave no result the page says why.
+
+    Returns
+    -------
+    Section
+        Key ``"monte_carlo"``: the percentile tables with their confidence intervals,
+        the figures, and the numbers (``final_cep50_value``,
+        ``max_cep95_value`` [m], ...).
+    """
     s = Section("monte_carlo", "Monte Carlo statistics")
     view, reason = ctx.try_get("nonlinear_montecarlo")
     if view is None:

@@ -21,7 +21,33 @@ from insdesign.reporting.sections.common import Section
 
 
 def summary(design, ctx, verdicts, sections: dict[str, Section]) -> Section:
-    """One-page summary: requirement verdicts, the law, the optimum, headline errors."""
+    """One-page summary: requirement verdicts, the law, the optimum, headline errors.
+
+    Made after the other sections, whose numbers it quotes.
+
+    Parameters
+    ----------
+    design : insdesign.design.Design
+        The design whose ``requirements.cep`` [m] the optimum law's CEP is compared with.
+    ctx : ReportContext
+        The run's shared, memoised analyses
+        (:class:`~insdesign.reporting.context.ReportContext`): ``"turntable"`` (whether
+        the design's own law is feasible, :func:`law_infeasibility`), ``"covariance"``
+        (the alignment and the linear model's validity warnings) and ``"law"``.
+    verdicts : list of Verdict
+        The verdict on each requirement
+        (:func:`insdesign.reporting.requirements.evaluate`).
+    sections : dict of str to Section
+        The other sections by key (``"modulation"``, ``"rotation_law"``, ``"mission"``,
+        ``"monte_carlo"``, ``"optimization"``, ``"comparison"``, ``"budget"``,
+        ``"alignment"``, ...), whose numbers make the headline results.
+
+    Returns
+    -------
+    Section
+        Key ``"summary"``: the overall verdict, the requirement table (margins [1]) and
+        the headline results, with their numbers [SI].
+    """
     s = Section("summary", "Summary")
     n_fail = sum(v.status == FAILED for v in verdicts)
     n_ne = sum(v.status == NOT_EVALUATED for v in verdicts)
@@ -204,6 +230,17 @@ def law_infeasibility(ctx) -> str | None:
 
     From :func:`insdesign.models.turntable_load.turntable_load` (torque, rate, power and swing
     margins); None also when that analysis gave no result (its section says why).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The run's shared analyses (:class:`~insdesign.reporting.context.ReportContext`),
+        whose ``"turntable"`` analysis is read.
+
+    Returns
+    -------
+    str or None
+        The exceeded margins in words (:func:`insdesign.models.limits.load_verdict`).
     """
     tt, _ = ctx.try_get("turntable")
     if tt is None or tt["feasible"]:
