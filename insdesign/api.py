@@ -139,6 +139,13 @@ def as_design(design: Design | str | os.PathLike | None = None,
 def law_problem(design: Design) -> InfeasibleDesignError | None:
     """Why the turntable cannot carry the design's own rotation law, or None if it can.
 
+    Parameters
+    ----------
+    design : Design
+        The design whose own ``[rotation]`` law is loaded on its ``[turntable]``: peak
+        torque [N*m], rate [rad/s] and power [W] with the vehicle's manoeuvres
+        (:func:`insdesign.models.turntable_load.check_feasible`).
+
     Returns
     -------
     InfeasibleDesignError or None
@@ -154,7 +161,19 @@ def law_problem(design: Design) -> InfeasibleDesignError | None:
 
 
 def law_warning_text(problem: InfeasibleDesignError) -> str:
-    """The warning of an analysis that runs on a law the turntable cannot carry."""
+    """The warning of an analysis that runs on a law the turntable cannot carry.
+
+    Parameters
+    ----------
+    problem : InfeasibleDesignError
+        Why the turntable cannot carry the law (:func:`law_problem`); its message is
+        quoted.
+
+    Returns
+    -------
+    str
+        The warning's text, ending with the error's message.
+    """
     return (f"the turntable cannot carry this design's rotation law; the results assume "
             f"that it does: {problem}")
 

@@ -270,7 +270,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     SIGINT and SIGTERM stop the command under the policy of :mod:`insdesign.core.interrupt`
     (exit 130 / 143, every worker process ended, no partial file). Run as the program
     (``argv`` None), an interrupted command ends the process at once
-    (:func:`insdesign.core.interrupt.leave`), without the interpreter's finalisation."""
+    (:func:`insdesign.core.interrupt.leave`), without the interpreter's finalisation.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The command line without the program name (``["simulate", "design.toml"]``).
+        None (the program, ``insdesign ...``): ``sys.argv[1:]``, insdesign's warnings
+        shown as the CLI's own one-line messages, and an interrupt ends the process.
+
+    Returns
+    -------
+    int
+        The exit code (:data:`EXIT_CODES`; 0 success, 130 / 143 interrupted).
+    """
     import warnings
 
     from insdesign.core import interrupt
