@@ -199,6 +199,11 @@ class RotationLaw:
     def evaluate(self, t: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
         """Angle [rad], rate [rad/s] and acceleration [rad/s^2] at times ``t`` [s].
 
+        Parameters
+        ----------
+        t : array_like
+            Times [s] since the start of the law, any shape (a scalar too).
+
         Returns
         -------
         angle, rate, acceleration : ndarray, each shape ``(len(self.axes),) + t.shape``
@@ -214,15 +219,48 @@ class RotationLaw:
         return a.reshape(shape), r.reshape(shape), c.reshape(shape)
 
     def angles(self, t: ArrayLike) -> NDArray:
-        """Angles [rad], shape ``(len(axes),) + t.shape``."""
+        """Angles [rad], shape ``(len(axes),) + t.shape``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
+        Returns
+        -------
+        ndarray, shape ``(len(self.axes),) + t.shape``
+            Row ``i`` for the axis ``self.axes[i]`` [rad] (``evaluate(t)[0]``).
+        """
         return self.evaluate(t)[0]
 
     def rates(self, t: ArrayLike) -> NDArray:
-        """Rates [rad/s], shape ``(len(axes),) + t.shape``."""
+        """Rates [rad/s], shape ``(len(axes),) + t.shape``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
+        Returns
+        -------
+        ndarray, shape ``(len(self.axes),) + t.shape``
+            Row ``i`` for the axis ``self.axes[i]`` [rad/s] (``evaluate(t)[1]``).
+        """
         return self.evaluate(t)[1]
 
     def accelerations(self, t: ArrayLike) -> NDArray:
-        """Angular accelerations [rad/s^2], shape ``(len(axes),) + t.shape``."""
+        """Angular accelerations [rad/s^2], shape ``(len(axes),) + t.shape``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
+        Returns
+        -------
+        ndarray, shape ``(len(self.axes),) + t.shape``
+            Row ``i`` for the axis ``self.axes[i]`` [rad/s^2] (``evaluate(t)[2]``).
+        """
         return self.evaluate(t)[2]
 
     def _split(self, arr: NDArray, shape) -> tuple[NDArray, NDArray | None]:
@@ -231,7 +269,20 @@ class RotationLaw:
         return inner, outer
 
     def inner_outer(self, t: ArrayLike) -> tuple[NDArray, NDArray | None]:
-        """Inner (z) and outer (x) angles [rad] at ``t``; outer is None without an x axis."""
+        """Inner (z) and outer (x) angles [rad] at ``t``; outer is None without an x axis.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
+        Returns
+        -------
+        inner : ndarray, shape ``t.shape``
+            The inner angle alpha [rad]; zeros for a law that does not drive ``"z"``.
+        outer : ndarray, shape ``t.shape``, or None
+            The outer angle beta [rad]; None for a law that does not drive ``"x"``.
+        """
         t = _times(t)
         return self._split(self.angles(t), t.shape)
 
@@ -239,6 +290,16 @@ class RotationLaw:
         """Sensor-block-to-body DCM ``C_bs`` at ``t``, shape ``t.shape + (3, 3)`` (eq. 9).
 
         See :func:`C_bs_from_angles`.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
+        Returns
+        -------
+        ndarray, shape ``t.shape + (3, 3)``
+            ``C_bs = R_x(beta) @ R_z(alpha)`` at each time.
         """
         t = _times(t)
         return C_bs_from_angles(*self.inner_outer(t))
@@ -273,9 +334,15 @@ class RotationLaw:
 
         See :func:`table_rate_s`.
 
+        Parameters
+        ----------
+        t : array_like
+            Times [s], any shape.
+
         Returns
         -------
         ndarray, shape ``t.shape + (3,)``
+            ``omega_bs_s = [beta' cos(alpha), -beta' sin(alpha), alpha']`` [rad/s].
         """
         t = _times(t)
         ang, rate, _ = self.evaluate(t)

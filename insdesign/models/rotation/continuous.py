@@ -19,7 +19,14 @@ __all__ = ["NoRotation", "Continuous"]
 
 @register_law
 class NoRotation(RotationLaw):
-    """The sensor block does not turn (a classical strapdown INS)."""
+    """The sensor block does not turn (a classical strapdown INS).
+
+    Parameters
+    ----------
+    axis : {'z', 'x'}
+        The turntable axis the law nominally drives (``rotation.axis``); its angle,
+        rate and acceleration are zero at all times. Default ``"z"``, the inner axis.
+    """
 
     name = "none"
     fields = LAW_KEYS["none"].fields

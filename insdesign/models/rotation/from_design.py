@@ -66,11 +66,28 @@ def law_from_design(design: "Design") -> RotationLaw:
     design validation, so every parameter problem raises
     :class:`~insdesign.core.errors.DesignError` naming the key (``rotation.<key>``).
 
+    Also checks the law's resolution (:func:`check_resolution`) against
+    ``analysis.covariance_step`` and ``imu.rate``.
+
+    Parameters
+    ----------
+    design : Design
+        A loaded design (:func:`insdesign.design.load_design`): its ``rotation``,
+        ``turntable.angle_range``, ``analysis.covariance_step`` and ``imu.rate`` are
+        read (SI); with heading isolation, its trajectory as well.
+
+    Returns
+    -------
+    RotationLaw
+        The law of ``rotation.law`` (a :class:`HeadingIsolated` wrapper of it with
+        ``rotation.heading_isolation = "on"``).
+
     Raises
     ------
     DesignError
-        If the law's parameters are invalid or the law needs more angle than
-        ``turntable.angle_range`` allows; the message names the key.
+        If the law's parameters are invalid, the law needs more angle than
+        ``turntable.angle_range`` allows, or it changes faster than the covariance step
+        and the IMU rate resolve; the message names the key.
     """
     name = design.rotation.law
     if name not in LAWS:
@@ -128,6 +145,21 @@ def check_resolution(law: RotationLaw, step: float, imu_rate: float) -> None:
 
 def isolate_heading(law: RotationLaw, design: "Design") -> RotationLaw:
     """``law`` with its inner axis commanded relative to the navigation frame along the
-    design's trajectory (:class:`insdesign.models.rotation.isolation.HeadingIsolated`)."""
+    design's trajectory (:class:`insdesign.models.rotation.isolation.HeadingIsolated`).
+
+    Parameters
+    ----------
+    law : RotationLaw
+        The commanded law, relative to the navigation frame (for its inner axis).
+    design : Design
+        The design whose trajectory (:func:`insdesign.models.trajectory.build_trajectory`)
+        gives the vehicle's heading the inner axis takes out.
+
+    Returns
+    -------
+    RotationLaw
+        A :class:`~insdesign.models.rotation.isolation.HeadingIsolated` law: inner angle
+        ``alpha_cmd(t) + cos(beta(t)) (psi(t) - psi(0))``, the outer axis as commanded.
+    """
     from insdesign.models.trajectory import build_trajectory
     return HeadingIsolated(law, HeadingHistory(build_trajectory(design)))

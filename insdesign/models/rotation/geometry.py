@@ -71,9 +71,16 @@ def angle_jacobian_s(inner: ArrayLike) -> NDArray:
     ``J = [[0, cos a], [0, -sin a], [1, 0]]``. The same map gives the table rate
     (:func:`table_rate_s`) and the angle-sensor error of the attitude output (eq. 3).
 
+    Parameters
+    ----------
+    inner : array_like
+        Inner-axis angle alpha [rad]; the map does not depend on the outer angle.
+
     Returns
     -------
     ndarray, shape ``inner.shape + (3, 2)``
+        ``J``: its columns are the block-axis rotation per unit inner and per unit
+        outer angle change [rad/rad].
     """
     alpha = np.asarray(inner, float)
     J = np.zeros(alpha.shape + (3, 2))

@@ -86,7 +86,23 @@ def scheme_law(scheme: str, dwell: float | None = None, rotate_time: float | Non
 
 def scheme_axes(scheme: str) -> tuple[str, ...]:
     """The axes a built-in scheme turns, in the package order (``("z",)`` or
-    ``("z", "x")``)."""
+    ``("z", "x")``).
+
+    Parameters
+    ----------
+    scheme : str
+        A name of :data:`SCHEMES`.
+
+    Returns
+    -------
+    tuple of str
+        The axes the scheme's rows turn, ``"z"`` before ``"x"``.
+
+    Raises
+    ------
+    DesignError
+        If ``scheme`` is not a built-in scheme (naming ``rotation.scheme``).
+    """
     if scheme not in SCHEMES:
         raise DesignError(f"unknown indexing scheme {scheme!r}; choose one of "
                           f"{', '.join(SCHEMES)}", "rotation.scheme")
