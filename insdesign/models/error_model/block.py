@@ -34,6 +34,31 @@ def resolve_trajectory(trajectory, lat: float | None, alt: float = 0.0,
     interface: ``sample(t)`` returning a :class:`~insdesign.models.trajectory.TrajectoryState`,
     and a boolean ``stationary`` (the navigation state does not change: the engine then
     computes ``F_n`` once).
+
+    Parameters
+    ----------
+    trajectory : Trajectory or None
+        Returned as it is when given (``lat``, ``alt``, ``duration`` and ``heading`` are
+        then ignored).
+    lat : float or None
+        Latitude [rad] of the vehicle at rest; needed without a trajectory.
+    alt : float
+        Altitude [m] at rest; default 0.
+    duration : float
+        Length of the stationary profile [s]; default ``inf`` (no end).
+    heading : float
+        Heading at rest, clockwise from north [rad]; default 0 (north).
+
+    Returns
+    -------
+    Trajectory
+        ``trajectory``, or a stationary one.
+
+    Raises
+    ------
+    ArgumentError
+        If neither is given, or ``lat`` is not finite or at a pole
+        (:func:`~insdesign.models.error_model.pinson.check_latitude`).
     """
     if trajectory is not None:
         return trajectory
@@ -46,6 +71,13 @@ def resolve_trajectory(trajectory, lat: float | None, alt: float = 0.0,
 
 def table_motion(law, t: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     """The turntable's motion at times ``t`` [s] from one evaluation of the ``law``.
+
+    Parameters
+    ----------
+    law : RotationLaw
+        The rotation law (:mod:`insdesign.models.rotation`).
+    t : ndarray
+        Times [s], any shape (an array: its ``shape`` is used).
 
     Returns
     -------
@@ -69,7 +101,24 @@ def block_state(law, trajectory, t: NDArray, fixed=None):
     ``omega_is_s`` (N, 3) the sensed rate [rad/s] ``C_bs^T omega_ib_b + omega_bs_s``,
     ``f_s`` (N, 3) the specific force in ``s`` [m/s^2], and ``J`` (N, 3, 2).
 
-    ``fixed``: a one-instant trajectory state to use at every ``t`` (stationary case).
+    Parameters
+    ----------
+    law : RotationLaw
+        The rotation law (:mod:`insdesign.models.rotation`): ``C_bs(t)`` (eq. 9) and the
+        table rate ``omega_bs_s``.
+    trajectory : Trajectory
+        The vehicle's path (``sample(t)``); not read when ``fixed`` is given.
+    t : ndarray, shape (N,)
+        Times [s].
+    fixed : TrajectoryState, optional
+        A one-instant trajectory state (``trajectory.sample`` at one time) to use at
+        every ``t``, the stationary case; None samples ``trajectory`` at ``t``. With it,
+        ``ts`` holds only ``C_nb``, ``omega_ib_b`` and ``f_n``.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        With ``ts``, ``C_ns``, ``omega_is_s``, ``f_s`` and ``J`` as above.
     """
     if fixed is not None:
         n = t.size
@@ -93,6 +142,15 @@ def block_state(law, trajectory, t: NDArray, fixed=None):
 
 def block_attitude(law, trajectory, t: ArrayLike) -> tuple[NDArray, NDArray]:
     """Block attitude and angle-error map at times ``t`` [s] (1-D).
+
+    Parameters
+    ----------
+    law : RotationLaw
+        The rotation law (:mod:`insdesign.models.rotation`).
+    trajectory : Trajectory
+        The vehicle's path; a ``stationary`` one is sampled once, at ``t[0]``.
+    t : array_like, shape (N,)
+        Times [s] (a scalar is taken as one time).
 
     Returns
     -------

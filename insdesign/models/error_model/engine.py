@@ -61,10 +61,23 @@ def expm_steps(F: ArrayLike, svals: ArrayLike, tol: float = 1e-17, max_order: in
         which is exact).
     svals : array_like (ns,)
         Times [s].
+    tol : float
+        The series stops when its next term (max-abs entry, at the largest ``|s|``) is
+        below ``tol`` times the largest term so far (after at least 4 terms); default
+        1e-17, i.e. to rounding.
+    max_order : int
+        The most Taylor terms a matrix may take; one that needs more (a long step) is
+        computed by scaling and squaring instead. Default 24.
 
     Returns
     -------
     ndarray (m, ns, n, n)
+        ``out[k, i] = expm(F[k] svals[i])`` [-].
+
+    Raises
+    ------
+    ArgumentError
+        If ``F`` is not a stack of square matrices of at most :data:`NAV_BLOCK` states.
     """
     F = np.asarray(F, dtype=float)
     n = F.shape[-1]
@@ -89,6 +102,23 @@ def embed_nav(x: NDArray, keep: NDArray, axes: tuple) -> NDArray:
 
     The compiled loops run on the 9-state block; a 7-state model (``vertical='none'``)
     embedded in it is exact, because its zero rows and columns do not couple.
+
+    Parameters
+    ----------
+    x : ndarray
+        An array whose ``axes`` run over the ``len(keep)`` navigation states of a model.
+    keep : ndarray of int
+        Indices into :data:`~insdesign.models.error_model.pinson.NAV_STATES` of those
+        states (:func:`nav_indices` of the model's vertical channel).
+    axes : tuple of int
+        The axes of ``x`` to embed (negative ones count from the end), e.g. ``(1, 2)``
+        for a stack of matrices (m, nn, nn).
+
+    Returns
+    -------
+    ndarray
+        ``x`` with each of ``axes`` grown to :data:`NAV_BLOCK`, its entries at ``keep``
+        and zeros elsewhere; the other axes as in ``x``.
     """
     nd = x.ndim
     axes = tuple(a % nd for a in axes)
@@ -165,10 +195,18 @@ class Discretization:
         Grid [s].
     A : ndarray (N or 1, nn, nn)
         Navigation transition (one matrix when the navigation state is constant).
-    Bz : ndarray (N, nn, nz)
-    Gam : ndarray (N, nn, 6)
+    Bz : ndarray (P, nn, nz)
+        Coupling of the sensor states into the navigation errors over a step, ``P`` the
+        number of distinct steps (``N`` unless periodic; see :attr:`index`).
+    Gam : ndarray (P, nn, 6)
+        Response of the navigation errors to a sensor-frame error ``u[k]``
+        (:data:`~insdesign.models.error_model.pinson.SENSOR_INPUTS`) held over a step.
     d : ndarray (nz,)
+        Step transition ``exp(F_z h)`` of the sensor states (diagonal; ``exp(-h/tau)``
+        for a Gauss-Markov bias, 1 for the others).
     layout : ErrorStateLayout
+        The augmented state the matrices are of (``nn = layout.n_nav``,
+        ``nz = layout.n_sensor``).
     C_ns : ndarray (N+1, 3, 3) or None
         Block attitude at the grid points (None with ``discretize(attitude=False)``).
     J : ndarray (N+1, 3, 2) or None
@@ -181,6 +219,25 @@ class Discretization:
         With ``split_noise``: the driving noise of sensor state ``c`` (Gauss-Markov, rate
         random walk) adds ``gm_weight[c] Qnz[k][:, c] Qnz[k][:, c]^T`` to ``Qnn[k]`` (see
         :meth:`gm_noise`); zero for the other states.
+    Qnn : ndarray (P or 1, nn, nn), optional
+        Process noise of the navigation errors over a step (white ARW/VRW, and the
+        in-step effect of the Gauss-Markov and rate-random-walk driving noise); one
+        matrix when it does not vary (stationary, isotropic white noise, no driven
+        states). None without ``discretize(noise=...)``.
+    Qnz : ndarray (P, nn, nz), optional
+        Cross covariance over a step of the navigation errors with the driving noise of
+        the sensor states; None without noise or when no driven (Gauss-Markov,
+        rate-random-walk) state has a non-zero driving density.
+    Qzz : ndarray (nz,), optional
+        Diagonal of the sensor states' process noise over a step (``sigma^2 (1 -
+        d^2)`` for a Gauss-Markov bias, ``K^2 h`` for a rate random walk, zero for the
+        random constants); None without noise.
+    stationary : bool
+        True when the navigation state is constant along the grid (a stationary
+        trajectory): ``A`` is then one matrix. Default False.
+    index : ndarray (N,) of int, optional
+        Row of :attr:`Bz`, :attr:`Gam`, :attr:`Qnn`, :attr:`Qnz` used by step ``k``
+        (``k mod P`` when periodic); default (None) ``arange(N)``.
     """
 
     t: NDArray
@@ -210,6 +267,23 @@ class Discretization:
         In the step integral both the cross term ``Qnz[:, c] = Bm_c I1 q_c`` and the
         navigation term ``Bm_c Bm_c^T I2 q_c`` come from the step mean ``Bm_c`` of
         ``G H``, so the latter is ``Qnz_c Qnz_c^T I2 / (I1^2 q_c)``.
+
+        Parameters
+        ----------
+        c : int
+            Index of the sensor state among the ``nz`` sensor states (a column of
+            :attr:`Qnz`; ``layout.index(name) - layout.n_nav``), a Gauss-Markov or
+            rate-random-walk state (zero for the others).
+
+        Returns
+        -------
+        ndarray (P, nn, nn)
+            Its share of :attr:`Qnn` at each stored step.
+
+        Raises
+        ------
+        ArgumentError
+            Without ``split_noise`` or without driven sensor states.
         """
         if self.gm_weight is None or self.Qnz is None:
             raise ArgumentError("gm_noise needs a discretisation with split_noise=True and "
@@ -242,6 +316,22 @@ def _gm_step_integrals(tau: NDArray, h: float) -> tuple[NDArray, NDArray]:
 
 
 def gauss_nodes(h: float, nq: int):
+    """Gauss-Legendre nodes and weights on a step ``[0, h]``.
+
+    Parameters
+    ----------
+    h : float
+        Step [s].
+    nq : int
+        Number of nodes (the rule integrates polynomials of degree ``2 nq - 1`` exactly).
+
+    Returns
+    -------
+    tau : ndarray (nq,)
+        Nodes in ``(0, h)`` [s], increasing.
+    w : ndarray (nq,)
+        Weights [s], summing to ``h``.
+    """
     x, w = np.polynomial.legendre.leggauss(nq)
     return 0.5 * h * (x + 1.0), 0.5 * h * w
 
@@ -348,10 +438,31 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
     t : array_like (N+1,)
         Uniform time grid [s].
     law : RotationLaw
+        The rotation law of the block (:mod:`insdesign.models.rotation`): ``C_bs(t)``
+        (eq. 9) and the table rate.
     trajectory : Trajectory, optional
-        Default: stationary at ``lat`` [rad], ``alt`` [m].
+        Default: stationary at ``lat`` [rad], ``alt`` [m], heading north.
+    lat : float, optional
+        Latitude [rad] of the stationary IMU; needed when ``trajectory`` is None.
+    alt : float
+        Altitude [m] of the stationary IMU; default 0.
     layout : ErrorStateLayout, optional
         Default: navigation states plus constant biases.
+    vertical : {'baro-damped', 'free', 'none'}
+        Vertical channel of the default layout (ignored when ``layout`` is given);
+        default ``"baro-damped"``.
+    noise : dict, optional
+        Continuous white-noise densities (SI) of :func:`noise_densities`: ``"vrw"`` (3,)
+        [m/s/sqrt(s)], ``"arw"`` (3,) [rad/sqrt(s)], ``"gm_sigma_a"``, ``"gm_sigma_g"``
+        (3,) the Gauss-Markov sigmas [m/s^2, rad/s] (read when the layout has
+        Gauss-Markov states), ``"rrw_a"``, ``"rrw_g"`` (3,) the rate random walks
+        [m/s^2/sqrt(s), rad/s/sqrt(s)] (optional). None (the default): no process
+        noise (``Qnn``, ``Qnz``, ``Qzz`` None).
+    nodes : int
+        Gauss-Legendre nodes per step (default :data:`QUADRATURE_NODES`).
+    chunk : int
+        Steps evaluated at once (bounds the memory of the block quantities at the
+        nodes); default 4096. It does not change the result.
     attitude : bool
         Also sample the block attitude at the grid points (:attr:`Discretization.C_ns`,
         ``.J``; None otherwise). A caller that needs it at a few times only can skip it
@@ -359,6 +470,18 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
     split_noise : bool
         With ``noise``: also keep the process noise of each input apart
         (:attr:`Discretization.Qw`, :meth:`Discretization.gm_noise`), for an error budget.
+
+    Returns
+    -------
+    Discretization
+        The step matrices on the grid; with a stationary IMU and a law whose period is a
+        whole number ``P`` of steps, only ``P`` of them (:attr:`Discretization.index`).
+
+    Raises
+    ------
+    ArgumentError
+        If ``t`` is not a uniform increasing grid of at least 2 points, or neither
+        ``trajectory`` nor ``lat`` is given.
     """
     t, h = _uniform_grid(t)
     if layout is None:
@@ -476,7 +599,21 @@ def discretize(t: ArrayLike, law, trajectory=None, *, lat: float | None = None,
 
 def noise_densities(spec) -> dict:
     """Continuous white-noise densities of an :class:`ImuSpec` for :func:`discretize`:
-    ``vrw``, ``arw``, Gauss-Markov sigmas ``gm_sigma_a/_g``, rate random walks ``rrw_a/_g``."""
+    ``vrw``, ``arw``, Gauss-Markov sigmas ``gm_sigma_a/_g``, rate random walks ``rrw_a/_g``.
+
+    Parameters
+    ----------
+    spec : ImuSpec
+        The sensor errors (:class:`insdesign.models.imu.spec.ImuSpec`, SI).
+
+    Returns
+    -------
+    dict of str to ndarray (3,)
+        ``"vrw"`` [m/s/sqrt(s)] and ``"arw"`` [rad/sqrt(s)] (the triads'
+        ``noise_density``), ``"gm_sigma_a"`` [m/s^2], ``"gm_sigma_g"`` [rad/s]
+        (``bias_instability``), ``"rrw_a"`` [m/s^2/sqrt(s)], ``"rrw_g"``
+        [rad/s/sqrt(s)] (``rate_random_walk``).
+    """
     return {"vrw": np.asarray(spec.accel.noise_density, float),
             "arw": np.asarray(spec.gyro.noise_density, float),
             "gm_sigma_a": np.asarray(spec.accel.bias_instability, float),

@@ -50,19 +50,24 @@ class ErrorStateLayout:
     Parameters
     ----------
     terms : sequence of str
-        Subset of :data:`TERMS`.
+        Subset of :data:`TERMS` (default all of them); kept in the order of
+        :data:`TERMS`, whatever the order given.
     vertical : str
-        Vertical-channel option of the navigation part.
+        Vertical-channel option of the navigation part
+        (:data:`~insdesign.models.error_model.pinson.VERTICAL_CHANNELS`); default
+        ``"baro-damped"``.
     gm_tau_gyro, gm_tau_accel : array_like (3,)
-        Gauss-Markov correlation times [s] (needed with ``"gauss-markov"``); positive.
+        Gauss-Markov correlation times [s] (needed with ``"gauss-markov"``); positive;
+        a scalar applies to the three axes. Default 3600 s.
     angle_axes : int
-        1 (inner only) or 2 (inner and outer) angle-sensor states.
+        1 (inner only) or 2 (inner and outer, the default) angle-sensor states.
 
     Attributes
     ----------
     names : tuple of str
         All state names, navigation first.
     units : tuple of str
+        The unit of each state of :attr:`names` (``"-"`` for the scale factors).
     n_nav : int
         Number of navigation states (9 or 7).
     """
@@ -137,7 +142,23 @@ class ErrorStateLayout:
         return self.n - self.n_nav
 
     def index(self, name: str) -> int:
-        """Index of a state by name."""
+        """Index of a state by name.
+
+        Parameters
+        ----------
+        name : str
+            A name of :attr:`names` (e.g. ``"dN"``, ``"bg_x"``, ``"mg_xy"``).
+
+        Returns
+        -------
+        int
+            Its position in the state vector.
+
+        Raises
+        ------
+        ArgumentError
+            If the layout has no state of that name.
+        """
         try:
             return self.names.index(name)
         except ValueError:
@@ -178,6 +199,13 @@ class ErrorStateLayout:
         """``H`` of :meth:`sensor_coupling` in its sparse form (the one implementation): every
         column of ``H`` has one non-zero.
 
+        Parameters
+        ----------
+        f_s : ndarray (..., 3)
+            Specific force in the sensor frame [m/s^2].
+        omega_is_s : ndarray (..., 3)
+            Sensed angular rate of the block [rad/s], including the table rate.
+
         Returns
         -------
         rows : ndarray (n_sensor,) of int
@@ -212,7 +240,20 @@ class ErrorStateLayout:
     def driving_density(self, spec) -> NDArray:
         """Density ``q`` (nz,) of the white noise that drives each sensor state (SI,
         state unit^2 / s): ``2 sigma^2 / tau`` for a Gauss-Markov bias, ``K^2`` for a rate
-        random walk, zero for the random constants."""
+        random walk, zero for the random constants.
+
+        Parameters
+        ----------
+        spec : ImuSpec
+            The sensor errors (:class:`insdesign.models.imu.spec.ImuSpec`, SI): its
+            ``bias_instability`` ``sigma`` [m/s^2, rad/s] and ``rate_random_walk`` ``K``
+            [m/s^2/sqrt(s), rad/s/sqrt(s)] per triad; ``tau`` is the layout's.
+
+        Returns
+        -------
+        q : ndarray, shape (n_sensor,)
+            One density per sensor state, in the order of :attr:`names`.
+        """
         q = np.zeros(self.n_sensor)
         o = self.n_nav
         src = {"gm_a": 2 * np.asarray(spec.accel.bias_instability, float) ** 2
@@ -230,7 +271,20 @@ class ErrorStateLayout:
     def initial_sigma(self, spec) -> NDArray:
         """1-sigma of each sensor state at t = 0 from an :class:`ImuSpec` (SI); zero for
         the rate random walks (they start at switch-on, their value then being part of the
-        turn-on bias)."""
+        turn-on bias).
+
+        Parameters
+        ----------
+        spec : ImuSpec
+            The sensor errors (:class:`insdesign.models.imu.spec.ImuSpec`, SI): the
+            turn-on bias, bias instability, scale factor and asymmetry, misalignment (one
+            sigma per sensor axis, for both of its angles) and the angle-sensor bias.
+
+        Returns
+        -------
+        ndarray, shape (n_sensor,)
+            One sigma per sensor state, in the state's unit (:attr:`units`).
+        """
         s = np.zeros(self.n_sensor)
         o = self.n_nav
         src = {"bias_a": spec.accel.bias, "bias_g": spec.gyro.bias,
@@ -249,7 +303,20 @@ class ErrorStateLayout:
         """1-sigma of each sensor state ``duration`` [s] after switch-on (SI): that of
         :meth:`initial_sigma`, and ``K sqrt(duration)`` for the rate random walks (a
         stationary Gauss-Markov bias keeps its sigma). The sensor sigma at the end of a
-        gyrocompass alignment of that duration, where the mission starts."""
+        gyrocompass alignment of that duration, where the mission starts.
+
+        Parameters
+        ----------
+        spec : ImuSpec
+            The sensor errors (:class:`insdesign.models.imu.spec.ImuSpec`, SI).
+        duration : float
+            Time since switch-on [s]; a negative one counts as 0.
+
+        Returns
+        -------
+        ndarray, shape (n_sensor,)
+            One sigma per sensor state, in the state's unit (:attr:`units`).
+        """
         s = self.initial_sigma(spec)
         walk = np.zeros(self.n_sensor, bool)
         for key in ("rw_a", "rw_g"):
@@ -263,7 +330,27 @@ class ErrorStateLayout:
     def from_spec(cls, spec, terms: Sequence[str] | None = None,
                   vertical: str = "baro-damped", angle_axes: int = 2,
                   drop_zero: bool = True) -> "ErrorStateLayout":
-        """Layout for an :class:`ImuSpec`; terms whose sigma is zero are dropped."""
+        """Layout for an :class:`ImuSpec`; terms whose sigma is zero are dropped.
+
+        Parameters
+        ----------
+        spec : ImuSpec
+            The sensor errors (:class:`insdesign.models.imu.spec.ImuSpec`, SI); its
+            Gauss-Markov correlation times are the layout's.
+        terms : sequence of str, optional
+            Subset of :data:`TERMS`; all of them by default.
+        vertical : str
+            Vertical-channel option of the navigation part; default ``"baro-damped"``.
+        angle_axes : int
+            1 or 2 (the default) angle-sensor states.
+        drop_zero : bool
+            Drop the terms whose sigmas (and, for the angle sensor, noise) are all zero
+            (default True).
+
+        Returns
+        -------
+        ErrorStateLayout
+        """
         terms = TERMS if terms is None else tuple(terms)
         if drop_zero:
             zero = {"bias": not (np.any(spec.gyro.bias) or np.any(spec.accel.bias)),

@@ -96,7 +96,19 @@ class UnstableVerticalWarning(UserWarning):
 
 def check_vertical(vertical: str) -> None:
     """Raise :class:`~insdesign.core.errors.ArgumentError` unless ``vertical`` is one of
-    :data:`VERTICAL_CHANNELS`."""
+    :data:`VERTICAL_CHANNELS`.
+
+    Parameters
+    ----------
+    vertical : str
+        A vertical-channel option: ``"free"``, ``"baro-damped"`` or ``"none"`` (see the
+        module docstring).
+
+    Raises
+    ------
+    ArgumentError
+        If it is none of them.
+    """
     if vertical not in VERTICAL_CHANNELS:
         raise ArgumentError(f"vertical channel {vertical!r} (vertical) is not one of "
                             f"{', '.join(VERTICAL_CHANNELS)}")
@@ -104,7 +116,19 @@ def check_vertical(vertical: str) -> None:
 
 def check_latitude(lat: ArrayLike) -> None:
     """Raise :class:`~insdesign.core.errors.ArgumentError` if a latitude [rad] is not finite or
-    lies beyond :data:`MAX_ABS_LATITUDE`."""
+    lies beyond :data:`MAX_ABS_LATITUDE`.
+
+    Parameters
+    ----------
+    lat : array_like
+        Geodetic latitude(s) [rad], any shape; every one is checked.
+
+    Raises
+    ------
+    ArgumentError
+        If one is not finite or ``|lat| > MAX_ABS_LATITUDE`` (89.99 deg): the
+        north-pointing ENU frame of the model is singular at the poles.
+    """
     lat = np.asarray(lat, float)
     if not np.all(np.isfinite(lat)) or np.any(np.abs(lat) > MAX_ABS_LATITUDE):
         bad = float(np.max(np.abs(np.degrees(lat))))
@@ -115,7 +139,23 @@ def check_latitude(lat: ArrayLike) -> None:
 
 
 def nav_state_names(vertical: str = "baro-damped") -> tuple[str, ...]:
-    """Names of the navigation error states for a vertical-channel option."""
+    """Names of the navigation error states for a vertical-channel option.
+
+    Parameters
+    ----------
+    vertical : {'baro-damped', 'free', 'none'}
+        The vertical-channel option; default ``"baro-damped"``.
+
+    Returns
+    -------
+    tuple of str
+        :data:`NAV_STATES` (9 names), or the 7 without ``dU`` and ``dVU`` for ``"none"``.
+
+    Raises
+    ------
+    ArgumentError
+        If ``vertical`` is not one of :data:`VERTICAL_CHANNELS`.
+    """
     check_vertical(vertical)
     if vertical == "none":
         return tuple(s for s in NAV_STATES if s not in ("dU", "dVU"))
@@ -123,7 +163,23 @@ def nav_state_names(vertical: str = "baro-damped") -> tuple[str, ...]:
 
 
 def nav_indices(vertical: str = "baro-damped") -> NDArray:
-    """Indices into :data:`NAV_STATES` of the states of a vertical-channel option."""
+    """Indices into :data:`NAV_STATES` of the states of a vertical-channel option.
+
+    Parameters
+    ----------
+    vertical : {'baro-damped', 'free', 'none'}
+        The vertical-channel option; default ``"baro-damped"``.
+
+    Returns
+    -------
+    ndarray of int
+        ``0..8``, or the 7 indices without ``dU`` (2) and ``dVU`` (5) for ``"none"``.
+
+    Raises
+    ------
+    ArgumentError
+        If ``vertical`` is not one of :data:`VERTICAL_CHANNELS`.
+    """
     return np.array([NAV_STATES.index(s) for s in nav_state_names(vertical)])
 
 
@@ -142,6 +198,8 @@ def nav_matrix(lat: ArrayLike, alt: ArrayLike, V_n: ArrayLike, f_n: ArrayLike,
     f_n : array_like, shape (N, 3) or (3,)
         Specific force, ENU [m/s^2] (``[0, 0, g]`` at rest).
     vertical : {'baro-damped', 'free', 'none'}
+        The vertical-channel option (see the module docstring); default
+        ``"baro-damped"``.
 
     Returns
     -------
@@ -227,7 +285,14 @@ def baro_gains(lat: ArrayLike, alt: ArrayLike = 0.0) -> tuple[NDArray, NDArray]:
     lat : array_like
         Latitude [rad].
     alt : array_like
-        Altitude [m].
+        Altitude [m]; default 0.
+
+    Returns
+    -------
+    K1 : ndarray
+        ``2 zeta w_v`` [1/s], broadcast to the shape of ``lat`` and ``alt``.
+    K2 : ndarray
+        ``w_v**2 - dg/dh`` [1/s^2].
     """
     dg_dh = earth.gravity_gradient(lat, alt)
     wv = BARO_NATURAL_FREQUENCY
@@ -235,7 +300,22 @@ def baro_gains(lat: ArrayLike, alt: ArrayLike = 0.0) -> tuple[NDArray, NDArray]:
 
 
 def input_matrix(C_ns: ArrayLike, vertical: str = "baro-damped") -> NDArray:
-    """``G = [[0, 0], [C_ns, 0], [0, C_ns]]`` of eq. (7), shape (..., n, 6)."""
+    """``G = [[0, 0], [C_ns, 0], [0, C_ns]]`` of eq. (7), shape (..., n, 6).
+
+    Parameters
+    ----------
+    C_ns : array_like, shape (..., 3, 3)
+        Sensor-block attitude ``C_ns = C_nb C_bs`` (eq. 9), any leading (time) shape.
+    vertical : {'baro-damped', 'free', 'none'}
+        The vertical-channel option; ``"none"`` drops the rows of ``dU`` and ``dVU``
+        (``n`` = 7, else 9). Default ``"baro-damped"``. It is not checked here.
+
+    Returns
+    -------
+    G : ndarray, shape ``C_ns.shape[:-2] + (n, 6)``
+        Rows the states :func:`nav_state_names`, columns the inputs
+        :data:`SENSOR_INPUTS` (accelerometers [m/s^2], then gyros [rad/s]).
+    """
     C = np.asarray(C_ns, float)
     G = np.zeros(C.shape[:-2] + (9, 6))
     G[..., 3:6, 0:3] = C

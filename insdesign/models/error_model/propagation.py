@@ -63,16 +63,23 @@ def propagate_states(disc: Discretization, x0: NDArray, z0: NDArray | None = Non
 
     Parameters
     ----------
+    disc : Discretization
+        The step matrices (:func:`~insdesign.models.error_model.engine.discretize`) on the
+        grid ``disc.t`` of ``N + 1`` points.
     x0 : ndarray (..., nn)
-        Initial navigation errors.
+        Initial navigation errors, in the units of ``disc.layout`` (m, m/s, rad).
     z0 : ndarray (..., nz), optional
-        Initial sensor states (constant biases etc.).
+        Initial sensor states (constant biases etc.), in the order and units of the
+        layout's sensor states; default none (zero).
     u : ndarray (6,) or (..., 6), optional
-        Constant additional sensor-frame errors.
+        Constant additional sensor-frame errors
+        (:data:`~insdesign.models.error_model.pinson.SENSOR_INPUTS`: [m/s^2], then
+        [rad/s]); default none.
 
     Returns
     -------
     ndarray (N+1, ..., nn)
+        The navigation errors at the grid points.
     """
     N = disc.t.size - 1
     x = np.array(x0, float)

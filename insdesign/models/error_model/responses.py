@@ -56,6 +56,9 @@ class ConstantErrorResponse:
         ``phiE, phiN, phiU`` [rad] (Groves sign, see the module docstring).
     states : ndarray (N, nn)
         The navigation states in the order of ``state_names``.
+    state_names : tuple of str
+        Names of the columns of ``states``
+        (:func:`~insdesign.models.error_model.pinson.nav_state_names`).
     """
 
     t: NDArray
@@ -66,7 +69,20 @@ class ConstantErrorResponse:
     state_names: tuple
 
     def to_response(self, inputs: NDArray | None = None) -> ct.TimeResponseData:
-        """The same as a python-control ``TimeResponseData`` with named signals."""
+        """The same as a python-control ``TimeResponseData`` with named signals.
+
+        Parameters
+        ----------
+        inputs : ndarray (6, N), optional
+            The sensor-frame errors to attach as the response's inputs, named
+            :data:`~insdesign.models.error_model.pinson.SENSOR_INPUTS` ([m/s^2], then
+            [rad/s]); default none.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Outputs and states :attr:`states`, named :attr:`state_names`.
+        """
         import control as ct  # on first use: covariance and fitted_slope do not need it
         return ct.TimeResponseData(
             self.t, self.states.T, self.states.T, inputs,
@@ -104,6 +120,8 @@ def constant_error_response(t: ArrayLike, law, *, lat: float | None = None,
     trajectory : Trajectory, optional
         ``insdesign.models.trajectory`` object; ``C_ns = C_nb(t) C_bs(t)``.
     vertical : {'baro-damped', 'free', 'none'}
+        Vertical-channel option (:mod:`insdesign.models.error_model.pinson`); default
+        ``"baro-damped"``.
 
     Returns
     -------
@@ -129,9 +147,19 @@ def error_response(t: ArrayLike, law, sensor_errors: ArrayLike, *, lat: float | 
     ----------
     t : array_like (N+1,)
         Uniform grid [s].
+    law : RotationLaw
+        Rotation law of the block (``C_bs(t)``, eq. 9).
     sensor_errors : array_like (6,) or (N+1, 6)
         ``bax, bay, baz`` [m/s^2], ``bgx, bgy, bgz`` [rad/s], sensor frame; time series are
         held constant over each step (zero-order hold, the value at the step start).
+    lat, alt : float
+        Latitude [rad] and altitude [m] of a stationary IMU (when ``trajectory`` is None;
+        ``alt`` default 0).
+    trajectory : Trajectory, optional
+        ``insdesign.models.trajectory`` object; ``C_ns = C_nb(t) C_bs(t)``.
+    vertical : {'baro-damped', 'free', 'none'}
+        Vertical-channel option (:mod:`insdesign.models.error_model.pinson`); default
+        ``"baro-damped"``.
     initial_state : array_like (nn,), optional
         Initial navigation errors (default zero).
 
@@ -140,6 +168,11 @@ def error_response(t: ArrayLike, law, sensor_errors: ArrayLike, *, lat: float | 
     control.TimeResponseData
         Outputs and states named :func:`nav_state_names`; inputs named
         :data:`SENSOR_INPUTS`.
+
+    Raises
+    ------
+    ArgumentError
+        If ``sensor_errors`` has another shape, or as :func:`discretize` does.
     """
     layout = ErrorStateLayout(terms=(), vertical=vertical)
     disc = discretize(t, law, trajectory, lat=lat, alt=alt, layout=layout)
@@ -162,7 +195,23 @@ def error_response(t: ArrayLike, law, sensor_errors: ArrayLike, *, lat: float | 
 
 
 def fitted_slope(t: NDArray, y: NDArray, axis: int = -1) -> NDArray:
-    """Least-squares slope of a straight line ``a + b t`` fitted to ``y(t)`` [units/s]."""
+    """Least-squares slope of a straight line ``a + b t`` fitted to ``y(t)`` [units/s].
+
+    Parameters
+    ----------
+    t : ndarray (N,)
+        Times [s].
+    y : ndarray
+        Values at ``t`` along ``axis`` (any other axes are fitted independently), in
+        any unit.
+    axis : int
+        The axis of ``y`` that runs over ``t``; default the last.
+
+    Returns
+    -------
+    ndarray
+        The slope ``b`` [unit of ``y`` / s], of the shape of ``y`` without ``axis``.
+    """
     t = np.asarray(t, float)
     tc = t - t.mean()
     y = np.moveaxis(np.asarray(y, float), axis, -1)

@@ -40,7 +40,24 @@ __all__ = ["ErrorModelInfo", "error_model", "augmented_error_model", "error_syst
 
 @dataclass
 class ErrorModelInfo:
-    """Facts about a model returned by :func:`error_model` (``sys.info``)."""
+    """Facts about a model returned by :func:`error_model` (``sys.info``).
+
+    Parameters
+    ----------
+    vertical : str
+        The model's vertical-channel option
+        (:data:`~insdesign.models.error_model.pinson.VERTICAL_CHANNELS`).
+    unstable_poles : ndarray of complex
+        The eigenvalues of ``F`` with a real part above 1e-9 [1/s]; with
+        ``vertical="free"`` the vertical channel's real pole near ``+sqrt(2 g / R)``.
+    baro_gains : tuple of float, or None
+        ``(K1 [1/s], K2 [1/s^2])`` of the baro loop
+        (:func:`~insdesign.models.error_model.pinson.baro_gains`) with
+        ``vertical="baro-damped"``, else None.
+    note : str
+        A warning in words (the unstable vertical channel's pole and time constant with
+        ``vertical="free"``); empty otherwise.
+    """
 
     vertical: str
     unstable_poles: NDArray
@@ -67,7 +84,10 @@ def error_model(lat: float, alt: float = 0.0, V_n: ArrayLike = (0.0, 0.0, 0.0),
     C_ns : array_like (3, 3), optional
         Sensor-block attitude (the paper's A); identity by default.
     vertical : {'baro-damped', 'free', 'none'}
-        Vertical-channel option (see the module docstring).
+        Vertical-channel option (see :mod:`insdesign.models.error_model.pinson`); default
+        ``"baro-damped"``.
+    name : str
+        The python-control system's name.
 
     Returns
     -------
@@ -108,12 +128,16 @@ def augmented_error_model(layout: ErrorStateLayout, lat: float, alt: float = 0.0
     Parameters
     ----------
     layout : ErrorStateLayout
+        The augmented state (its terms, vertical channel and Gauss-Markov times).
     lat, alt, V_n, f_n, C_ns
         As for :func:`error_model` [rad, m, m/s, m/s^2, -].
     omega_is_s : array_like (3,), optional
         Sensed rate of the block [rad/s]; default the Earth rate seen by the block at rest.
     J : array_like (3, 2), optional
-        Angle-error map of the body-attitude output (default: zero table angle).
+        Angle-error map of the body-attitude output
+        (:func:`insdesign.models.rotation.angle_jacobian_s`; default: zero table angle).
+    name : str
+        The python-control system's name.
 
     Returns
     -------
@@ -177,6 +201,39 @@ def error_system(law, trajectory=None, *, lat: float | None = None, alt: float =
     navigation states. **Pass** ``solve_ivp_kwargs={'max_step': law.period / 50}`` (or
     smaller) to ``control.input_output_response``: without it the adaptive step skips
     the rotation and the answer is silently wrong.
+
+    Parameters
+    ----------
+    law : RotationLaw
+        The rotation law of the block (:mod:`insdesign.models.rotation`), giving
+        ``C_bs(t)`` (eq. 9) and the table rate.
+    trajectory : Trajectory, optional
+        The vehicle's path (:class:`insdesign.models.trajectory.Trajectory`, or any
+        object with its ``sample(t)`` and ``stationary``); None for a vehicle at rest at
+        ``lat``, ``alt``, heading north.
+    lat : float, optional
+        Latitude [rad] of the vehicle at rest; needed when ``trajectory`` is None.
+    alt : float
+        Altitude [m] of the vehicle at rest (without a trajectory); default 0.
+    layout : ErrorStateLayout, optional
+        The augmented state; default the navigation errors plus constant biases
+        (``terms=("bias",)``) with the channel ``vertical``.
+    vertical : {'baro-damped', 'free', 'none'}
+        Vertical-channel option of the default layout (ignored when ``layout`` is
+        given: its own is used); default ``"baro-damped"``.
+    name : str
+        The python-control system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States ``layout.names``, inputs :data:`SENSOR_INPUTS` (m/s^2, rad/s), outputs
+        the navigation states :func:`nav_state_names`.
+
+    Raises
+    ------
+    ArgumentError
+        If neither ``trajectory`` nor ``lat`` is given, or ``lat`` is at a pole.
     """
     if layout is None:
         layout = ErrorStateLayout(terms=("bias",), vertical=vertical)
