@@ -150,7 +150,30 @@ class Design:
     # ---------------------------------------------------------- presentation
     def display(self, key: str, digits: int = 6) -> Any:
         """The value of ``key`` as a person writes it (a string with units, ``digits``
-        significant digits)."""
+        significant digits).
+
+        Parameters
+        ----------
+        key : str
+            A dotted key of :data:`~insdesign.design.fields.SCHEMA`
+            (``"rotation.amplitude"``).
+        digits : int
+            Significant digits of each quantity; default 6.
+
+        Returns
+        -------
+        str, list, or the stored value
+            None when the key is not set. A quantity as a string in its display unit
+            (``"137.79 deg"``; ``"unlimited"`` for ``inf``), a per-axis quantity as one
+            string when its axes agree and a list of strings otherwise; a list of
+            quantities as a list of strings; a list of tables as a list of dicts whose
+            quantities are strings; any other value as stored.
+
+        Raises
+        ------
+        KeyError
+            If ``key`` is not a schema key.
+        """
         f = SCHEMA[key]
         v = self.values[key]
         if v is None:
@@ -173,7 +196,22 @@ class Design:
 
     def normalized(self, digits: int = 6) -> dict[str, dict[str, Any]]:
         """Nested dict of every set key, with values as strings with units (``digits``
-        significant digits)."""
+        significant digits).
+
+        Only the keys the design's law, alignment mode and profile read are included.
+
+        Parameters
+        ----------
+        digits : int
+            Significant digits of each quantity (:meth:`display`); default 6.
+
+        Returns
+        -------
+        dict of str to dict
+            Section -> its keys (nested by the dots of the rest of the key) -> value as
+            :meth:`display` gives it; every section of
+            :data:`~insdesign.design.fields.SECTIONS` is present, possibly empty.
+        """
         out: dict[str, dict] = {s: {} for s in SECTIONS}
         for key in SCHEMA:
             if not reads(key, self.values):
@@ -206,7 +244,18 @@ class Design:
 
     def to_toml(self, digits: int = 6) -> str:
         """The normalised design as TOML text (it loads back to the same design, to
-        ``digits`` significant digits of every quantity)."""
+        ``digits`` significant digits of every quantity).
+
+        Parameters
+        ----------
+        digits : int
+            Significant digits of each quantity (:meth:`normalized`); default 6.
+
+        Returns
+        -------
+        str
+            One ``[section]`` table per section, its keys dotted within it.
+        """
         lines = []
         val = toml_value
 
@@ -246,6 +295,25 @@ class Design:
 
         Only the :data:`EXECUTION_KEYS` change, so the digest does not; the values are
         validated as the design keys are (the error names the option).
+
+        Parameters
+        ----------
+        workers : int, optional
+            ``analysis.workers``: local worker processes (1 to 4096); None keeps the
+            design's.
+        scheduler : str, optional
+            ``analysis.scheduler``: a dask.distributed scheduler address
+            (``"tcp://host:8786"``); None keeps the design's.
+
+        Returns
+        -------
+        Design
+            A new design; this one is unchanged.
+
+        Raises
+        ------
+        DesignError
+            If a value is invalid, naming ``--workers`` or ``--scheduler``.
         """
         values = dict(self.values)
         explicit = set(self.explicit)
@@ -263,7 +331,28 @@ class Design:
     def with_overrides(self, overrides: "str | Mapping[str, Any] | Sequence[str]"
                        ) -> "Design":
         """A new design with overrides (as :func:`load_design` takes them) applied on top
-        of this one."""
+        of this one.
+
+        The design's explicit keys (:attr:`explicit`) are written back as
+        :meth:`display` gives them, the overrides applied, and the whole validated again.
+
+        Parameters
+        ----------
+        overrides : str, mapping or sequence of str
+            One ``"KEY=VALUE"`` string, a mapping ``{"rotation.amplitude": "140 deg"}`` or
+            a list of ``KEY=VALUE`` strings (:func:`~insdesign.design.overrides.
+            override_list`), applied in order after this design's own.
+
+        Returns
+        -------
+        Design
+            The new design; its :attr:`overrides` are this one's followed by these.
+
+        Raises
+        ------
+        DesignError
+            For an unknown key or an invalid value; the message names the key.
+        """
         overrides = override_list(overrides)
         raw = unflatten({k: self.display(k) for k in self.explicit})
         apply_overrides(raw, overrides)
@@ -414,10 +503,13 @@ def load_design(path: str | Path | None = None,
     overrides : str, mapping or sequence of str
         Applied after the file, as ``--set`` does: one ``"KEY=VALUE"`` string, a mapping
         ``{"rotation.amplitude": "140 deg"}`` or a list of ``KEY=VALUE`` strings; a row of
-        a list of tables by its index, ``"mission.segments[1].duration=5 s"``.
+        a list of tables by its index, ``"mission.segments[1].duration=5 s"``. Default
+        none.
+
     Returns
     -------
     Design
+        The validated design, in SI units.
 
     Raises
     ------
@@ -465,5 +557,16 @@ def load_design(path: str | Path | None = None,
 
 
 def default_design(overrides: Sequence[str] = ()) -> Design:
-    """The built-in default design (see :func:`load_design`)."""
+    """The built-in default design (see :func:`load_design`).
+
+    Parameters
+    ----------
+    overrides : str, mapping or sequence of str
+        Applied to it as :func:`load_design` applies them; default none.
+
+    Returns
+    -------
+    Design
+        ``load_design(None, overrides)``.
+    """
     return load_design(None, overrides)

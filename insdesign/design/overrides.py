@@ -31,7 +31,26 @@ from insdesign.design.fields import SCHEMA, SECTIONS
 
 
 def toml_value(v: Any) -> str:
-    """A value as TOML text (a string, bool, number, list or inline table)."""
+    """A value as TOML text (a string, bool, number, list or inline table).
+
+    Parameters
+    ----------
+    v : str, bool, int, float, list, tuple or mapping
+        The value, as a design file writes it (a quantity is a string with its unit,
+        ``"140 deg"``); numpy scalars are accepted; lists and mappings are written
+        element by element.
+
+    Returns
+    -------
+    str
+        Its TOML text: a string quoted (``'"140 deg"'``), ``true``/``false``, a number's
+        ``repr``, ``[a, b]`` or ``{ k = v }``.
+
+    Raises
+    ------
+    DesignError
+        For a value of another type.
+    """
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, (bool, np.bool_)):
@@ -84,7 +103,19 @@ def override_positions(overrides: Sequence[str]) -> dict[str, int]:
 
 def override_key(item: str) -> str:
     """The schema key an override sets (``mission.segments`` for
-    ``mission.segments[1].duration=5 s``)."""
+    ``mission.segments[1].duration=5 s``).
+
+    Parameters
+    ----------
+    item : str
+        One ``KEY=VALUE`` override (or a bare key).
+
+    Returns
+    -------
+    str
+        The key before ``=``, stripped; for a row of a list of tables, the list's key
+        without the index and field.
+    """
     key = item.split("=", 1)[0].strip()
     m = _INDEXED.match(key)
     return m.group("base") if m else key
@@ -110,6 +141,27 @@ def apply_overrides(raw: dict, overrides: "str | Mapping[str, Any] | Sequence[st
     of a list of tables is given with the row's index from 0:
     ``mission.segments[1].duration=5 s`` (``-1`` is the last row). ``overrides`` may be
     one string, a mapping or a list (:func:`override_list`).
+
+    Parameters
+    ----------
+    raw : dict
+        A design as TOML reads it: section -> key -> value (units in the strings),
+        changed in place.
+    overrides : str, mapping or sequence of str
+        The overrides, applied in order (a later one wins).
+
+    Returns
+    -------
+    dict
+        ``raw`` itself, with the overrides applied (not yet validated: the values are
+        checked when the design is built).
+
+    Raises
+    ------
+    DesignError
+        For an item without ``=`` or a key, a section or unknown key, an index into a key
+        that is not a list of tables, or a row that does not exist; the message names
+        the key.
     """
     for item in override_list(overrides):
         if "=" not in item:
