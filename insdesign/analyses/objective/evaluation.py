@@ -228,7 +228,7 @@ class NavigationObjective:
     ----------
     design : insdesign.design.Design
         Mission, IMU, alignment and analysis settings (the rotation law is *not* read
-        from it, except by nothing: every law is given).
+        from it: every law is given to the methods).
     dt : float, optional
         Objective step [s]; default ``analysis.covariance_step``. It must resolve the
         fastest law to be evaluated (about 30 steps per period or more).
@@ -384,7 +384,25 @@ class NavigationObjective:
     # ------------------------------------------------------------------ signals
     def signals(self, law) -> tuple[tuple[str, ...], NDArray, NDArray]:
         """The law's axes, angles [rad] and rates [rad/s] on the grid, ``(n_axes, K)``
-        (``(n_axes, K, substeps)`` with substeps)."""
+        (``(n_axes, K, substeps)`` with substeps).
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`), evaluated at the step
+            midpoints :attr:`t` (or at the Gauss-Legendre nodes of each step, with
+            ``substeps`` > 1) by its :meth:`~insdesign.models.rotation.RotationLaw.
+            evaluate`.
+
+        Returns
+        -------
+        axes : tuple of str
+            ``law.axes``, the order of the rows.
+        angles : ndarray (n_axes, K) or (n_axes, K, substeps)
+            Turntable angles [rad].
+        rates : ndarray, the shape of ``angles``
+            Turntable rates [rad/s].
+        """
         t = self.t if self.substeps == 1 else self._sub_t
         ang, rate, _ = law.evaluate(t)
         if self.substeps > 1:
@@ -433,7 +451,26 @@ class NavigationObjective:
         """The 2 x 2 horizontal covariance [m^2] that each source group adds at each end
         time, ``name -> (N, M, 2, 2)``, for laws started at their phase 0 (or as given:
         pass :func:`insdesign.analyses.objective.phases.shifted` laws). ``initial``: the initial
-        state of each law (default: the design's alignment for it)."""
+        state of each law (default: the design's alignment for it).
+
+        Parameters
+        ----------
+        laws : sequence of RotationLaw
+            ``N`` rotation laws (:mod:`insdesign.models.rotation`), evaluated as given
+            (no phases are taken here); single- and dual-axis laws may be mixed.
+        initial : sequence of InitialState, optional
+            The initial state of each law
+            (:class:`~insdesign.analyses.objective.initial.InitialState`), in the order
+            of ``laws``; default the design's alignment for each law
+            (:meth:`~insdesign.analyses.objective.initial.InitialAlignment.for_law`).
+
+        Returns
+        -------
+        dict of str to ndarray (N, M, 2, 2)
+            One entry per included, non-zero source group (:data:`SOURCES`, in that
+            order): its covariance of ``(dp_E, dp_N)`` [m^2] at each of the ``M`` end
+            times :attr:`ends`.
+        """
         laws = list(laws)
         M = self.ends.index.size
         out = {k: np.zeros((len(laws), M, 2, 2)) for k in self.term_names}
@@ -514,50 +551,163 @@ class NavigationObjective:
         its share of ``sum_j w_j sigma_h^2(t_j)`` (``"final-cep"``: of ``sigma_h^2`` at
         the end; ``"peak"``: at the peak instant), combined over the phases. The
         ``"alignment"`` part may be negative (the alignment's correlation with the
-        sensor errors cancels more than its own error adds)."""
+        sensor errors cancels more than its own error adds).
+
+        Parameters
+        ----------
+        laws : sequence of RotationLaw
+            ``N`` rotation laws (:mod:`insdesign.models.rotation`), single- or dual-axis
+            in any mix (they are batched by their axes), each started at its phase 0
+            (the phases of the robust objective are taken here).
+
+        Returns
+        -------
+        dict of str to ndarray (N,)
+            Source group -> its part [m^2]. The parts sum to :meth:`variances` (with the
+            ``"worst"`` phase statistic, the parts at the worst phase), except for
+            ``"final-cep"``, whose parts sum to ``sigma_h^2`` at the end, not to the
+            square of the CEP.
+        """
         return self._combine(*self._phase_eval(laws))[1]
 
     # ------------------------------------------------------------------ results
     def variances(self, laws: Sequence) -> NDArray:
         """The objective's variance [m^2] of each law, (N,) (for ``"final-cep"`` the
-        square of the CEP)."""
+        square of the CEP).
+
+        Parameters
+        ----------
+        laws : sequence of RotationLaw
+            ``N`` rotation laws (:mod:`insdesign.models.rotation`), single- or dual-axis
+            in any mix (they are batched by their axes), each started at its phase 0
+            (the phases of the robust objective are taken here).
+
+        Returns
+        -------
+        ndarray (N,)
+            The variance [m^2], combined over the phases (``phase_statistic``); empty for
+            no laws.
+        """
         laws = list(laws)
         if not laws:
             return np.zeros(0)
         return self._combine(*self._phase_eval(laws))[0]
 
     def sigmas(self, laws: Sequence) -> NDArray:
-        """The objective [m] of each law (the root of :meth:`variances`), (N,)."""
+        """The objective [m] of each law (the root of :meth:`variances`), (N,).
+
+        Parameters
+        ----------
+        laws : sequence of RotationLaw
+            ``N`` rotation laws (:mod:`insdesign.models.rotation`), single- or dual-axis
+            in any mix (they are batched by their axes), each started at its phase 0
+            (the phases of the robust objective are taken here).
+
+        Returns
+        -------
+        ndarray (N,)
+            ``sqrt(max(variance, 0))`` [m].
+        """
         return np.sqrt(np.maximum(self.variances(laws), 0.0))
 
     def variance(self, law) -> float:
-        """The objective's variance [m^2] under ``law``."""
+        """The objective's variance [m^2] under ``law``.
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`), single- or dual-axis,
+            started at its phase 0 at the mission start.
+
+        Returns
+        -------
+        float
+            ``variances([law])[0]`` [m^2].
+        """
         return float(self.variances([law])[0])
 
     def sigma(self, law) -> float:
-        """The objective [m] under ``law``."""
+        """The objective [m] under ``law``.
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`), single- or dual-axis,
+            started at its phase 0 at the mission start.
+
+        Returns
+        -------
+        float
+            The root of :meth:`variance` [m] (the CEP for ``"final-cep"``).
+        """
         return math.sqrt(max(self.variance(law), 0.0))
 
     def phase_values(self, law) -> NDArray:
         """The statistic [m] of ``law`` started at each of its phase offsets (P,), the
         offsets of :func:`insdesign.analyses.objective.phases.phase_offsets` (offset 0 first:
-        the mission of the covariance analysis)."""
+        the mission of the covariance analysis).
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`).
+
+        Returns
+        -------
+        ndarray (P,)
+            The statistic [m] at each offset of :meth:`phase_offsets` (one value for a
+            law that never repeats, or with ``phases`` = 1).
+        """
         n = phase_offsets(law, self.phases).size
         return np.sqrt(np.maximum(self._phase_eval([law])[0][0, :n], 0.0))
 
     def phase_offsets(self, law) -> NDArray:
-        """The start offsets [s] :meth:`phase_values` evaluates."""
+        """The start offsets [s] :meth:`phase_values` evaluates.
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`); its period sets the
+            offsets.
+
+        Returns
+        -------
+        ndarray (P,)
+            ``p T / P`` [s], ``P`` = :attr:`phases` (``[0]`` for a law without a finite
+            period).
+        """
         return phase_offsets(law, self.phases)
 
     def breakdown(self, law) -> dict[str, float]:
         """Contribution of each source group [m]: the root of its part of the variance
-        (signed for a negative part, e.g. ``"alignment"``)."""
+        (signed for a negative part, e.g. ``"alignment"``).
+
+        Parameters
+        ----------
+        law : RotationLaw
+            A rotation law (:mod:`insdesign.models.rotation`), single- or dual-axis,
+            started at its phase 0 at the mission start.
+
+        Returns
+        -------
+        dict of str to float
+            Source group -> ``sign(part) sqrt(|part|)`` [m] of its part of
+            :meth:`terms`; the signed squares sum to :meth:`variance` (to ``sigma_h^2``
+            at the end for ``"final-cep"``).
+        """
         return {k: math.copysign(math.sqrt(abs(float(v[0]))), float(v[0]))
                 for k, v in self.terms([law]).items()}
 
     def initial_state_terms(self, law) -> dict:
         """The pieces of the initial-state term, for a caller that builds the objective
         itself (e.g. a CasADi quadratic form of a free-form law).
+
+        Parameters
+        ----------
+        law : RotationLaw
+            The law whose alignment is taken (:meth:`~insdesign.analyses.objective.
+            initial.InitialAlignment.for_law`: with ``alignment.rotation = "law"`` the
+            block turns by it during the gyrocompass).
 
         Returns
         -------
@@ -597,6 +747,23 @@ def gm_quadratic(a: NDArray, ratio: float, axis: int = 0) -> NDArray:
 
     ``S_k = rho (S_{k-1} + a_{k-1}) = sum_{j<k} rho^(k-j) a_j`` by a first-order
     recursion (:func:`scipy.signal.lfilter`); the form is ``sum a^2 + 2 sum a S``.
+
+    Parameters
+    ----------
+    a : ndarray
+        The responses ``a_j`` per step (any unit), ``j`` along ``axis``; other axes are
+        independent forms.
+    ratio : float
+        ``dt / tau`` [-]: the step (or block) over the Gauss-Markov correlation time,
+        so that the correlation between steps ``j`` and ``k`` is ``rho^|j - k|``,
+        ``rho = exp(-ratio)``.
+    axis : int
+        The axis of ``a`` along the steps; default 0.
+
+    Returns
+    -------
+    ndarray
+        The form, of the shape of ``a`` without ``axis`` (unit of ``a`` squared).
     """
     from scipy.signal import lfilter
     a = np.asarray(a, float)

@@ -83,6 +83,25 @@ def reference_path(design, dt: float) -> ReferencePath:
     mission. The path is sampled, at the step midpoints, from
     :func:`insdesign.models.trajectory.build_trajectory`: the same truth as the covariance
     analysis and the simulation.
+
+    Parameters
+    ----------
+    design : Design
+        The design whose mission (``mission.duration``, its profile and trajectory) is
+        sampled; its rotation law is not read.
+    dt : float
+        The largest step wanted [s] (the objective's step, ``analysis.covariance_step``
+        by default).
+
+    Returns
+    -------
+    ReferencePath
+        The path at the ``K = ceil(duration / dt)`` step midpoints.
+
+    Raises
+    ------
+    DesignError
+        If the mission spans fewer than 10 steps (naming ``mission.duration``).
     """
     from insdesign.models.trajectory import build_trajectory
     duration = float(design.mission.duration)
@@ -188,6 +207,21 @@ def error_dynamics(path: ReferencePath, vertical_channel: str = "baro-damped") -
     enters as ``+C_ns dw_s`` (eq. 7). For ``vertical_channel = "none"`` the vertical
     position and velocity errors are held at zero (their rows and columns are cleared),
     which keeps the 9-state layout of the kernels.
+
+    Parameters
+    ----------
+    path : ReferencePath
+        The reference path (:func:`reference_path`): latitude, altitude, velocity and
+        specific force at the step midpoints.
+    vertical_channel : {'baro-damped', 'free', 'none'}
+        The vertical channel (``analysis.vertical_channel``,
+        :data:`~insdesign.models.error_model.pinson.VERTICAL_CHANNELS`); default
+        ``"baro-damped"``.
+
+    Returns
+    -------
+    ndarray (K, 9, 9)
+        ``F_k`` [1/s and SI couplings], frozen at the midpoint of step ``k``.
     """
     none = vertical_channel == "none"
     F = nav_matrix(path.lat, path.alt, path.v_n, path.f_n,
@@ -209,6 +243,11 @@ def horizontal_kernel(path: ReferencePath, F: NDArray, index: NDArray | None = N
 
     Parameters
     ----------
+    path : ReferencePath
+        The reference path (:func:`reference_path`): its step ``dt`` and body attitude
+        ``C_nb`` at the step midpoints.
+    F : ndarray (K, 9, 9)
+        The error dynamics along ``path`` (:func:`error_dynamics`).
     index : ndarray of int (M,), optional
         End steps (default: the mission end only).
 
@@ -248,6 +287,23 @@ def step_matrices(F: NDArray, dt: float, order: int = 10) -> tuple[NDArray, NDAr
     whose first dropped term ``||F h||^(m+1) / (m+1)!`` is below 1e-17 (order 10 at the
     norm 0.5: 1e-11 relative to the Schuler-scale terms, below 1e-13 in the result).
     Vectorised over the batch.
+
+    Parameters
+    ----------
+    F : ndarray (K, n, n)
+        System matrices [1/s] (:func:`error_dynamics`).
+    dt : float
+        Step [s].
+    order : int
+        The highest order of the Taylor series of ``Gamma`` (fewer terms when they fall
+        below 1e-17 sooner); default 10.
+
+    Returns
+    -------
+    Phi : ndarray (K, n, n)
+        ``expm(F_k dt)`` [-].
+    Gamma : ndarray (K, n, n)
+        ``int_0^dt expm(F_k s) ds`` [s].
     """
     n = F.shape[1]
     norm = float(np.max(np.abs(F * dt).sum(axis=2))) if F.size else 0.0

@@ -40,6 +40,7 @@ class PhaseShifted(RotationLaw):
     Parameters
     ----------
     law : RotationLaw
+        The law to shift (:mod:`insdesign.models.rotation`).
     offset : float
         Start offset [s].
     """
@@ -75,7 +76,23 @@ class PhaseShifted(RotationLaw):
 
 def shifted(law: RotationLaw, offset: float) -> RotationLaw:
     """``law`` with a start offset [s] (``law`` itself for a zero offset). A heading-
-    isolated law shifts its commanded law; the vehicle's heading stays on mission time."""
+    isolated law shifts its commanded law; the vehicle's heading stays on mission time.
+
+    Parameters
+    ----------
+    law : RotationLaw
+        A rotation law (:mod:`insdesign.models.rotation`), heading-isolated or not.
+    offset : float
+        Start offset [s]: the returned law's angles at ``t`` are ``law``'s at
+        ``t + offset`` (for a heading-isolated law, those of its commanded law).
+
+    Returns
+    -------
+    RotationLaw
+        ``law`` for a zero offset, else a :class:`PhaseShifted` law (wrapped again in
+        :class:`~insdesign.models.rotation.isolation.HeadingIsolated`, with the same
+        heading history, for a heading-isolated one).
+    """
     if offset == 0.0:
         return law
     if getattr(law, "follows_vehicle", False):
@@ -86,7 +103,21 @@ def shifted(law: RotationLaw, offset: float) -> RotationLaw:
 
 def phase_offsets(law: RotationLaw, phases: int) -> np.ndarray:
     """The ``phases`` start offsets [s] of ``law``: ``p T / P`` over its period ``T``
-    (one offset, 0, for a law that never repeats, such as no rotation)."""
+    (one offset, 0, for a law that never repeats, such as no rotation).
+
+    Parameters
+    ----------
+    law : RotationLaw
+        A rotation law (:mod:`insdesign.models.rotation`); its ``period`` [s] is read.
+    phases : int
+        ``P``, the number of offsets (``analysis.objective_phases``); 1 or fewer gives
+        the one offset 0.
+
+    Returns
+    -------
+    ndarray (P,)
+        ``p T / P`` [s], ``p = 0 .. P-1``; ``[0]`` without a finite positive period.
+    """
     T = float(getattr(law, "period", math.inf))
     if phases <= 1 or not (math.isfinite(T) and T > 0):
         return np.zeros(1)
