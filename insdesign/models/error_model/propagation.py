@@ -31,6 +31,7 @@ def propagate(A: NDArray, drive: NDArray, x0: ArrayLike, index: ArrayLike,
     x0 : array_like (..., nn)
         Initial state.
     index : array_like (N,) of int
+        Row of ``drive`` used by each step ``k``; its length sets the number of steps.
     record : array_like of int, optional
         States to keep in the output (default: all), to save memory on long batches.
 

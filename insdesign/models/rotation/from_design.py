@@ -112,6 +112,8 @@ def check_resolution(law: RotationLaw, step: float, imu_rate: float) -> None:
     Parameters
     ----------
     law : RotationLaw
+        The law; its :meth:`~insdesign.models.rotation.RotationLaw.time_scales` are
+        checked.
     step : float
         ``analysis.covariance_step`` [s].
     imu_rate : float

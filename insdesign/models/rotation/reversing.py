@@ -48,6 +48,8 @@ class Reversing(RotationLaw):
     sweep : float
         Angle swept between reversals [rad], positive (the paper's 360 deg).
     axis : {'z', 'x'}
+        The turntable axis (``rotation.axis``): ``"z"`` the inner, ``"x"`` the outer;
+        default ``"z"``.
     """
 
     name = "reversing"
@@ -126,6 +128,8 @@ class LaggedReversing(RotationLaw):
     reversal_interval : float, optional
         Time between reversals [s] for the timer trigger; default ``sweep / rate``.
     axis : {'z', 'x'}
+        The turntable axis (``rotation.axis``): ``"z"`` the inner, ``"x"`` the outer;
+        default ``"z"``.
     """
 
     name = "lagged-reversing"
@@ -215,6 +219,8 @@ class TrapezoidalReversing(RotationLaw):
     acceleration : float
         Angular acceleration limit [rad/s^2], positive.
     axis : {'z', 'x'}
+        The turntable axis (``rotation.axis``): ``"z"`` the inner, ``"x"`` the outer;
+        default ``"z"``.
     """
 
     name = "trapezoidal-reversing"
