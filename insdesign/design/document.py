@@ -334,7 +334,8 @@ class Design:
         of this one.
 
         The design's explicit keys (:attr:`explicit`) are written back as
-        :meth:`display` gives them, the overrides applied, and the whole validated again.
+        :meth:`display` gives them (quantities to 6 significant digits, so a value set
+        more finely is rounded), the overrides applied, and the whole validated again.
 
         Parameters
         ----------
