@@ -105,17 +105,11 @@ Modules: :mod:`~insdesign.analyses.objective.path` (the reference path, the erro
 it, the end times), :mod:`~insdesign.analyses.objective.initial` (the alignment term),
 :mod:`~insdesign.analyses.objective.gyrocompass` (the fast gyrocompass of a law),
 :mod:`~insdesign.analyses.objective.phases` (start offsets),
-:mod:`~insdesign.analyses.objective.evaluation` (the source terms and the statistic).
+:mod:`~insdesign.analyses.objective.terms` (each source's term),
+:mod:`~insdesign.analyses.objective.evaluation` (the objective: the pass and the statistic).
 """
 
-from insdesign.analyses.objective.evaluation import (
-                                                     BATCH,
-                                                     SOURCE_TERMS,
-                                                     SOURCES,
-                                                     NavigationObjective,
-                                                     Sums,
-                                                     gm_quadratic,
-)
+from insdesign.analyses.objective.evaluation import BATCH, NavigationObjective
 from insdesign.analyses.objective.path import (
                                                      DEFAULT_WINDOW,
                                                      END_TIME_SPACING,
@@ -135,6 +129,7 @@ from insdesign.analyses.objective.phases import (
                                                      phase_offsets,
                                                      shifted,
 )
+from insdesign.analyses.objective.terms import SOURCE_TERMS, SOURCES, Sums, gm_quadratic
 
 __all__ = ["NavigationObjective", "SOURCES", "SOURCE_TERMS", "OBJECTIVES",
            "PHASE_STATISTICS", "Sums", "BATCH", "EndTimes", "ReferencePath", "end_times",

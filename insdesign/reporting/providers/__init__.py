@@ -47,7 +47,14 @@ def _guarded(fn):
 
 
 def register_all(ctx: ReportContext) -> None:
-    """Register every provider on ``ctx``."""
+    """Register every provider on ``ctx``.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report's shared context; each provider is registered under the name the
+        sections ask it by (``ctx.get("covariance")`` ...), and runs when first asked.
+    """
     for name, fn in {"law": law.law, "effort": navigation.effort, "motion": law.motion,
                      "metrics": law.metrics, "turntable": law.turntable,
                      "modulation": law.modulation, "residual_sweep": law.residual_sweep,
