@@ -10,7 +10,7 @@ after 10 h):
 
 ==============  ============================================================
 feasibility     ``api.law_problem`` (the turntable check every command runs first:
-                ``turntable.check_feasible``)
+                ``turntable_load.check_feasible``)
 covariance      ``covariance_analysis`` at the default 1-s step and output step
 simulate        ``simulate`` at ``imu.rate = 10 Hz`` (30 d: 25.9 M IMU steps; the
                 rate keeps the benchmark within minutes on 2 cores)

@@ -46,7 +46,8 @@ from insdesign.design import load_design  # noqa: E402
 from insdesign.models import rotation as R  # noqa: E402
 from insdesign.models.error_model import constant_error_response  # noqa: E402
 from insdesign.models.trajectory import build_trajectory  # noqa: E402
-from insdesign.models.turntable import Turntable, turntable_load  # noqa: E402
+from insdesign.models.turntable import Turntable  # noqa: E402
+from insdesign.models.turntable_load import turntable_load  # noqa: E402
 
 DEG = math.pi / 180.0
 DEG_H = DEG / 3600.0

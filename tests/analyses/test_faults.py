@@ -179,7 +179,7 @@ class _Cluster:
         script = tmp_path / "cluster.py"
         script.write_text(CLUSTER)
         # its workers import the functions of this module (tests/ on their path)
-        env = _env(PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
+        env = _env(PYTHONPATH=os.pathsep.join([str(ROOT), str(Path(__file__).parent)]))
         self.p = subprocess.Popen([sys.executable, str(script), str(n)], cwd=tmp_path,
                                   env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                   stderr=subprocess.DEVNULL, text=True,

@@ -196,7 +196,6 @@ def test_sinusoid_over_a_month_is_still_one_period():
     assert not _law_repeats(_NotPeriodic(), t, 60.0, 4, 2)
 
 
-@pytest.mark.slow
 def test_beyond_the_old_step_cap_an_error_free_imu_still_closes():
     """3 h at 1 kHz is 10.8 M IMU steps, beyond the 10 M that were refused before
     streaming; an error-free IMU closes (stationary: the error is the mechanisation's

@@ -32,8 +32,11 @@ def test_monte_carlo_matches_covariance_stationary_1000_runs():
     assert worst < 0.10
 
 
-@pytest.mark.slow
 def test_monte_carlo_matches_covariance_on_the_flight():
+    """The linear model's 1000-run Monte Carlo along the default flight against the
+    covariance (8), every state at 1 h and 3 h: a sigma of 1000 runs has a relative
+    standard error of about 2.2 %, so the 10 % bound is 4.5 of them (and rejects a
+    covariance 15 % off)."""
     d = load_design()
     assert _compare(d) < 0.10
 
@@ -142,6 +145,26 @@ def test_nonlinear_ensemble_agrees_with_the_covariance(quick_ensemble):
     assert f["value"] == pytest.approx(np.median(r.final_horizontal))
     assert f["low"] < f["value"] < f["high"] and f["coverage"] >= 0.999
     assert np.all(r.max_horizontal >= r.final_horizontal)
+
+
+def test_a_nonlinear_ensemble_of_the_default_flight_agrees_with_the_covariance_decisively():
+    """The default 3-h flight (turns, climb, speed change; the sinusoidal law; the
+    gyrocompass alignment), its IMU sampled at 20 Hz so that 200 nonlinear runs cost
+    about a fifth of the 100-Hz check below: the covariance's CEP50, CEP95 and sigma_h each
+    lie in the ensemble's 99.9 % interval, every interval is finite (closed, not
+    half-open), and the test can fail: the sigma_h interval excludes a covariance 25 %
+    too small or too large (measured: 6089-8862 m about the covariance's 7292 m, a
+    half-width of about 19 %)."""
+    d = load_design(None, ["imu.rate=20 Hz"])
+    r = nonlinear_monte_carlo(d, runs=200, workers=2)
+    st = r.statistics(confidence=0.999)
+    f, cov = st["final"], st["covariance"]
+    for key in ("cep50", "cep95", "rms"):
+        assert np.isfinite(f[key]["low"]) and np.isfinite(f[key]["high"]), (key, f[key])
+        assert f[key]["low"] < f[key]["value"] < f[key]["high"]
+    assert st["agrees"] == {"cep50": True, "cep95": True, "sigma_h": True}, (f, cov)
+    lo, hi = f["rms"]["low"], f["rms"]["high"]
+    assert not lo <= 0.75 * cov["sigma_h"] <= hi and not lo <= 1.25 * cov["sigma_h"] <= hi
 
 
 @pytest.mark.slow

@@ -139,7 +139,8 @@ def test_ctrl_c_in_the_parent_leaves_no_worker_traceback(tmp_path):
     script.write_text(
         "import time\n"
         "from insdesign.runtime.executor import LocalExecutor\n"
-        "def nap(i):\n    time.sleep(30)\n    return i\n"
+        "def nap(i):\n    open(f'napping-{i}', 'w').close()\n    time.sleep(30)\n"
+        "    return i\n"
         "if __name__ == '__main__':\n"
         "    import sys\n"
         "    print('started', flush=True)\n"
@@ -149,9 +150,13 @@ def test_ctrl_c_in_the_parent_leaves_no_worker_traceback(tmp_path):
         "        print('interrupted', flush=True)\n"
         "        sys.exit(130)\n")
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         cwd=script.parent)
     assert p.stdout.readline().strip() == "started"
-    time.sleep(2.0)                                  # the workers are asleep in nap()
+    t_wait = time.perf_counter()                     # until both workers are asleep in nap()
+    while len(list(script.parent.glob("napping-*"))) < 2:
+        assert time.perf_counter() - t_wait < 60, "the workers never started"
+        time.sleep(0.05)
     t0 = time.perf_counter()
     os.killpg(p.pid, signal.SIGINT)
     out, err = p.communicate(timeout=25)

@@ -436,7 +436,6 @@ def test_periodic_compaction_and_general_path_agree():
     assert np.all(np.abs(a - b).max(axis=0) <= 1e-10 * scale)
 
 
-@pytest.mark.slow
 def test_engine_along_the_flight_against_python_control():
     """Along the default flight F_n(t) varies: the engine freezes it at mid-step, a
     second-order scheme. Measured: 2.2e-7 relative at 1 s in straight flight; through the
